@@ -1,0 +1,5 @@
+"""``python -m fof_framework`` runs the ``fof`` command line."""
+
+from .cli import main
+
+main()

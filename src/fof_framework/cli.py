@@ -1,0 +1,533 @@
+"""The ``fof`` command line.
+
+Exit codes: 0 success; 1 the input is well-formed but invalid (SHACL violations, unknown
+entities, frames that do not resolve, task steps that do not fit); 2 unreadable or
+malformed input (bad TTL/YAML/SPARQL syntax, missing files) or bad usage.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+from rich.table import Table
+from rich.tree import Tree
+
+from . import __version__
+from .geometry import Pose
+from .kb import FOF, KBError, KBParseError, KBQueryError, KnowledgeBase
+from .kb.taskfiles import check_task, is_yaml, load_task, rebase_workcell, save_task
+from .plugins import PluginError
+from .resources import example_workcell
+from .skill import SkillRegistry
+from .tasks import Ref, TaskFileError, compact_iri, default_prefixes
+
+EXIT_INVALID = 1
+EXIT_MALFORMED = 2
+
+app = typer.Typer(
+    name="fof",
+    help=(
+        "fof_framework: intuitive robot programming with force-based skills.\n\n"
+        "Examples:\n\n"
+        "  fof example                                   # the shipped workcell at a glance\n\n"
+        "  fof validate ontology/workcells/variable_workstation.ttl\n\n"
+        "  fof pose vw:housing_1 --kb ontology/workcells/variable_workstation.ttl\n\n"
+        "  fof task convert tasks/pick_and_place_housing.yaml /tmp/task.ttl"
+    ),
+    no_args_is_help=True,
+    add_completion=False,
+    rich_markup_mode="rich",
+)
+task_app = typer.Typer(help="Show and convert task files (YAML ↔ TTL).", no_args_is_help=True)
+app.add_typer(task_app, name="task")
+
+out = Console(soft_wrap=True, highlight=False)
+err = Console(stderr=True, soft_wrap=True, highlight=False)
+
+KbOption = Annotated[
+    list[Path] | None,
+    typer.Option(
+        "--kb",
+        "-k",
+        help="RDF file to load (repeatable). Default: the shipped example workcell.",
+    ),
+]
+
+
+def _fail(message: str, code: int) -> typer.Exit:
+    err.print(f"[bold red]error:[/] {escape(message)}")
+    return typer.Exit(code)
+
+
+def _open_kb(files: list[Path] | None) -> KnowledgeBase:
+    try:
+        kb = KnowledgeBase()
+        for path in files or [example_workcell()]:
+            if is_yaml(path):
+                _load_task_into(kb, path)
+            else:
+                kb.load(path)
+    except KBParseError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED) from None
+    except TaskFileError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED if exc.malformed else EXIT_INVALID) from None
+    except PluginError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED) from None
+    return kb
+
+
+def _load_task_into(kb: KnowledgeBase, path: Path) -> None:
+    spec = load_task(path, kb.skill_registry)
+    try:
+        kb.add_task(spec, check_world=False)
+    except KBError as exc:
+        raise TaskFileError(str(path), str(exc)) from None
+
+
+def _iri(kb: KnowledgeBase, text: str) -> Any:
+    try:
+        return kb.iri(text)
+    except KBError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED) from None
+
+
+# ---------------------------------------------------------------------------- validate
+
+
+@app.command()
+def validate(
+    files: Annotated[list[Path], typer.Argument(help="RDF files and/or YAML task files.")],
+    reason: Annotated[
+        bool, typer.Option("--reason", help="Also check OWL consistency with HermiT (needs Java).")
+    ] = False,
+    fmt: Annotated[str, typer.Option("--format", "-f", help="text or json")] = "text",
+) -> None:
+    """Validate files (merged into one KB with the ontology) against the SHACL shapes.
+
+    Exit 0 when they conform, 1 with one line per violation otherwise, 2 when a file
+    cannot be read or parsed.
+
+    Examples:
+
+      fof validate ontology/workcells/variable_workstation.ttl
+
+      fof validate workcell.ttl tasks/pick_and_place_housing.yaml --format json
+    """
+    if fmt not in ("text", "json"):
+        raise _fail(f"--format must be text or json, got {fmt!r}", EXIT_MALFORMED)
+    kb = _open_kb(files)
+    report = kb.validate()
+    consistency: tuple[bool, str] | None = None
+    if reason:
+        try:
+            consistency = kb.check_consistency()
+        except KBError as exc:
+            raise _fail(str(exc), EXIT_MALFORMED) from None
+    ok = report.conforms and (consistency is None or consistency[0])
+    if fmt == "json":
+        payload: dict[str, Any] = {
+            "conforms": report.conforms,
+            "violations": [
+                {
+                    "focus_node": v.focus_node,
+                    "path": v.path,
+                    "constraint": v.constraint,
+                    "shape": v.shape,
+                    "message": v.message,
+                    "severity": v.severity,
+                    "value": v.value,
+                }
+                for v in report.violations
+            ],
+        }
+        if consistency is not None:
+            payload["owl_consistent"], payload["owl_message"] = consistency
+        out.print_json(json.dumps(payload))
+    else:
+        names = ", ".join(str(f) for f in files)
+        if report.conforms:
+            out.print(f"[green]conforms[/]: {escape(names)} ({len(kb)} triples)")
+        else:
+            out.print(f"[red]{len(report.violations)} violation(s)[/] in {escape(names)}:")
+            for line in report.lines():
+                out.print(f"  {escape(line)}")
+        if consistency is not None:
+            colour = "green" if consistency[0] else "red"
+            out.print(f"[{colour}]OWL[/]: {escape(consistency[1])}")
+    raise typer.Exit(0 if ok else EXIT_INVALID)
+
+
+# ---------------------------------------------------------------------------- query
+
+
+def _cell(kb: KnowledgeBase, value: Any) -> str:
+    if value is None:
+        return ""
+    return (
+        kb.qname(value) if hasattr(value, "n3") and type(value).__name__ == "URIRef" else str(value)
+    )
+
+
+def _json_term(value: Any) -> dict[str, str]:
+    kind = type(value).__name__
+    if kind == "URIRef":
+        return {"type": "uri", "value": str(value)}
+    if kind == "BNode":
+        return {"type": "bnode", "value": str(value)}
+    term: dict[str, str] = {"type": "literal", "value": str(value)}
+    if getattr(value, "language", None):
+        term["xml:lang"] = value.language
+    elif getattr(value, "datatype", None):
+        term["datatype"] = str(value.datatype)
+    return term
+
+
+@app.command()
+def query(
+    sparql: Annotated[
+        str, typer.Argument(help="SPARQL SELECT/ASK text, '@file.rq', or '-' for stdin.")
+    ],
+    kb_files: KbOption = None,
+    fmt: Annotated[str, typer.Option("--format", "-f", help="table, csv or json")] = "table",
+) -> None:
+    """Run a SPARQL query over the ontology, skill library and the given files.
+
+    The ontology's prefixes (fof:, vw:, rdfs:, ...) are declared for you. JSON output
+    follows the SPARQL 1.1 Query Results JSON format.
+
+    Examples:
+
+      fof query "SELECT ?a WHERE { ?a fof:idealizedByDesign vw:HousingDesign }"
+
+      fof query @free_places.rq --kb my_cell.ttl --format csv
+    """
+    if fmt not in ("table", "csv", "json"):
+        raise _fail(f"--format must be table, csv or json, got {fmt!r}", EXIT_MALFORMED)
+    if sparql == "-":
+        sparql = sys.stdin.read()
+    elif sparql.startswith("@"):
+        try:
+            sparql = Path(sparql[1:]).read_text(encoding="utf-8")
+        except OSError as exc:
+            raise _fail(f"cannot read query file {sparql[1:]}: {exc}", EXIT_MALFORMED) from None
+    kb = _open_kb(kb_files)
+    try:
+        result = kb.query(sparql)
+    except KBQueryError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED) from None
+    if result.boolean is not None:
+        if fmt == "json":
+            out.print_json(json.dumps({"head": {}, "boolean": result.boolean}))
+        else:
+            out.print("true" if result.boolean else "false")
+        return
+    if fmt == "json":
+        bindings = [
+            {
+                var: _json_term(val)
+                for var, val in zip(result.variables, row, strict=True)
+                if val is not None
+            }
+            for row in result.rows
+        ]
+        out.print_json(
+            json.dumps(
+                {"head": {"vars": list(result.variables)}, "results": {"bindings": bindings}}
+            )
+        )
+    elif fmt == "csv":
+        buffer = io.StringIO()
+        writer = csv.writer(buffer, lineterminator="\n")
+        writer.writerow(result.variables)
+        for row in result.rows:
+            writer.writerow(["" if v is None else str(v) for v in row])
+        sys.stdout.write(buffer.getvalue())
+    else:
+        table = Table(*result.variables, show_lines=False)
+        for row in result.rows:
+            table.add_row(*(escape(_cell(kb, v)) for v in row))
+        out.print(table)
+        out.print(f"{len(result)} row(s)")
+
+
+# ---------------------------------------------------------------------------- pose
+
+
+@app.command()
+def pose(
+    entity: Annotated[str, typer.Argument(help="IRI or prefixed name, e.g. vw:housing_1.")],
+    kb_files: KbOption = None,
+    relative_to: Annotated[
+        str | None, typer.Option("--relative-to", "-r", help="Express the pose in this frame.")
+    ] = None,
+    fmt: Annotated[str, typer.Option("--format", "-f", help="text or json")] = "text",
+) -> None:
+    """Pose of an entity in the world (or relative to another frame).
+
+    JSON output is {"position": [x, y, z], "quaternion": [x, y, z, w]}.
+
+    Examples:
+
+      fof pose vw:housing_1
+
+      fof pose vw:housing_1 --relative-to vw:robot --format json
+    """
+    if fmt not in ("text", "json"):
+        raise _fail(f"--format must be text or json, got {fmt!r}", EXIT_MALFORMED)
+    kb = _open_kb(kb_files)
+    target = _iri(kb, entity)
+    try:
+        result: Pose = (
+            kb.relative_pose(target, _iri(kb, relative_to))
+            if relative_to
+            else kb.world_pose(target)
+        )
+    except KBError as exc:
+        raise _fail(str(exc), EXIT_INVALID) from None
+    if fmt == "json":
+        out.print_json(json.dumps(result.to_dict()))
+    else:
+        frame = relative_to or "fof:world"
+        p = " ".join(f"{v: .6f}" for v in result.position)
+        q = " ".join(f"{v: .6f}" for v in result.quaternion)
+        out.print(f"{escape(kb.qname(target))} in {escape(frame)}")
+        out.print(f"  position   [m]      {p}")
+        out.print(f"  quaternion [xyzw]   {q}")
+
+
+# ---------------------------------------------------------------------------- frames
+
+
+def _frame_tree(kb: KnowledgeBase) -> Tree:
+    root = kb.frame_tree()
+
+    def label(node: Any) -> str:
+        kind = f" [dim]({escape(kb.qname(node.kind))})[/]" if node.kind is not None else ""
+        if node.local is None:
+            return f"[bold]{escape(kb.qname(node.iri))}[/]{kind}"
+        world = kb.world_pose(node.iri).position
+        xyz = ", ".join(f"{v:.3f}" for v in world)
+        return f"{escape(kb.qname(node.iri))}{kind}  [cyan]world xyz = ({xyz})[/]"
+
+    def add(tree: Tree, node: Any) -> None:
+        for child in node.children:
+            add(tree.add(label(child)), child)
+
+    tree = Tree(label(root))
+    add(tree, root)
+    return tree
+
+
+@app.command()
+def frames(kb_files: KbOption = None) -> None:
+    """Print the frame tree (spatialParent hierarchy) with world positions.
+
+    Example:
+
+      fof frames --kb ontology/workcells/variable_workstation.ttl
+    """
+    kb = _open_kb(kb_files)
+    try:
+        out.print(_frame_tree(kb))
+    except KBError as exc:
+        raise _fail(str(exc), EXIT_INVALID) from None
+
+
+# ---------------------------------------------------------------------------- skills
+
+
+def _registry(skill_dirs: list[Path] | None) -> SkillRegistry:
+    try:
+        return SkillRegistry.discover(skill_dirs or [])
+    except PluginError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED) from None
+
+
+def _skills_table(registry: SkillRegistry) -> Table:
+    table = Table("skill", "label", "parameters (type, default)", "outputs", title="Skill library")
+    for declaration in registry:
+        params = "\n".join(
+            f"{p.name}: {p.type}"
+            + ("" if p.required else f" = {p.default}" if p.default is not None else " (optional)")
+            for p in declaration.parameters
+        )
+        outputs = "\n".join(f"{o.name}: {o.type}" for o in declaration.outputs)
+        table.add_row(declaration.name, declaration.label, escape(params), escape(outputs))
+    return table
+
+
+@app.command()
+def skills(
+    name: Annotated[str | None, typer.Argument(help="Show one skill in detail.")] = None,
+    skill_dir: Annotated[
+        list[Path] | None,
+        typer.Option("--skill-dir", help="Extra skill library directory (repeatable)."),
+    ] = None,
+) -> None:
+    """List the skill library (shipped skills/, $FOF_SKILL_PATH, --skill-dir, entry points).
+
+    Examples:
+
+      fof skills
+
+      fof skills pick
+    """
+    registry = _registry(skill_dir)
+    if name is None:
+        out.print(_skills_table(registry))
+        return
+    try:
+        declaration = registry.get(name)
+    except KeyError as exc:
+        raise _fail(exc.args[0], EXIT_INVALID) from None
+    out.print(f"[bold]{declaration.name}[/] — {escape(declaration.label)} ({declaration.kb_class})")
+    out.print(escape(declaration.comment))
+    out.print(f"defined in {escape(registry.origin(name))}")
+    table = Table("parameter", "type", "required", "default", "description")
+    for p in declaration.parameters:
+        table.add_row(
+            p.name,
+            p.type,
+            "yes" if p.required else "no",
+            "" if p.default is None else str(p.default),
+            escape(p.comment),
+        )
+    out.print(table)
+    for o in declaration.outputs:
+        out.print(f"output {o.name}: {o.type} — {escape(o.label)}")
+
+
+# ---------------------------------------------------------------------------- tasks
+
+
+def _load_task_or_exit(path: Path) -> Any:
+    try:
+        return load_task(path)
+    except TaskFileError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED if exc.malformed else EXIT_INVALID) from None
+    except PluginError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED) from None
+
+
+@task_app.command("show")
+def task_show(
+    file: Annotated[Path, typer.Argument(help="Task file (.yaml/.yml or RDF).")],
+) -> None:
+    """Show a task's steps and check them against the skill library and its workcell.
+
+    Example:
+
+      fof task show tasks/pick_and_place_housing.yaml
+    """
+    spec = _load_task_or_exit(file)
+    try:
+        check_task(spec, file)
+    except TaskFileError as exc:
+        raise _fail(str(exc), EXIT_INVALID) from None
+    except KBParseError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED) from None
+    out.print(
+        f"[bold]task {escape(spec.name)}[/]" + (f" — {escape(spec.label)}" if spec.label else "")
+    )
+    if spec.comment:
+        out.print(escape(spec.comment))
+    out.print(f"workcell: {escape(spec.workcell or '(none)')}")
+    prefixes = {**default_prefixes(), **spec.prefixes}
+    table = Table("#", "skill", "label", "parameters")
+    for i, step in enumerate(spec.steps):
+        params = "\n".join(
+            f"{k} = {compact_iri(v, prefixes) if isinstance(v, Ref) else v}"
+            for k, v in sorted(step.params.items())
+        )
+        table.add_row(str(i), step.skill, escape(step.label or ""), escape(params))
+    out.print(table)
+
+
+@task_app.command("convert")
+def task_convert(
+    source: Annotated[Path, typer.Argument(help="Input task file (.yaml/.yml or .ttl/...).")],
+    target: Annotated[Path, typer.Argument(help="Output file; its extension picks the form.")],
+) -> None:
+    """Convert a task between YAML and TTL (by extension); the output is written atomically.
+
+    Relative workcell paths are rewritten so they still point at the same file.
+
+    Examples:
+
+      fof task convert tasks/pick_and_place_housing.yaml /tmp/pick.ttl
+
+      fof task convert /tmp/pick.ttl /tmp/pick.yaml
+    """
+    spec = _load_task_or_exit(source)
+    spec = rebase_workcell(spec, source, target)
+    try:
+        save_task(spec, target)
+    except (OSError, KBError) as exc:
+        raise _fail(f"cannot write {target}: {exc}", EXIT_INVALID) from None
+    out.print(f"wrote {escape(str(target))} ({len(spec.steps)} steps)")
+
+
+# ---------------------------------------------------------------------------- example
+
+
+@app.command()
+def example(
+    workcell: Annotated[
+        Path | None, typer.Option("--workcell", "-w", help="Workcell TTL (default: shipped).")
+    ] = None,
+) -> None:
+    """The main job on the example workcell: validate it, print its frame tree and skills.
+
+    Example:
+
+      fof example
+    """
+    path = workcell or example_workcell()
+    kb = _open_kb([path])
+    report = kb.validate()
+    if report.conforms:
+        out.print(
+            f"[green]✔ {escape(str(path))} conforms to the SHACL shapes[/] ({len(kb)} triples)"
+        )
+    else:
+        out.print(f"[red]✘ {escape(str(path))}: {len(report.violations)} violation(s)[/]")
+        for line in report.lines():
+            out.print(f"  {escape(line)}")
+    out.print(_frame_tree(kb))
+    out.print(_skills_table(kb.skill_registry))
+    raise typer.Exit(0 if report.conforms else EXIT_INVALID)
+
+
+def _version(value: bool) -> None:
+    if value:
+        out.print(f"fof_framework {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    version: Annotated[
+        bool, typer.Option("--version", callback=_version, is_eager=True, help="Show the version.")
+    ] = False,
+) -> None:
+    """fof_framework command line."""
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()
+
+
+if __name__ == "__main__":
+    main()
+
+
+__all__ = ["FOF", "app", "main"]

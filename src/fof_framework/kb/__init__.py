@@ -1,0 +1,65 @@
+"""The knowledge base: the only place in fof_framework that speaks RDF (thesis 8.1.4).
+
+Examples:
+    >>> from fof_framework.kb import KnowledgeBase
+    >>> from fof_framework.resources import example_workcell
+    >>> kb = KnowledgeBase()
+    >>> kb.load(example_workcell())
+    >>> [kb.qname(p) for p in kb.free_places("vw:housing_storage")]
+    ['vw:hs_place_3', 'vw:hs_place_5']
+"""
+
+from .backend import Backend, MemoryBackend, available_backends, create_backend, register_backend
+from .errors import (
+    CyclicFrameError,
+    DanglingParentError,
+    FrameError,
+    KBError,
+    KBParseError,
+    KBQueryError,
+    ReasonerUnavailableError,
+    SkillError,
+    UnknownEntityError,
+    UnknownPrefixError,
+    WorldStateError,
+)
+from .knowledge_base import (
+    FrameNode,
+    Grasp,
+    KnowledgeBase,
+    QueryResult,
+    StoredArtifact,
+    atomic_write_text,
+    guess_format,
+)
+from .namespaces import CORA, FOF, PREFIXES, VW
+
+__all__ = [
+    "CORA",
+    "FOF",
+    "PREFIXES",
+    "VW",
+    "Backend",
+    "CyclicFrameError",
+    "DanglingParentError",
+    "FrameError",
+    "FrameNode",
+    "Grasp",
+    "KBError",
+    "KBParseError",
+    "KBQueryError",
+    "KnowledgeBase",
+    "MemoryBackend",
+    "QueryResult",
+    "ReasonerUnavailableError",
+    "SkillError",
+    "StoredArtifact",
+    "UnknownEntityError",
+    "UnknownPrefixError",
+    "WorldStateError",
+    "atomic_write_text",
+    "available_backends",
+    "create_backend",
+    "guess_format",
+    "register_backend",
+]

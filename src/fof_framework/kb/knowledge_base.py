@@ -1,0 +1,951 @@
+"""The knowledge base: ontology, world model, skill library and tasks (thesis 8.1.4).
+
+:class:`KnowledgeBase` is the only entry point other modules use to read or change the
+world. It owns a store :mod:`backend <fof_framework.kb.backend>`, resolves frames through
+``fof:spatialParent`` chains, runs named queries with bound variables, applies world-state
+updates as small all-or-nothing changes, and validates against the SHACL shapes.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import tempfile
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from rdflib import BNode, Graph, Literal, URIRef
+from rdflib.query import Result
+from rdflib.term import Node
+
+from ..geometry import Pose
+from ..resources import ontology_dir, ontology_file
+from . import queries
+from .backend import Backend, Pattern, Triple, create_backend
+from .errors import (
+    CyclicFrameError,
+    DanglingParentError,
+    FrameError,
+    KBError,
+    KBParseError,
+    KBQueryError,
+    UnknownEntityError,
+    UnknownPrefixError,
+    WorldStateError,
+)
+from .namespaces import FOF, OWL, PREFIXES, RDF, RDFS
+from .serializer import serializer_format
+from .sparql_eval import install as _install_bgp_ordering
+
+_install_bgp_ordering()
+
+_FORMATS = {
+    ".ttl": "turtle",
+    ".turtle": "turtle",
+    ".nt": "nt",
+    ".n3": "n3",
+    ".rdf": "xml",
+    ".owl": "xml",
+    ".xml": "xml",
+    ".jsonld": "json-ld",
+    ".json": "json-ld",
+    ".trig": "trig",
+    ".nq": "nquads",
+}
+_TRANSFORM_KEYS = (FOF.x, FOF.y, FOF.z, FOF.qx, FOF.qy, FOF.qz, FOF.qw)
+_MAX_CHAIN = 10_000
+
+
+def guess_format(path: str | Path) -> str:
+    """rdflib format name from a file extension; Turtle when unknown."""
+    return _FORMATS.get(Path(path).suffix.lower(), "turtle")
+
+
+@dataclass(frozen=True)
+class QueryResult:
+    """Rows of a SELECT (``variables`` + ``rows``) or the answer of an ASK (``boolean``)."""
+
+    variables: tuple[str, ...]
+    rows: tuple[tuple[Node | None, ...], ...]
+    boolean: bool | None = None
+
+    def __iter__(self) -> Iterator[dict[str, Node | None]]:
+        return (dict(zip(self.variables, row, strict=True)) for row in self.rows)
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def column(self, variable: str) -> list[Node | None]:
+        """All values of one variable."""
+        i = self.variables.index(variable)
+        return [row[i] for row in self.rows]
+
+
+@dataclass(frozen=True)
+class StoredArtifact:
+    """An artifact with the place and storage it occupies (``None`` when not stored)."""
+
+    artifact: URIRef
+    place: URIRef | None
+    storage: URIRef | None
+    place_index: int | None
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """One grasp of a design: TCP pose, opening and paths, all relative to the object."""
+
+    iri: URIRef
+    pose: Pose
+    width: float | None
+    approach: tuple[Pose, ...]
+    departure: tuple[Pose, ...]
+
+
+@dataclass(frozen=True)
+class FrameNode:
+    """An entity of the frame tree with its local pose and children."""
+
+    iri: URIRef
+    label: str | None
+    kind: URIRef | None
+    local: Pose | None
+    children: tuple[FrameNode, ...]
+
+
+def _to_node(value: Any) -> Node:
+    """A bound-variable value as an RDF term: IRIs must already be URIRefs."""
+    if isinstance(value, Node):
+        return value
+    if isinstance(value, bool | int | float | str):
+        return Literal(value)
+    raise KBQueryError(f"cannot bind a value of type {type(value).__name__}: {value!r}")
+
+
+def _python(node: Node | None) -> Any:
+    return node.toPython() if isinstance(node, Literal) else node
+
+
+class KnowledgeBase:
+    """RDF knowledge base with frames, named queries, world-state updates and validation.
+
+    Args:
+        backend: name of a registered store backend (``"memory"`` by default) or a
+            :class:`~fof_framework.kb.backend.Backend` instance.
+        ontology: load the fof TBox (``fof.ttl`` and the CORA alignment).
+        skills: export a skill library into the KB (``True``: the default registry;
+            or a :class:`~fof_framework.skill.SkillRegistry`; ``False``: none).
+        backend_options: passed to the backend factory.
+
+    Examples:
+        >>> from fof_framework.resources import example_workcell
+        >>> kb = KnowledgeBase()
+        >>> kb.load(example_workcell())
+        >>> kb.world_pose("vw:table").position.round(3).tolist()
+        [0.0, 0.0, 0.375]
+    """
+
+    def __init__(
+        self,
+        backend: str | Backend = "memory",
+        *,
+        ontology: bool = True,
+        skills: Any = True,
+        **backend_options: Any,
+    ) -> None:
+        self.backend: Backend = (
+            create_backend(backend, **backend_options) if isinstance(backend, str) else backend
+        )
+        self._builtin = Graph()  # TBox + exported skill library: not written by save()
+        self._prefixes: dict[str, str] = {p: str(ns) for p, ns in PREFIXES.items()}
+        self._world_cache: dict[URIRef, Pose] = {}
+        self._local_cache: dict[URIRef, tuple[URIRef, Pose]] = {}
+        self.sources: list[str] = []
+        self._skill_registry: Any = None
+        if ontology:
+            self._load_builtin(ontology_file())
+            for path in sorted((ontology_dir() / "alignment").glob("*.ttl")):
+                self._load_builtin(path)
+        if skills is not False:
+            from ..skill import SkillRegistry
+
+            registry = SkillRegistry.default() if skills is True else skills
+            self.export_skill_library(registry)
+
+    # ------------------------------------------------------------------ files
+
+    def _parse(self, source: str | Path, fmt: str | None, data: str | None = None) -> Graph:
+        graph = Graph()
+        name = str(source)
+        try:
+            if data is not None:
+                graph.parse(data=data, format=fmt or "turtle")
+            else:
+                path = Path(source)
+                if not path.is_file():
+                    raise KBParseError(name, "no such file")
+                graph.parse(path, format=fmt or guess_format(path))
+        except KBParseError:
+            raise
+        except SyntaxError as exc:  # rdflib's BadSyntax; .lines is 0-based
+            line = getattr(exc, "lines", None)
+            reason = getattr(exc, "_why", None) or str(exc)
+            line = None if line is None else line + 1
+            raise KBParseError(name, f"malformed RDF: {reason}", line) from None
+        except Exception as exc:  # rdflib's parsers raise many unrelated exception types
+            line = getattr(exc, "lineno", None) or getattr(exc, "line", None)
+            raise KBParseError(name, f"malformed RDF: {type(exc).__name__}: {exc}", line) from exc
+        return graph
+
+    def _load_builtin(self, path: Path) -> None:
+        graph = self._parse(path, None)
+        self._merge(graph)
+        for triple in graph:
+            self._builtin.add(triple)
+
+    def _merge(self, graph: Graph) -> None:
+        for prefix, namespace in graph.namespaces():
+            if prefix and prefix not in self._prefixes:
+                self._prefixes[prefix] = str(namespace)
+        self.backend.apply(add=iter(graph))
+        self._invalidate()
+
+    def load(self, source: str | Path, *, format: str | None = None) -> None:
+        """Parse a file (any rdflib format, by extension) and merge it into the KB.
+
+        The file is parsed completely before anything is added, so a malformed file
+        leaves the KB unchanged.
+
+        Raises:
+            KBParseError: unreadable or malformed input; names the file and line.
+        """
+        graph = self._parse(source, format)
+        self._merge(graph)
+        self.sources.append(str(source))
+
+    def load_data(self, data: str, *, format: str = "turtle", name: str = "<string>") -> None:
+        """Parse RDF text and merge it (see :meth:`load`)."""
+        self._merge(self._parse(name, format, data))
+
+    def abox(self, *, include_builtin: bool = False) -> Graph:
+        """The KB's content as a graph; without the TBox and skill library by default."""
+        graph = self.backend.snapshot()
+        if not include_builtin:
+            for triple in self._builtin:
+                graph.remove(triple)
+        for prefix, namespace in self._prefixes.items():
+            graph.bind(prefix, namespace, override=True)
+        return graph
+
+    def save(
+        self, path: str | Path, *, format: str | None = None, include_builtin: bool = False
+    ) -> None:
+        """Write the KB atomically: a temporary file next to ``path`` is renamed over it.
+
+        A crash mid-save leaves either the old file or the new one, never a truncated one.
+        """
+        target = Path(path)
+        text = self.abox(include_builtin=include_builtin).serialize(
+            format=serializer_format(format or guess_format(target))
+        )
+        atomic_write_text(target, text)
+
+    # ------------------------------------------------------------------ IRIs
+
+    @property
+    def prefixes(self) -> dict[str, str]:
+        """Prefix → namespace map accepted by :meth:`iri`."""
+        return dict(self._prefixes)
+
+    def iri(self, name: str | URIRef) -> URIRef:
+        """Resolve a full IRI (``<...>`` or ``scheme:...``) or a prefixed name (``vw:table``).
+
+        Raises:
+            UnknownPrefixError: a prefixed name with an unknown prefix.
+        """
+        if isinstance(name, URIRef):
+            return name
+        text = str(name).strip()
+        if text.startswith("<") and text.endswith(">"):
+            return URIRef(text[1:-1])
+        prefix, sep, local = text.partition(":")
+        if not sep:
+            raise UnknownPrefixError(
+                f"{text!r} is neither a full IRI nor a prefixed name (prefix:local)"
+            )
+        if prefix in self._prefixes:
+            return URIRef(self._prefixes[prefix] + local)
+        if local.startswith("//") or prefix in ("urn", "http", "https", "file", "tag"):
+            return URIRef(text)
+        raise UnknownPrefixError(
+            f"unknown prefix {prefix!r} in {text!r}; known prefixes: "
+            f"{', '.join(sorted(self._prefixes))}"
+        )
+
+    def qname(self, node: Node | None) -> str:
+        """Shortest prefixed name of an IRI (the IRI itself when no prefix fits)."""
+        if node is None:
+            return ""
+        if not isinstance(node, URIRef):
+            return str(node)
+        text = str(node)
+        best = ""
+        best_prefix = ""
+        for prefix, namespace in self._prefixes.items():
+            if text.startswith(namespace) and len(namespace) > len(best):
+                local = text[len(namespace) :]
+                if local and all(c.isalnum() or c in "_-." for c in local):
+                    best, best_prefix = namespace, prefix
+        return f"{best_prefix}:{text[len(best) :]}" if best else text
+
+    def label(self, entity: Node) -> str | None:
+        """``rdfs:label`` of an entity, if any."""
+        value = self.backend.value(entity, RDFS.label)
+        return None if value is None else str(value)
+
+    def exists(self, entity: str | URIRef) -> bool:
+        """Whether any triple has the entity as subject."""
+        iri = self.iri(entity)
+        return any(True for _ in self.backend.triples((iri, None, None)))
+
+    def is_instance(self, entity: str | URIRef, cls: str | URIRef) -> bool:
+        """Whether ``entity`` is an instance of ``cls`` or of one of its subclasses."""
+        result = self.backend.query(
+            queries.prepared("instance_of"), {"entity": self.iri(entity), "class": self.iri(cls)}
+        )
+        return bool(result.askAnswer)
+
+    def types(self, entity: str | URIRef) -> list[URIRef]:
+        """Asserted ``rdf:type`` classes of an entity."""
+        return [
+            o
+            for _, _, o in self.backend.triples((self.iri(entity), RDF.type, None))
+            if isinstance(o, URIRef)
+        ]
+
+    # ------------------------------------------------------------------ SPARQL
+
+    def query(self, sparql: str, **bindings: Any) -> QueryResult:
+        """Run a SPARQL SELECT/ASK with pre-bound variables.
+
+        Bindings are RDF terms (``URIRef`` for IRIs; Python scalars become literals) and
+        are never pasted into the query text. The KB's prefixes are declared for you.
+
+        Examples:
+            >>> kb = KnowledgeBase(skills=False)
+            >>> kb.query("ASK { ?c rdfs:subClassOf fof:SpatialThing }", c=FOF.Artifact).boolean
+            True
+
+        Raises:
+            KBQueryError: a syntax error or an evaluation failure.
+        """
+        header = "\n".join(
+            f"PREFIX {p}: <{ns}>"
+            for p, ns in self._prefixes.items()
+            if f"{p}:" in sparql and f"PREFIX {p}:" not in sparql
+        )
+        try:
+            result = self.backend.query(
+                f"{header}\n{sparql}", {k: _to_node(v) for k, v in bindings.items()}
+            )
+        except KBError:
+            raise
+        except Exception as exc:
+            raise KBQueryError(f"SPARQL error: {exc}") from exc
+        return self._wrap(result)
+
+    def named_query(self, name: str, *, native: bool = True, **bindings: Any) -> QueryResult:
+        """Run one of :data:`~fof_framework.kb.queries.NAMED_QUERIES` with bound variables.
+
+        Args:
+            native: let the backend answer from its indexes when it has a fast path for
+                this query (same rows, same order); ``False`` forces the SPARQL text.
+        """
+        if name not in queries.NAMED_QUERIES:
+            raise KBQueryError(
+                f"unknown named query {name!r}; known: {', '.join(sorted(queries.NAMED_QUERIES))}"
+            )
+        nodes = {k: _to_node(v) for k, v in bindings.items()}
+        if native:
+            fast = self.backend.named_query(name, nodes)
+            if fast is not None:
+                return QueryResult(fast[0], tuple(fast[1]))
+        return self._wrap(self.backend.query(queries.prepared(name), nodes))
+
+    @staticmethod
+    def _wrap(result: Result) -> QueryResult:
+        if result.type == "ASK":
+            return QueryResult((), (), bool(result.askAnswer))
+        if result.type != "SELECT":
+            raise KBQueryError(f"only SELECT and ASK queries are supported, got {result.type}")
+        variables = tuple(str(v) for v in (result.vars or ()))
+        rows = tuple(tuple(row) for row in result)  # type: ignore[arg-type]
+        return QueryResult(variables, rows)
+
+    # ------------------------------------------------------------------ named queries
+
+    def artifacts_of_design(
+        self, design: str | URIRef, storage: str | URIRef | None = None
+    ) -> list[StoredArtifact]:
+        """Artifacts of a design, optionally only those stored in ``storage``, in place order."""
+        design_iri = self._require(design, FOF.Design)
+        if storage is None:
+            rows = self.named_query("artifacts_of_design", design=design_iri)
+            return [
+                StoredArtifact(r["artifact"], r["place"], r["storage"], _python(r["index"]))
+                for r in rows  # type: ignore[arg-type]
+            ]
+        storage_iri = self._require(storage, FOF.StorageDevice)
+        rows = self.named_query(
+            "artifacts_of_design_in_storage", design=design_iri, storage=storage_iri
+        )
+        return [
+            StoredArtifact(r["artifact"], r["place"], storage_iri, _python(r["index"]))  # type: ignore[arg-type]
+            for r in rows
+        ]
+
+    def free_places(self, storage: str | URIRef) -> list[URIRef]:
+        """Places of a storage without an occupation, in place order."""
+        rows = self.named_query("free_places", storage=self._require(storage, FOF.StorageDevice))
+        return [r["place"] for r in rows]  # type: ignore[misc]
+
+    def next_artifact(
+        self, design: str | URIRef, storage: str | URIRef | None = None
+    ) -> StoredArtifact | None:
+        """The stored artifact of a design on the lowest-index place (``None`` if none)."""
+        design_iri = self._require(design, FOF.Design)
+        if storage is None:
+            rows = list(self.named_query("next_artifact", design=design_iri))
+        else:
+            storage_iri = self._require(storage, FOF.StorageDevice)
+            rows = [
+                {**r, "storage": storage_iri}
+                for r in self.named_query(
+                    "next_artifact_in_storage", design=design_iri, storage=storage_iri
+                )
+            ]
+        if not rows:
+            return None
+        r = rows[0]
+        return StoredArtifact(r["artifact"], r["place"], r["storage"], _python(r["index"]))  # type: ignore[arg-type]
+
+    def grasp_set(self, design: str | URIRef) -> list[Grasp]:
+        """Grasps of a design with approach and departure paths (relative to the object)."""
+        design_iri = self._require(design, FOF.Design)
+        grasps: dict[URIRef, dict[str, Any]] = {}
+        for row in self.named_query("grasp_set", design=design_iri):
+            grasp = row["grasp"]
+            entry = grasps.setdefault(
+                grasp, {"width": row["width"], "approach": {}, "departure": {}}
+            )  # type: ignore[index]
+            if row["waypoint"] is not None:
+                kind = "approach" if row["pathKind"] == FOF.approachPath else "departure"
+                entry[kind][int(row["seq"].toPython())] = row["waypoint"]  # type: ignore[union-attr]
+        result = []
+        for grasp, entry in grasps.items():
+            pose = self._transform_of(grasp, FOF.transform)
+            result.append(
+                Grasp(
+                    iri=grasp,
+                    pose=pose,
+                    width=None if entry["width"] is None else float(entry["width"]),
+                    approach=tuple(
+                        self._transform_of(w, FOF.transform)
+                        for _, w in sorted(entry["approach"].items())
+                    ),
+                    departure=tuple(
+                        self._transform_of(w, FOF.transform)
+                        for _, w in sorted(entry["departure"].items())
+                    ),
+                )
+            )
+        return result
+
+    def _require(self, entity: str | URIRef, cls: URIRef) -> URIRef:
+        iri = self.iri(entity)
+        if not self.is_instance(iri, cls):
+            raise UnknownEntityError(f"{self.qname(iri)} is not a {self.qname(cls)} in the KB")
+        return iri
+
+    # ------------------------------------------------------------------ frames
+
+    def _invalidate(self) -> None:
+        self._world_cache.clear()
+        self._local_cache.clear()
+
+    def _read_transform(self, node: Node, owner: Node) -> Pose:
+        values = []
+        for key in _TRANSFORM_KEYS:
+            value = self.backend.value(node, key)
+            if value is None:
+                raise FrameError(f"{self.qname(owner)}: transform lacks {self.qname(key)}")
+            try:
+                values.append(float(value))  # type: ignore[arg-type]
+            except (TypeError, ValueError):
+                raise FrameError(
+                    f"{self.qname(owner)}: transform {self.qname(key)} = {value!r} is not a number"
+                ) from None
+        try:
+            return Pose.from_xyz_quat(values[:3], values[3:])
+        except ValueError as exc:
+            raise FrameError(f"{self.qname(owner)}: invalid transform: {exc}") from exc
+
+    def _transform_of(self, entity: Node, predicate: URIRef) -> Pose:
+        node = self.backend.value(entity, predicate)
+        if node is None:
+            raise FrameError(f"{self.qname(entity)} has no {self.qname(predicate)}")
+        return self._read_transform(node, entity)
+
+    def local_pose(self, entity: str | URIRef) -> tuple[URIRef, Pose]:
+        """``(spatial parent, pose relative to it)`` of an entity."""
+        iri = self.iri(entity)
+        cached = self._local_cache.get(iri)
+        if cached is not None:
+            return cached
+        parent = self.backend.value(iri, FOF.spatialParent)
+        if parent is None:
+            if not self.exists(iri):
+                raise UnknownEntityError(f"{self.qname(iri)} is not in the knowledge base")
+            raise FrameError(f"{self.qname(iri)} has no fof:spatialParent")
+        if not isinstance(parent, URIRef):
+            raise FrameError(f"{self.qname(iri)}: spatial parent must be an IRI, got {parent!r}")
+        entry = (parent, self._transform_of(iri, FOF.transform))
+        self._local_cache[iri] = entry
+        return entry
+
+    def world_pose(self, entity: str | URIRef) -> Pose:
+        """Pose of an entity in the world frame, through its ``spatialParent`` chain.
+
+        Results are cached until the next write.
+
+        Raises:
+            CyclicFrameError: the chain loops (the message lists it).
+            DanglingParentError: the chain ends at an entity that is not in the KB or
+                has no parent and is not ``fof:world``.
+        """
+        iri = self.iri(entity)
+        cached = self._world_cache.get(iri)
+        if cached is not None:
+            return cached
+        chain: list[URIRef] = []
+        seen: set[URIRef] = set()
+        node = iri
+        pose_in_world: Pose | None = None
+        while node != FOF.world:
+            hit = self._world_cache.get(node)
+            if hit is not None:
+                pose_in_world = hit
+                break
+            if node in seen:
+                cycle = [*chain[chain.index(node) :], node]
+                raise CyclicFrameError([self.qname(n) for n in cycle])
+            if len(chain) > _MAX_CHAIN:
+                raise FrameError(f"{self.qname(iri)}: spatialParent chain longer than {_MAX_CHAIN}")
+            seen.add(node)
+            chain.append(node)
+            if node != iri and self.backend.value(node, FOF.spatialParent) is None:
+                child = chain[-2]
+                reason = (
+                    "is not in the knowledge base"
+                    if not self.exists(node)
+                    else "has no spatial parent and is not fof:world"
+                )
+                raise DanglingParentError(self.qname(child), self.qname(node), reason)
+            node = self.local_pose(node)[0]
+        if pose_in_world is None:
+            pose_in_world = Pose.identity()
+            self._world_cache[FOF.world] = pose_in_world
+        # Compose from the root down and cache every prefix of the chain.
+        for member in reversed(chain):
+            pose_in_world = pose_in_world @ self.local_pose(member)[1]
+            self._world_cache[member] = pose_in_world
+        return self._world_cache[iri] if chain else pose_in_world
+
+    def relative_pose(self, entity: str | URIRef, relative_to: str | URIRef) -> Pose:
+        """Pose of ``entity`` expressed in the frame of ``relative_to``."""
+        return self.world_pose(relative_to).inverse() @ self.world_pose(entity)
+
+    def set_pose(self, entity: str | URIRef, parent: str | URIRef, pose: Pose) -> None:
+        """Give an entity a new spatial parent and a pose relative to it.
+
+        Moving a stored artifact off its place ends its occupation.
+
+        Raises:
+            UnknownEntityError: the entity or the parent is not in the KB.
+            CyclicFrameError: the parent is the entity or one of its descendants.
+        """
+        iri, parent_iri = self.iri(entity), self.iri(parent)
+        self._check_new_parent(iri, parent_iri)
+        remove: list[Pattern] = self._pose_removal(iri)
+        occupation = self.backend.value(iri, FOF.causes)
+        if occupation is not None and self.backend.value(occupation, FOF.ofPlace) != parent_iri:
+            remove += self._occupation_removal(iri)
+        self.backend.apply(remove=remove, add=self._pose_triples(iri, parent_iri, pose))
+        self._invalidate()
+
+    def _check_new_parent(self, iri: URIRef, parent_iri: URIRef) -> None:
+        if not self.exists(iri):
+            raise UnknownEntityError(f"{self.qname(iri)} is not in the knowledge base")
+        if parent_iri != FOF.world and not self.exists(parent_iri):
+            raise UnknownEntityError(
+                f"spatial parent {self.qname(parent_iri)} of {self.qname(iri)} is not in the KB"
+            )
+        node: Node | None = parent_iri
+        steps = 0
+        while node is not None and node != FOF.world and steps <= _MAX_CHAIN:
+            if node == iri:
+                raise CyclicFrameError(
+                    [self.qname(iri), self.qname(parent_iri), "...", self.qname(iri)]
+                )
+            node = self.backend.value(node, FOF.spatialParent)
+            steps += 1
+
+    def _pose_removal(self, iri: URIRef) -> list[Pattern]:
+        remove: list[Pattern] = [(iri, FOF.spatialParent, None), (iri, FOF.transform, None)]
+        old = self.backend.value(iri, FOF.transform)
+        if isinstance(old, BNode | URIRef):
+            remove.append((old, None, None))
+        return remove
+
+    def _occupation_removal(self, iri: URIRef) -> list[Pattern]:
+        occupation = self.backend.value(iri, FOF.causes)
+        if occupation is None:
+            return []
+        return [(iri, FOF.causes, None), (occupation, None, None), (None, None, occupation)]
+
+    @staticmethod
+    def _pose_triples(iri: URIRef, parent: URIRef, pose: Pose) -> list[Triple]:
+        node = BNode()
+        triples: list[Triple] = [
+            (iri, FOF.spatialParent, parent),
+            (iri, FOF.transform, node),
+            (node, RDF.type, FOF.Transform),
+        ]
+        values = [*pose.position.tolist(), *pose.quaternion.tolist()]
+        triples += [
+            (node, key, Literal(float(v))) for key, v in zip(_TRANSFORM_KEYS, values, strict=True)
+        ]
+        return triples
+
+    def frame_tree(self, root: str | URIRef = FOF.world) -> FrameNode:
+        """The spatialParent tree below ``root`` (children sorted by IRI)."""
+        children: dict[Node, list[URIRef]] = {}
+        for child, _, parent in self.backend.triples((None, FOF.spatialParent, None)):
+            children.setdefault(parent, []).append(child)  # type: ignore[arg-type]
+
+        def build(node: URIRef, seen: frozenset[URIRef]) -> FrameNode:
+            if node in seen:
+                raise CyclicFrameError([self.qname(n) for n in seen] + [self.qname(node)])
+            local = None if node == FOF.world else self.local_pose(node)[1]
+            kinds = self.types(node)
+            kind = sorted(kinds, key=str)[0] if kinds else None
+            kids = tuple(build(c, seen | {node}) for c in sorted(children.get(node, []), key=str))
+            return FrameNode(node, self.label(node), kind, local, kids)
+
+        return build(self.iri(root), frozenset())
+
+    # ------------------------------------------------------------------ world state
+
+    def attach_to_gripper(
+        self, artifact: str | URIRef, gripper: str | URIRef, grasp: Pose | None = None
+    ) -> None:
+        """The gripper takes an artifact: its occupation ends, the gripper becomes its parent.
+
+        Args:
+            grasp: TCP pose relative to the object (a grasp of its design). The artifact's
+                pose relative to the gripper is then ``tcp @ grasp⁻¹``. When omitted the
+                artifact keeps its current world pose.
+        """
+        artifact_iri = self._require(artifact, FOF.Artifact)
+        gripper_iri = self._require(gripper, FOF.Tool)
+        if self.backend.value(artifact_iri, FOF.spatialParent) == gripper_iri:
+            raise WorldStateError(
+                f"{self.qname(artifact_iri)} is already held by {self.qname(gripper_iri)}"
+            )
+        held = [
+            s
+            for s, _, _ in self.backend.triples((None, FOF.spatialParent, gripper_iri))
+            if self.is_instance(s, FOF.Artifact)
+        ]
+        if held:
+            raise WorldStateError(
+                f"{self.qname(gripper_iri)} already holds {self.qname(held[0])}; place it first"
+            )
+        if grasp is None:
+            relative = self.relative_pose(artifact_iri, gripper_iri)
+        else:
+            tcp_node = self.backend.value(gripper_iri, FOF.tcpTransform)
+            tcp = (
+                Pose.identity() if tcp_node is None else self._read_transform(tcp_node, gripper_iri)
+            )
+            relative = tcp @ grasp.inverse()
+        self._check_new_parent(artifact_iri, gripper_iri)
+        remove = self._pose_removal(artifact_iri) + self._occupation_removal(artifact_iri)
+        self.backend.apply(
+            remove=remove, add=self._pose_triples(artifact_iri, gripper_iri, relative)
+        )
+        self._invalidate()
+
+    def placement(self, design: str | URIRef, place: str | URIRef) -> Pose:
+        """The transform between a design and a place (artifact pose relative to the place)."""
+        design_iri, place_iri = self.iri(design), self._require(place, FOF.Place)
+        for _, _, placement in self.backend.triples((place_iri, FOF.hasPlacement, None)):
+            if self.backend.value(placement, FOF.forDesign) == design_iri:
+                return self._transform_of(placement, FOF.transform)
+        raise WorldStateError(
+            f"{self.qname(place_iri)} has no placement for design {self.qname(design_iri)}"
+        )
+
+    def place_on(self, artifact: str | URIRef, place: str | URIRef) -> URIRef:
+        """Put an artifact on a free place: new parent, placement transform, new occupation.
+
+        Returns:
+            The IRI of the new occupation.
+
+        Raises:
+            WorldStateError: the place is occupied, or has no placement for the design.
+        """
+        artifact_iri = self._require(artifact, FOF.Artifact)
+        place_iri = self._require(place, FOF.Place)
+        for occupation, _, _ in self.backend.triples((None, FOF.ofPlace, place_iri)):
+            occupant = next(
+                (s for s, _, _ in self.backend.triples((None, FOF.causes, occupation))), None
+            )
+            raise WorldStateError(
+                f"{self.qname(place_iri)} is occupied by {self.qname(occupant)}; "
+                "choose a free place"
+            )
+        design = self.backend.value(artifact_iri, FOF.idealizedByDesign)
+        if design is None:
+            raise WorldStateError(f"{self.qname(artifact_iri)} has no design; cannot place it")
+        pose = self.placement(design, place_iri)  # type: ignore[arg-type]
+        self._check_new_parent(artifact_iri, place_iri)
+        occupation = URIRef(f"{artifact_iri}_occupation")
+        remove = self._pose_removal(artifact_iri) + self._occupation_removal(artifact_iri)
+        add = [
+            *self._pose_triples(artifact_iri, place_iri, pose),
+            (artifact_iri, FOF.causes, occupation),
+            (occupation, RDF.type, FOF.Occupation),
+            (occupation, FOF.ofPlace, place_iri),
+            (occupation, RDFS.label, Literal(f"occupation of {self.qname(place_iri)}")),
+        ]
+        self.backend.apply(remove=remove, add=add)
+        self._invalidate()
+        return occupation
+
+    def add_artifact(
+        self,
+        artifact: str | URIRef,
+        design: str | URIRef,
+        parent: str | URIRef,
+        pose: Pose,
+        *,
+        label: str | None = None,
+    ) -> URIRef:
+        """Create an artifact of a design at a pose relative to ``parent``.
+
+        To put it into storage, pass a place as parent and then call :meth:`place_on`,
+        or add it anywhere and place it.
+        """
+        iri = self.iri(artifact)
+        if self.exists(iri):
+            raise WorldStateError(f"{self.qname(iri)} already exists")
+        design_iri = self._require(design, FOF.Design)
+        parent_iri = self.iri(parent)
+        if parent_iri != FOF.world and not self.exists(parent_iri):
+            raise UnknownEntityError(f"spatial parent {self.qname(parent_iri)} is not in the KB")
+        add: list[Triple] = [
+            (iri, RDF.type, FOF.Artifact),
+            (iri, RDF.type, OWL.NamedIndividual),
+            (iri, FOF.idealizedByDesign, design_iri),
+            (iri, RDFS.label, Literal(label or self.qname(iri))),
+            *self._pose_triples(iri, parent_iri, pose),
+        ]
+        self.backend.apply(add=add)
+        self._invalidate()
+        return iri
+
+    def remove_artifact(self, artifact: str | URIRef) -> None:
+        """Delete an artifact, its transform and its occupation.
+
+        Raises:
+            WorldStateError: other entities have the artifact as spatial parent.
+        """
+        iri = self._require(artifact, FOF.Artifact)
+        children = [s for s, _, _ in self.backend.triples((None, FOF.spatialParent, iri))]
+        if children:
+            raise WorldStateError(
+                f"cannot remove {self.qname(iri)}: it is the spatial parent of "
+                f"{', '.join(self.qname(c) for c in children)}"
+            )
+        remove = (
+            self._pose_removal(iri)
+            + self._occupation_removal(iri)
+            + [(iri, None, None), (None, None, iri)]
+        )
+        self.backend.apply(remove=remove)
+        self._invalidate()
+
+    # ------------------------------------------------------------------ skills and tasks
+
+    def export_skill_library(self, registry: Any) -> None:
+        """Write skill declarations into the KB (class, label, parameters, outputs)."""
+        from .library import skill_library_triples
+
+        self._skill_registry = registry
+        graph = Graph()
+        for triple in skill_library_triples(self, registry):
+            graph.add(triple)
+        self.backend.apply(add=iter(graph))
+        for triple in graph:
+            self._builtin.add(triple)
+        self._invalidate()
+
+    @property
+    def skill_registry(self) -> Any:
+        """The skill library exported into this KB."""
+        if self._skill_registry is None:
+            from ..skill import SkillRegistry
+
+            self._skill_registry = SkillRegistry()
+        return self._skill_registry
+
+    def add_task(self, spec: Any, *, check_world: bool = True) -> URIRef:
+        """Add a task (a :class:`~fof_framework.tasks.TaskSpec`) with all its skill instances.
+
+        Every step is checked against its skill declaration and, with ``check_world``,
+        against the current world (IRI values must name existing individuals of the
+        parameter's class). Nothing is written if any step is invalid.
+        """
+        from .library import task_triples
+
+        iri, triples = task_triples(self, spec, check_world=check_world)
+        self.backend.apply(add=triples)
+        self._invalidate()
+        return iri
+
+    def add_skill_instance(
+        self,
+        task: str | URIRef,
+        skill: str,
+        params: Mapping[str, Any],
+        *,
+        label: str | None = None,
+    ) -> URIRef:
+        """Append a skill instance to an existing task.
+
+        Raises:
+            SkillError: unknown skill, unknown/missing parameters, wrong types, or IRI
+                values that do not name an individual of the declared class.
+        """
+        from .library import skill_instance_triples
+
+        task_iri = self._require(task, FOF.Task)
+        index = sum(1 for _ in self.backend.triples((task_iri, FOF.hasStep, None)))
+        step, triples = skill_instance_triples(self, task_iri, index, skill, params, label)
+        self.backend.apply(add=triples)
+        self._invalidate()
+        return step
+
+    def read_task(self, task: str | URIRef) -> Any:
+        """The task as a :class:`~fof_framework.tasks.TaskSpec` (inverse of :meth:`add_task`)."""
+        from .library import read_task
+
+        return read_task(self, self._require(task, FOF.Task))
+
+    def tasks(self) -> list[URIRef]:
+        """IRIs of all tasks in the KB."""
+        return sorted(
+            (
+                s
+                for s, _, _ in self.backend.triples((None, RDF.type, FOF.Task))
+                if isinstance(s, URIRef)
+            ),
+            key=str,
+        )
+
+    def skill_library(self) -> list[dict[str, Any]]:
+        """Skill types in the KB with their parameters (the named query ``skill_library``)."""
+        skills: dict[URIRef, dict[str, Any]] = {}
+        for row in self.named_query("skill_library"):
+            entry = skills.setdefault(
+                row["skill"],  # type: ignore[arg-type]
+                {
+                    "iri": row["skill"],
+                    "name": str(row["name"]),
+                    "label": None if row["label"] is None else str(row["label"]),
+                    "comment": None if row["comment"] is None else str(row["comment"]),
+                    "kind": row["kind"],
+                    "parameters": {},
+                },
+            )
+            if row["param"] is not None:
+                entry["parameters"][str(row["paramName"])] = {
+                    "label": None if row["paramLabel"] is None else str(row["paramLabel"]),
+                    "type": row["datatype"] if row["range"] is None else row["range"],
+                    "default": _python(row["default"]),
+                    "required": bool(_python(row["required"])),
+                }
+        return sorted(skills.values(), key=lambda s: s["name"])
+
+    # ------------------------------------------------------------------ validation
+
+    def validate(self) -> Any:
+        """Validate the whole KB against the SHACL shapes.
+
+        Returns:
+            A :class:`~fof_framework.kb.validation.ValidationReport`.
+        """
+        from .validation import validate_graph
+
+        return validate_graph(self.backend.snapshot())
+
+    def check_consistency(self, *, java: str | None = None) -> tuple[bool, str]:
+        """OWL consistency of the KB with owlready2's HermiT reasoner.
+
+        Returns:
+            ``(consistent, message)``.
+
+        Raises:
+            ReasonerUnavailableError: no Java runtime (HermiT needs ``java`` on PATH).
+        """
+        from .reasoning import check_consistency
+
+        return check_consistency(self.backend.snapshot(), java=java)
+
+    def __len__(self) -> int:
+        return len(self.backend)
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same directory + rename."""
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path(".")
+    directory.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        if path.exists():
+            shutil.copymode(path, tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+__all__ = [
+    "FrameNode",
+    "Grasp",
+    "KnowledgeBase",
+    "QueryResult",
+    "StoredArtifact",
+    "atomic_write_text",
+    "guess_format",
+]

@@ -1,0 +1,266 @@
+"""RDF form of the skill library, skill instances and tasks.
+
+Skill declarations (:mod:`fof_framework.skill`) become parameter-declaration nodes on the
+skill class; tasks (:mod:`fof_framework.tasks`) become ``fof:Task`` individuals whose
+``fof:hasStep`` skill instances are totally ordered by ``fof:stepIndex``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from typing import TYPE_CHECKING, Any
+
+from rdflib import Literal, URIRef
+from rdflib.term import Node
+
+from ..skill import LITERAL_TYPES, SkillDeclaration, check_literal
+from ..tasks import Ref, StepSpec, TaskSpec
+from .backend import Triple
+from .errors import SkillError, UnknownPrefixError
+from .namespaces import FOF, OWL, RDF, RDFS, TASK, XSD
+
+if TYPE_CHECKING:
+    from .knowledge_base import KnowledgeBase
+
+LITERAL_DATATYPES: dict[str, URIRef] = {
+    "float": XSD.double,
+    "int": XSD.integer,
+    "str": XSD.string,
+    "bool": XSD.boolean,
+}
+_TYPE_OF_DATATYPE = {v: k for k, v in LITERAL_DATATYPES.items()}
+assert set(LITERAL_DATATYPES) == set(LITERAL_TYPES)
+
+
+def _literal(type_name: str, value: Any) -> Literal:
+    return Literal(value, datatype=LITERAL_DATATYPES[type_name])
+
+
+def declaration_node(skill_class: URIRef, kind: str, name: str) -> URIRef:
+    """IRI of a parameter or output declaration node of a skill class."""
+    return URIRef(f"{skill_class}-{kind}-{name}")
+
+
+def skill_library_triples(kb: KnowledgeBase, registry: Any) -> Iterator[Triple]:
+    """Triples declaring every skill of ``registry`` and its parameters and outputs."""
+    for declaration in registry:
+        skill_class = kb.iri(declaration.kb_class)
+        yield from _class_triples(kb, skill_class, declaration)
+        for order, spec in enumerate(declaration.parameters):
+            node = declaration_node(skill_class, "parameter", spec.name)
+            yield skill_class, FOF.declaresParameter, node
+            yield node, RDF.type, FOF.ParameterDeclaration
+            yield node, FOF.parameterName, Literal(spec.name)
+            yield node, RDFS.label, Literal(spec.label)
+            if spec.comment:
+                yield node, RDFS.comment, Literal(spec.comment)
+            yield node, FOF.required, Literal(spec.required)
+            yield node, FOF.sequenceIndex, Literal(order)
+            if spec.is_literal:
+                yield node, FOF.parameterDatatype, LITERAL_DATATYPES[spec.type]
+                if spec.default is not None:
+                    yield node, FOF.defaultValue, _literal(spec.type, spec.default)
+            else:
+                yield node, FOF.parameterRange, kb.iri(spec.type)
+        for order, output in enumerate(declaration.outputs):
+            node = declaration_node(skill_class, "output", output.name)
+            yield skill_class, FOF.declaresOutput, node
+            yield node, RDF.type, FOF.OutputDeclaration
+            yield node, FOF.parameterName, Literal(output.name)
+            yield node, RDFS.label, Literal(output.label)
+            yield node, FOF.sequenceIndex, Literal(order)
+            if output.comment:
+                yield node, RDFS.comment, Literal(output.comment)
+            if output.type in LITERAL_DATATYPES:
+                yield node, FOF.parameterDatatype, LITERAL_DATATYPES[output.type]
+            else:
+                yield node, FOF.parameterRange, kb.iri(output.type)
+
+
+def _class_triples(
+    kb: KnowledgeBase, skill_class: URIRef, declaration: SkillDeclaration
+) -> Iterator[Triple]:
+    yield skill_class, RDF.type, OWL.Class
+    yield skill_class, RDFS.subClassOf, kb.iri(declaration.kind)
+    # The TBox already names and describes the thesis' skill types; only add what is missing.
+    if kb.backend.value(skill_class, FOF.skillName) is None:
+        yield skill_class, FOF.skillName, Literal(declaration.name)
+    elif str(kb.backend.value(skill_class, FOF.skillName)) != declaration.name:
+        raise SkillError(
+            f"skill {declaration.name!r} uses class {kb.qname(skill_class)}, whose "
+            f"fof:skillName is {kb.backend.value(skill_class, FOF.skillName)!s}"
+        )
+    if kb.backend.value(skill_class, RDFS.label) is None:
+        yield skill_class, RDFS.label, Literal(declaration.label, lang="en")
+    if kb.backend.value(skill_class, RDFS.comment) is None:
+        yield skill_class, RDFS.comment, Literal(declaration.comment, lang="en")
+
+
+def _step_iri(task: URIRef, index: int) -> URIRef:
+    base = str(task)
+    if "#" in base:
+        return URIRef(base.split("#", 1)[0] + f"#step{index}")
+    return URIRef(f"{base}/step{index}")
+
+
+def task_iri(name: str) -> URIRef:
+    """IRI of the task called ``name``: ``https://w3id.org/fof_framework/tasks/<name>#task``."""
+    return URIRef(f"{TASK}{name}#task")
+
+
+def task_name(iri: URIRef) -> str:
+    """Inverse of :func:`task_iri` (the local name for tasks outside the task namespace)."""
+    text = str(iri)
+    if text.startswith(str(TASK)) and text.endswith("#task"):
+        return text[len(str(TASK)) : -len("#task")]
+    return text.rstrip("/#").rsplit("#", 1)[-1].rsplit("/", 1)[-1]
+
+
+def _value_node(
+    kb: KnowledgeBase, declaration: SkillDeclaration, name: str, value: Any, check_world: bool
+) -> Node:
+    try:
+        spec = declaration.parameter(name)
+    except KeyError as exc:
+        raise SkillError(exc.args[0]) from None
+    if spec.is_literal:
+        if isinstance(value, Ref):
+            raise SkillError(
+                f"skill {declaration.name!r}: parameter {name!r} expects a {spec.type}, "
+                f"got IRI {value}"
+            )
+        try:
+            return _literal(spec.type, check_literal(spec, value))
+        except TypeError as exc:
+            raise SkillError(f"skill {declaration.name!r}: {exc}") from None
+    if isinstance(value, URIRef):
+        iri = value
+    elif isinstance(value, str):
+        try:
+            iri = URIRef(value) if isinstance(value, Ref) else kb.iri(value)
+        except UnknownPrefixError as exc:
+            raise SkillError(f"skill {declaration.name!r}: parameter {name!r}: {exc}") from None
+    else:
+        raise SkillError(
+            f"skill {declaration.name!r}: parameter {name!r} expects an IRI of a {spec.type}, "
+            f"got {type(value).__name__} {value!r}"
+        )
+    if check_world and not kb.is_instance(iri, kb.iri(spec.type)):
+        known = "is not in the knowledge base" if not kb.exists(iri) else f"is not a {spec.type}"
+        raise SkillError(
+            f"skill {declaration.name!r}: parameter {name!r} = {kb.qname(iri)} {known}; "
+            f"expected an individual of {spec.type}"
+        )
+    return iri
+
+
+def skill_instance_triples(
+    kb: KnowledgeBase,
+    task: URIRef,
+    index: int,
+    skill: str,
+    params: Mapping[str, Any],
+    label: str | None,
+    *,
+    check_world: bool = True,
+) -> tuple[URIRef, list[Triple]]:
+    """Triples of one skill instance (step ``index`` of ``task``), validated."""
+    try:
+        declaration = kb.skill_registry.get(skill)
+    except KeyError as exc:
+        raise SkillError(exc.args[0]) from None
+    missing = [p.name for p in declaration.parameters if p.required and p.name not in params]
+    if missing:
+        raise SkillError(
+            f"skill {skill!r}: missing required parameter(s) {', '.join(missing)}; declared: "
+            + ", ".join(f"{p.name} ({p.type})" for p in declaration.parameters)
+        )
+    step = _step_iri(task, index)
+    triples: list[Triple] = [
+        (task, FOF.hasStep, step),
+        (step, RDF.type, kb.iri(declaration.kb_class)),
+        (step, RDF.type, OWL.NamedIndividual),
+        (step, FOF.stepIndex, Literal(index)),
+    ]
+    if label is not None:
+        triples.append((step, RDFS.label, Literal(label)))
+    for name, value in sorted(params.items()):
+        node = _value_node(kb, declaration, name, value, check_world)
+        parameter = URIRef(f"{step}_{name}")
+        triples += [
+            (step, FOF.hasParameter, parameter),
+            (parameter, RDF.type, FOF.Parameter),
+            (parameter, FOF.parameterName, Literal(name)),
+            (parameter, FOF.value, node),
+        ]
+    return step, triples
+
+
+def task_triples(
+    kb: KnowledgeBase, spec: TaskSpec, *, check_world: bool = True
+) -> tuple[URIRef, list[Triple]]:
+    """Triples of a whole task; raises :class:`SkillError` naming the failing step."""
+    iri = task_iri(spec.name)
+    if any(True for _ in kb.backend.triples((iri, None, None))):
+        raise SkillError(f"task {kb.qname(iri)} already exists in the knowledge base")
+    triples: list[Triple] = [(iri, RDF.type, FOF.Task), (iri, RDF.type, OWL.NamedIndividual)]
+    for key, predicate in (
+        ("label", RDFS.label),
+        ("comment", RDFS.comment),
+        ("workcell", FOF.workcellFile),
+    ):
+        value = getattr(spec, key)
+        if value is not None:
+            triples.append((iri, predicate, Literal(value)))
+    for index, step in enumerate(spec.steps):
+        try:
+            _, step_triples = skill_instance_triples(
+                kb, iri, index, step.skill, step.params, step.label, check_world=check_world
+            )
+        except SkillError as exc:
+            raise SkillError(f"task {spec.name!r}, step {index}: {exc}") from None
+        triples += step_triples
+    return iri, triples
+
+
+def read_task(kb: KnowledgeBase, iri: URIRef) -> TaskSpec:
+    """The :class:`TaskSpec` of a task in the KB."""
+    steps = []
+    for expected, row in enumerate(kb.named_query("task_steps", task=iri)):
+        index = int(row["index"].toPython())  # type: ignore[union-attr]
+        if index != expected:
+            raise SkillError(
+                f"task {kb.qname(iri)}: step indices must be 0..n-1 without gaps, "
+                f"found {index} where {expected} was expected"
+            )
+        params: dict[str, Any] = {}
+        for param in kb.named_query("step_parameters", step=row["step"]):
+            value = param["value"]
+            params[str(param["name"])] = (
+                Ref(str(value)) if isinstance(value, URIRef) else value.toPython()  # type: ignore[union-attr]
+            )
+        label = row["label"]
+        steps.append(StepSpec(str(row["name"]), params, None if label is None else str(label)))
+
+    def text(predicate: URIRef) -> str | None:
+        value = kb.backend.value(iri, predicate)
+        return None if value is None else str(value)
+
+    declared = sum(1 for _ in kb.backend.triples((iri, FOF.hasStep, None)))
+    if declared != len(steps):
+        raise SkillError(
+            f"task {kb.qname(iri)} has {declared} steps but only {len(steps)} carry a "
+            "fof:stepIndex and a known skill type"
+        )
+    return TaskSpec(
+        name=task_name(iri),
+        steps=tuple(steps),
+        label=text(RDFS.label),
+        comment=text(RDFS.comment),
+        workcell=text(FOF.workcellFile),
+    )
+
+
+def python_type_of_datatype(datatype: URIRef) -> str | None:
+    """Literal type name (``"float"``…) of an XSD datatype, if it is one we use."""
+    return _TYPE_OF_DATATYPE.get(datatype)

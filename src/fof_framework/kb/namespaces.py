@@ -1,0 +1,32 @@
+"""Every IRI namespace fof_framework uses, in one place."""
+
+from __future__ import annotations
+
+from rdflib import OWL, RDF, RDFS, SH, XSD, Namespace
+
+FOF = Namespace("https://w3id.org/fof_framework/ontology#")
+"""The fof_framework TBox (``ontology/fof.ttl``)."""
+
+CORA = Namespace("http://purl.org/ieee1872-owl/cora-bare#")
+"""IEEE 1872-2015 CORA, OWL rendering ``cora-bare.owl`` of the IEEE1872-owl project."""
+
+VW = Namespace("https://w3id.org/fof_framework/workcells/variable_workstation#")
+"""Individuals of the shipped example workcell."""
+
+TASK = Namespace("https://w3id.org/fof_framework/tasks/")
+"""Base for task individuals: ``TASK[f"{task_name}#{local}"]``."""
+
+PREFIXES: dict[str, Namespace] = {
+    "fof": FOF,
+    "cora": CORA,
+    "vw": VW,
+    "task": TASK,
+    "rdf": Namespace(str(RDF)),
+    "rdfs": Namespace(str(RDFS)),
+    "owl": Namespace(str(OWL)),
+    "xsd": Namespace(str(XSD)),
+    "sh": Namespace(str(SH)),
+}
+"""Prefixes accepted for prefixed names on the CLI and bound in every KB graph."""
+
+__all__ = ["CORA", "FOF", "OWL", "PREFIXES", "RDF", "RDFS", "SH", "TASK", "VW", "XSD"]

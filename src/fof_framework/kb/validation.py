@@ -1,0 +1,392 @@
+"""SHACL validation of the knowledge base (thesis Sec. 8.1.4).
+
+The integrity constraints of the Factory-of-the-Future knowledge base (spatial tree
+rooted at ``fof:world``, unit-quaternion transforms, designs with geometry and grasp sets,
+places, occupations, skill parameters, totally ordered tasks) are SHACL shapes in
+``ontology/shapes/*.ttl``. :func:`validate_graph` runs them with pySHACL and turns the
+SHACL results graph into a sorted, immutable :class:`ValidationReport`.
+
+Validation runs without inference (``inference="none"``): class membership comes from
+``sh:targetClass`` / ``sh:class`` semantics (which follow ``rdfs:subClassOf`` in the data
+graph) and from ``rdf:type/rdfs:subClassOf*`` in the SHACL-SPARQL constraints, so the data
+graph must contain the TBox ``fof.ttl``.
+
+Performance: pySHACL runs a SHACL-SPARQL constraint once per focus node and hands rdflib
+the query *text* each time; rdflib re-parses it on every call (about 15 ms). The data
+graph is therefore copied into a graph whose ``query`` method parses each distinct query
+text only once (:class:`_PreparedQueryGraph`), which makes a full workcell validate in a
+fraction of a second. The copy also guarantees that the caller's graph is never touched.
+
+Robustness: rdflib parses ``"NaN"^^xsd:decimal`` to ``Decimal("NaN")``, and pySHACL's
+range constraints (``sh:minInclusive`` ...) then raise ``decimal.InvalidOperation``
+instead of reporting a violation. Such literals (non-finite ``xsd:decimal`` values are
+ill-typed in XSD anyway) are left out of the validated copy and reported as violations
+of the pseudo shape ``fofsh:IllTypedLiteralCheck`` (not in the shapes files).
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from decimal import Decimal
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import pyshacl
+import rdflib
+from rdflib import RDF, BNode, Graph, Literal, URIRef
+from rdflib.collection import Collection
+from rdflib.plugins.sparql import prepareQuery
+from rdflib.plugins.sparql.sparql import Query
+from rdflib.term import Node
+
+from .. import resources
+from .namespaces import PREFIXES, SH
+
+__all__ = ["ValidationReport", "Violation", "load_shapes", "validate_graph"]
+
+_SHAPES_NS = rdflib.Namespace("https://w3id.org/fof_framework/shapes#")
+"""Namespace of the named shapes in ``ontology/shapes/*.ttl`` (prefix ``fofsh:``)."""
+
+_ILL_TYPED_LITERAL_SHAPE = str(_SHAPES_NS.IllTypedLiteralCheck)
+"""Shape IRI reported for literals that pySHACL cannot compare (see module docstring)."""
+
+_PLACEHOLDER = re.compile(r"\{[?$](this|value|path)\}")
+_COMPACT_PREFIXES: tuple[tuple[str, str], ...] = tuple(
+    sorted(
+        ((str(ns), prefix) for prefix, ns in {**PREFIXES, "fofsh": _SHAPES_NS}.items()),
+        key=lambda item: -len(item[0]),
+    )
+)
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One SHACL validation result.
+
+    Attributes:
+        focus_node: the focus node: an IRI as a plain string, a blank node as ``_:id``
+            (the id of the blank node in the validated graph), a literal in N3.
+        path: the result path as an IRI string (``^IRI`` for an inverse path, ``a/b`` for
+            a sequence), or ``None`` for node-level constraints without a path.
+        constraint: local name of the constraint component, e.g.
+            ``"MinCountConstraintComponent"`` or ``"SPARQLConstraintComponent"``.
+        shape: IRI of the source shape; for an anonymous property shape the IRI of the
+            named shape it belongs to.
+        message: the ``sh:resultMessage`` (several are joined with ``"; "``), with
+            ``{$this}``, ``{$value}`` and ``{$path}`` filled in, or a generated message.
+        severity: ``"Violation"``, ``"Warning"`` or ``"Info"``.
+        value: the offending value node (same formatting as ``focus_node``), if any.
+    """
+
+    focus_node: str
+    path: str | None
+    constraint: str
+    shape: str
+    message: str
+    severity: str
+    value: str | None = None
+
+
+def _line(violation: Violation) -> str:
+    """One readable line: ``<focus> [<path>] <shape>/<constraint>: <message>``."""
+    path = f" [{_compact(violation.path)}]" if violation.path else ""
+    return (
+        f"{_compact(violation.focus_node)}{path} {_compact(violation.shape)}/"
+        f"{violation.constraint}: {violation.message}"
+    )
+
+
+@dataclass(frozen=True)
+class ValidationReport:
+    """Outcome of :func:`validate_graph`: conformance flag and the sorted violations."""
+
+    conforms: bool
+    violations: tuple[Violation, ...]
+
+    def lines(self) -> list[str]:
+        """One readable line per violation: ``<focus> [<path>] <shape>/<constraint>: <message>``.
+
+        IRIs in the known namespaces (``fof:``, ``vw:``, ``fofsh:`` ...) are shortened to
+        prefixed names; the ``[<path>]`` part is left out when the result has no path.
+        """
+        return [_line(violation) for violation in self.violations]
+
+    def __str__(self) -> str:
+        if self.conforms and not self.violations:
+            return "Validation: the graph conforms to all shapes."
+        count = len(self.violations)
+        header = f"Validation: {count} result{'s' if count != 1 else ''}"
+        return "\n".join([header + ":", *("  " + line for line in self.lines())])
+
+
+# ---------------------------------------------------------------------------- shapes
+
+
+def load_shapes(paths: Iterable[Path] | None = None) -> Graph:
+    """Load SHACL shapes into one graph.
+
+    Args:
+        paths: Turtle files to load; ``None`` loads every shipped shapes file
+            (:func:`fof_framework.resources.shapes_files`).
+
+    Returns:
+        The shapes graph. The default graph is parsed once and cached; treat it as
+        read-only (copy it before adding shapes).
+    """
+    if paths is None:
+        return _default_shapes()
+    return _parse_shapes(tuple(Path(p) for p in paths))
+
+
+@lru_cache(maxsize=1)
+def _default_shapes() -> Graph:
+    return _parse_shapes(tuple(resources.shapes_files()))
+
+
+def _parse_shapes(paths: tuple[Path, ...]) -> Graph:
+    graph = Graph()
+    for path in paths:
+        graph.parse(path, format="turtle")
+    return graph
+
+
+# ------------------------------------------------------------------------ validation
+
+
+class _PreparedQueryGraph(Graph):
+    """Graph whose ``query`` parses each distinct SPARQL text once (see module docstring)."""
+
+    def query(  # type: ignore[override]
+        self,
+        query_object: str | Query,
+        processor: Any = "sparql",
+        result: Any = "sparql",
+        initNs: Mapping[str, Any] | None = None,  # noqa: N803 (rdflib's signature)
+        initBindings: Mapping[str, Node] | None = None,  # noqa: N803
+        use_store_provided: bool = True,
+        **kwargs: Any,
+    ) -> Any:
+        if isinstance(query_object, str) and not initNs:
+            query_object = _prepare(query_object)
+        return super().query(
+            query_object, processor, result, initNs, initBindings, use_store_provided, **kwargs
+        )
+
+
+@lru_cache(maxsize=1024)
+def _prepare(text: str) -> Query:
+    return prepareQuery(text)
+
+
+def _is_uncomparable(node: Node) -> bool:
+    """True for literals pySHACL's range constraints crash on (NaN/INF ``xsd:decimal``)."""
+    return (
+        isinstance(node, Literal) and isinstance(node.value, Decimal) and not node.value.is_finite()
+    )
+
+
+def validate_graph(data: Graph, shapes: Graph | None = None) -> ValidationReport:
+    """Validate a knowledge-base graph against the SHACL shapes (thesis Sec. 8.1.4).
+
+    Args:
+        data: TBox (``fof.ttl``) plus ABox in one graph. It is not modified.
+        shapes: shapes graph; default :func:`load_shapes` ``()``.
+
+    Returns:
+        The report; violations sorted by focus node, path, message (then shape,
+        constraint, value), so equal inputs give equal reports.
+    """
+    shapes_graph = load_shapes() if shapes is None else shapes
+    work = _PreparedQueryGraph()
+    pre_violations: list[Violation] = []
+    for s, p, o in data.triples((None, None, None)):
+        if _is_uncomparable(o):
+            pre_violations.append(
+                Violation(
+                    focus_node=_format(s),
+                    path=str(p),
+                    constraint="DatatypeConstraintComponent",
+                    shape=_ILL_TYPED_LITERAL_SHAPE,
+                    message=(
+                        f"{_format(s)} has the ill-typed literal {o.n3()} for {p}; "
+                        "xsd:decimal values must be finite numbers"
+                    ),
+                    severity="Violation",
+                    value=_format(o),
+                )
+            )
+            continue
+        work.add((s, p, o))
+    # pySHACL adds a few RDFS triples (owl:Class rdfs:subClassOf rdfs:Class ...) to the
+    # shapes graph it is given; validate against a copy so that the cached default graph
+    # and caller-supplied graphs stay untouched.
+    shapes_copy = Graph()
+    shapes_copy += shapes_graph
+    conforms, results, _text = pyshacl.validate(
+        work,
+        shacl_graph=shapes_copy,
+        inference="none",
+        abort_on_first=False,
+        allow_infos=False,
+        allow_warnings=False,
+        meta_shacl=False,
+        advanced=False,
+        js=False,
+        debug=False,
+    )
+    assert isinstance(results, Graph)
+    violations = pre_violations + _read_results(results, shapes_graph, work)
+    violations.sort(
+        key=lambda v: (v.focus_node, v.path or "", v.message, v.shape, v.constraint, v.value or "")
+    )
+    return ValidationReport(
+        conforms=bool(conforms) and not pre_violations, violations=tuple(violations)
+    )
+
+
+# ------------------------------------------------------------------- result parsing
+
+
+def _anchor(data: Graph, node: Node, depth: int = 4) -> str | None:
+    """Where a blank node hangs: ``"<iri> <property>"`` of the nearest named subject."""
+    path: list[str] = []
+    current = node
+    for _ in range(depth):
+        link = next(data.subject_predicates(current), None)  # type: ignore[arg-type]
+        if link is None:
+            return None
+        subject, predicate = link
+        path.insert(0, _compact(str(predicate)))
+        if isinstance(subject, URIRef):
+            return f"{_compact(str(subject))} {'/'.join(path)}"
+        current = subject
+    return None
+
+
+def _read_results(results: Graph, shapes: Graph, data: Graph) -> list[Violation]:
+    owners: dict[Node, str] = {}
+    violations = []
+    for result in set(results.subjects(RDF.type, SH.ValidationResult)):
+        focus = results.value(result, SH.focusNode)
+        value = results.value(result, SH.value)
+        path_node = results.value(result, SH.resultPath)
+        component = results.value(result, SH.sourceConstraintComponent)
+        shape_node = results.value(result, SH.sourceShape)
+        severity = results.value(result, SH.resultSeverity)
+        focus_text = _format(focus) if focus is not None else ""
+        value_text = _format(value) if value is not None else None
+        path_text = _format_path(results, path_node) if path_node is not None else None
+        constraint = _local_name(component) if component is not None else "UnknownConstraint"
+        if shape_node is None:
+            shape_text = ""
+        elif shape_node in owners:
+            shape_text = owners[shape_node]
+        else:
+            shape_text = owners[shape_node] = _owner_shape(shapes, shape_node)
+        messages = sorted({str(m) for m in results.objects(result, SH.resultMessage)})
+        message = "; ".join(messages) if messages else _generic_message(constraint, value_text)
+        message = _fill_placeholders(message, focus_text, value_text, path_text)
+        if isinstance(focus, BNode):
+            # Blank nodes (transforms, geometries) mean nothing to a user: say whose they are.
+            anchor = _anchor(data, focus)
+            if anchor is not None:
+                message = f"{message} (the {anchor})"
+        violations.append(
+            Violation(
+                focus_node=focus_text,
+                path=path_text,
+                constraint=constraint,
+                shape=shape_text,
+                message=message,
+                severity=_local_name(severity) if severity is not None else "Violation",
+                value=value_text,
+            )
+        )
+    return violations
+
+
+def _format(node: Node) -> str:
+    if isinstance(node, URIRef):
+        return str(node)
+    if isinstance(node, BNode | Literal):
+        return node.n3()
+    return str(node)
+
+
+def _format_path(graph: Graph, path: Node) -> str:
+    """SHACL property path as text: IRI, ``^IRI``, ``a/b``, ``a*`` ..."""
+    if isinstance(path, URIRef):
+        return str(path)
+    inverse = graph.value(path, SH.inversePath)
+    if inverse is not None:
+        return "^" + _format_path(graph, inverse)
+    for predicate, suffix in (
+        (SH.zeroOrMorePath, "*"),
+        (SH.oneOrMorePath, "+"),
+        (SH.zeroOrOnePath, "?"),
+    ):
+        inner = graph.value(path, predicate)
+        if inner is not None:
+            return f"({_format_path(graph, inner)}){suffix}"
+    alternatives = graph.value(path, SH.alternativePath)
+    if alternatives is not None:
+        items = Collection(graph, alternatives)
+        return "(" + "|".join(_format_path(graph, item) for item in items) + ")"
+    if graph.value(path, RDF.first) is not None:
+        items = Collection(graph, path)
+        return "/".join(_format_path(graph, item) for item in items)
+    return _format(path)
+
+
+def _owner_shape(shapes: Graph, shape: Node) -> str:
+    """IRI of ``shape`` or of the nearest named shape that contains it."""
+    if isinstance(shape, URIRef):
+        return str(shape)
+    seen = {shape}
+    frontier = [shape]
+    while frontier:
+        following = []
+        for node in frontier:
+            for subject in shapes.subjects(None, node):
+                if subject in seen:
+                    continue
+                if isinstance(subject, URIRef):
+                    return str(subject)
+                seen.add(subject)
+                following.append(subject)
+        frontier = following
+    label = shapes.value(shape, rdflib.RDFS.label)
+    return str(label) if label is not None else _format(shape)
+
+
+def _local_name(iri: Node) -> str:
+    text = str(iri)
+    return re.split(r"[#/]", text)[-1] or text
+
+
+def _generic_message(constraint: str, value: str | None) -> str:
+    name = constraint.removesuffix("ConstraintComponent")
+    return f"violates {name}" + (f" (value {value})" if value is not None else "")
+
+
+def _fill_placeholders(message: str, focus: str, value: str | None, path: str | None) -> str:
+    replacements = {"this": focus, "value": value, "path": path}
+
+    def substitute(match: re.Match[str]) -> str:
+        text = replacements[match.group(1)]
+        return text if text is not None else match.group(0)
+
+    return _PLACEHOLDER.sub(substitute, message)
+
+
+def _compact(text: str | None) -> str:
+    """Prefixed name for IRIs in the known namespaces (for :meth:`ValidationReport.lines`)."""
+    if not text:
+        return ""
+    for namespace, prefix in _COMPACT_PREFIXES:
+        if text.startswith(namespace) and len(text) > len(namespace):
+            return f"{prefix}:{text[len(namespace) :]}"
+    return text

@@ -1,0 +1,121 @@
+"""Discovery of skill and primitive libraries.
+
+A library is a directory of Python files (one skill or primitive per file). Three
+sources are searched, in this order, and later definitions of the same name are an
+error rather than a silent override:
+
+1. the shipped library (``skills/`` or ``primitives/`` of the distribution);
+2. directories listed in an environment variable (``FOF_SKILL_PATH`` /
+   ``FOF_PRIMITIVE_PATH``, separated by ``os.pathsep``) or passed explicitly;
+3. installed packages that declare an entry point in the group
+   ``fof_framework.skills`` / ``fof_framework.primitives`` pointing at a module or
+   package; every class of the right base type defined there is registered.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import inspect
+import os
+import sys
+from collections.abc import Iterable, Iterator
+from importlib.metadata import entry_points
+from pathlib import Path
+from types import ModuleType
+from typing import TypeVar
+
+T = TypeVar("T")
+
+
+class PluginError(Exception):
+    """A library file could not be imported, or two definitions share a name."""
+
+
+def _module_name(prefix: str, path: Path) -> str:
+    digest = abs(hash(str(path.resolve()))) % 10**8
+    return f"_fof_{prefix}_{path.stem}_{digest}"
+
+
+def import_file(path: Path, prefix: str) -> ModuleType:
+    """Import one Python file as a uniquely named module."""
+    name = _module_name(prefix, path)
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:
+        raise PluginError(f"{path}: cannot be imported as a Python module")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    try:
+        spec.loader.exec_module(module)
+    except Exception as exc:
+        del sys.modules[name]
+        raise PluginError(f"{path}: import failed: {type(exc).__name__}: {exc}") from exc
+    return module
+
+
+def classes_in(module: ModuleType, base: type[T]) -> Iterator[type[T]]:
+    """Concrete subclasses of ``base`` defined in ``module`` (not merely imported)."""
+    for _, obj in inspect.getmembers(module, inspect.isclass):
+        if (
+            issubclass(obj, base)
+            and obj is not base
+            and obj.__module__ == module.__name__
+            and not inspect.isabstract(obj)
+            and not obj.__name__.startswith("_")
+        ):
+            yield obj
+
+
+def library_files(directory: Path) -> list[Path]:
+    """Python files of a library directory, excluding private ones (``_*.py``)."""
+    if not directory.is_dir():
+        raise PluginError(f"library directory {directory} does not exist")
+    return sorted(p for p in directory.glob("*.py") if not p.name.startswith("_"))
+
+
+def env_paths(variable: str) -> list[Path]:
+    """Directories listed in environment variable ``variable``."""
+    raw = os.environ.get(variable, "")
+    return [Path(p).expanduser() for p in raw.split(os.pathsep) if p.strip()]
+
+
+def discover(
+    base: type[T],
+    *,
+    prefix: str,
+    directories: Iterable[Path],
+    entry_point_group: str | None,
+) -> list[tuple[type[T], str]]:
+    """Find every subclass of ``base`` in the directories and entry points.
+
+    Returns:
+        ``(class, origin)`` pairs, where origin names the file or entry point.
+    """
+    found: list[tuple[type[T], str]] = []
+    for directory in directories:
+        for path in library_files(Path(directory)):
+            module = import_file(path, prefix)
+            found.extend((cls, str(path)) for cls in classes_in(module, base))
+    if entry_point_group:
+        for ep in entry_points(group=entry_point_group):
+            try:
+                module = ep.load()
+            except Exception as exc:
+                raise PluginError(
+                    f"entry point {ep.name!r} ({ep.value}) in group {entry_point_group}: "
+                    f"{type(exc).__name__}: {exc}"
+                ) from exc
+            if not isinstance(module, ModuleType):
+                raise PluginError(
+                    f"entry point {ep.name!r} in group {entry_point_group} must name a module"
+                )
+            origin = f"entry point {ep.name} ({ep.value})"
+            found.extend((cls, origin) for cls in classes_in(module, base))
+            module_path = getattr(module, "__path__", None)
+            if module_path:
+                for directory in module_path:
+                    for path in library_files(Path(directory)):
+                        sub = import_file(path, prefix)
+                        found.extend((cls, str(path)) for cls in classes_in(sub, base))
+    return found

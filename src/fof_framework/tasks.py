@@ -1,0 +1,340 @@
+"""Task files: the human-friendly YAML form of a task (its RDF form lives in the KB).
+
+A task is an ordered list of skill instances with parameters (thesis 8.1.2, offline
+skill-based programming). The YAML form::
+
+    task: pick_and_place_housing          # name: letters, digits, _ and -
+    label: Move a housing to a free place # optional
+    comment: ...                          # optional
+    workcell: ../ontology/workcells/variable_workstation.ttl   # optional, relative to this file
+    prefixes: {ex: "http://example.org/"} # optional, extra prefixes for IRI values
+    steps:
+      - skill: pick                       # a skill of the library (`fof skills`)
+        label: Take the next housing      # optional
+        params:
+          object: vw:HousingDesign        # IRI values as prefixed names or <full IRIs>
+          velocity_scale: 0.3             # literal values as YAML scalars
+
+is converted losslessly to and from the TTL form by :func:`fof_framework.kb.KnowledgeBase.add_task`
+and :meth:`~fof_framework.kb.KnowledgeBase.read_task`. Parsing uses ``yaml.safe_load``
+semantics only; errors name the file, the line and the expected form.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .kb.namespaces import PREFIXES
+from .skill import ParameterSpec, SkillRegistry, check_literal
+
+TASK_KEYS = {"task", "label", "comment", "workcell", "prefixes", "steps"}
+STEP_KEYS = {"skill", "label", "params"}
+_TASK_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
+
+
+class TaskFileError(ValueError):
+    """A task file is malformed or does not fit the skill library."""
+
+    def __init__(
+        self, path: str, message: str, line: int | None = None, *, malformed: bool = False
+    ) -> None:
+        self.path = path
+        self.line = line
+        self.reason = message
+        self.malformed = malformed  # unreadable / not YAML, as opposed to a schema error
+        where = f"{path}:{line}" if line is not None else path
+        super().__init__(f"{where}: {message}")
+
+
+class Ref(str):
+    """A full IRI as a parameter value (as opposed to a string literal)."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return f"Ref({str(self)!r})"
+
+
+@dataclass(frozen=True)
+class StepSpec:
+    """One skill instance: skill name, explicit parameter values, optional label."""
+
+    skill: str
+    params: Mapping[str, Any] = field(default_factory=dict)
+    label: str | None = None
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """A task: name, ordered steps, optional label/comment/workcell and extra prefixes."""
+
+    name: str
+    steps: tuple[StepSpec, ...]
+    label: str | None = None
+    comment: str | None = None
+    workcell: str | None = None
+    prefixes: Mapping[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not _TASK_NAME.match(self.name):
+            raise ValueError(
+                f"task name {self.name!r} must start with a letter and contain only "
+                "letters, digits, '_' and '-'"
+            )
+
+
+# --------------------------------------------------------------------- YAML parsing
+
+
+class _LineLoader(yaml.SafeLoader):
+    """SafeLoader that remembers the line of every mapping key and sequence item."""
+
+
+def _line_of(node: yaml.Node) -> int:
+    return node.start_mark.line + 1
+
+
+def _compose(text: str, path: str) -> yaml.Node | None:
+    try:
+        return yaml.compose(text, Loader=_LineLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = mark.line + 1 if mark is not None else None
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise TaskFileError(path, f"malformed YAML: {problem}", line, malformed=True) from None
+
+
+def _construct(node: yaml.Node) -> Any:
+    return _LineLoader("").construct_object(node, deep=True)
+
+
+def _mapping(node: yaml.Node, path: str, what: str) -> dict[str, tuple[yaml.Node, yaml.Node]]:
+    if not isinstance(node, yaml.MappingNode):
+        raise TaskFileError(path, f"{what} must be a mapping (key: value)", _line_of(node))
+    result: dict[str, tuple[yaml.Node, yaml.Node]] = {}
+    for key_node, value_node in node.value:
+        key = _construct(key_node)
+        if not isinstance(key, str):
+            raise TaskFileError(
+                path, f"{what}: keys must be strings, got {key!r}", _line_of(key_node)
+            )
+        if key in result:
+            raise TaskFileError(path, f"{what}: duplicate key {key!r}", _line_of(key_node))
+        result[key] = (key_node, value_node)
+    return result
+
+
+def _check_keys(
+    entries: dict[str, tuple[yaml.Node, yaml.Node]], allowed: set[str], path: str, what: str
+) -> None:
+    for key, (key_node, _) in entries.items():
+        if key not in allowed:
+            raise TaskFileError(
+                path,
+                f"{what}: unknown key {key!r}; expected one of {', '.join(sorted(allowed))}",
+                _line_of(key_node),
+            )
+
+
+def _scalar_str(node: yaml.Node, path: str, what: str) -> str:
+    value = _construct(node)
+    if not isinstance(value, str):
+        raise TaskFileError(path, f"{what} must be a string, got {value!r}", _line_of(node))
+    return value
+
+
+def expand_iri(text: str, prefixes: Mapping[str, str]) -> str:
+    """Full IRI of ``<iri>`` or ``prefix:local``; ``ValueError`` names unknown prefixes."""
+    text = text.strip()
+    if text.startswith("<") and text.endswith(">"):
+        return text[1:-1]
+    prefix, sep, local = text.partition(":")
+    if sep and prefix in prefixes:
+        return prefixes[prefix] + local
+    if sep and (local.startswith("//") or prefix in ("urn", "tag", "file")):
+        return text
+    raise ValueError(
+        f"{text!r} is not an IRI: write a prefixed name with one of the prefixes "
+        f"{', '.join(sorted(prefixes))} or a full IRI in <angle brackets>"
+    )
+
+
+def compact_iri(iri: str, prefixes: Mapping[str, str]) -> str:
+    """Prefixed name of an IRI when a prefix fits, else ``<iri>``."""
+    best = max(
+        ((p, ns) for p, ns in prefixes.items() if iri.startswith(ns) and len(iri) > len(ns)),
+        key=lambda item: len(item[1]),
+        default=None,
+    )
+    if best is not None:
+        local = iri[len(best[1]) :]
+        if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.-]*", local) and not local.endswith("."):
+            return f"{best[0]}:{local}"
+    return f"<{iri}>"
+
+
+def default_prefixes() -> dict[str, str]:
+    """Prefixes every task file may use without declaring them."""
+    return {p: str(ns) for p, ns in PREFIXES.items()}
+
+
+def _parameter_value(spec: ParameterSpec, raw: Any, prefixes: Mapping[str, str]) -> Any:
+    if spec.is_literal:
+        return check_literal(spec, raw)
+    if not isinstance(raw, str):
+        raise TypeError(
+            f"parameter {spec.name!r} expects an IRI of a {spec.type} (prefixed name or "
+            f"<full IRI>), got {type(raw).__name__} {raw!r}"
+        )
+    try:
+        return Ref(expand_iri(raw, prefixes))
+    except ValueError as exc:
+        raise TypeError(f"parameter {spec.name!r}: {exc}") from None
+
+
+def parse_task_yaml(text: str, registry: SkillRegistry, *, path: str = "<string>") -> TaskSpec:
+    """Parse and check the YAML form of a task against the skill library.
+
+    Raises:
+        TaskFileError: malformed YAML, unknown keys or skills, missing or extra
+            parameters, wrong value types; with the line where the problem is.
+    """
+    try:
+        return _parse_task(text, registry, path)
+    except yaml.YAMLError as exc:  # e.g. a tag safe_load refuses (!!python/object)
+        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+        line = mark.line + 1 if mark is not None else None
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise TaskFileError(path, f"malformed YAML: {problem}", line, malformed=True) from None
+
+
+def _parse_task(text: str, registry: SkillRegistry, path: str) -> TaskSpec:
+    root = _compose(text, path)
+    if root is None:
+        raise TaskFileError(path, "empty task file; expected a mapping with 'task' and 'steps'")
+    top = _mapping(root, path, "task file")
+    _check_keys(top, TASK_KEYS, path, "task file")
+    for required in ("task", "steps"):
+        if required not in top:
+            raise TaskFileError(path, f"missing required key {required!r}", _line_of(root))
+    name_node = top["task"][1]
+    name = _scalar_str(name_node, path, "'task'")
+    if not _TASK_NAME.match(name):
+        raise TaskFileError(
+            path, f"task name {name!r} must match {_TASK_NAME.pattern}", _line_of(name_node)
+        )
+    optional = {
+        key: _scalar_str(top[key][1], path, f"{key!r}")
+        for key in ("label", "comment", "workcell")
+        if key in top
+    }
+    prefixes = default_prefixes()
+    extra_prefixes: dict[str, str] = {}
+    if "prefixes" in top:
+        for key, (key_node, value_node) in _mapping(top["prefixes"][1], path, "'prefixes'").items():
+            extra_prefixes[key] = _scalar_str(value_node, path, f"prefix {key!r}")
+            if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_-]*", key):
+                raise TaskFileError(path, f"invalid prefix name {key!r}", _line_of(key_node))
+        prefixes.update(extra_prefixes)
+    steps_node = top["steps"][1]
+    if not isinstance(steps_node, yaml.SequenceNode):
+        raise TaskFileError(path, "'steps' must be a list of steps", _line_of(steps_node))
+    steps = [
+        _parse_step(node, i, registry, prefixes, path) for i, node in enumerate(steps_node.value)
+    ]
+    return TaskSpec(
+        name=name,
+        steps=tuple(steps),
+        label=optional.get("label"),
+        comment=optional.get("comment"),
+        workcell=optional.get("workcell"),
+        prefixes=extra_prefixes,
+    )
+
+
+def _parse_step(
+    node: yaml.Node, index: int, registry: SkillRegistry, prefixes: Mapping[str, str], path: str
+) -> StepSpec:
+    what = f"step {index}"
+    entries = _mapping(node, path, what)
+    _check_keys(entries, STEP_KEYS, path, what)
+    if "skill" not in entries:
+        raise TaskFileError(path, f"{what}: missing required key 'skill'", _line_of(node))
+    skill_node = entries["skill"][1]
+    skill = _scalar_str(skill_node, path, f"{what}: 'skill'")
+    try:
+        declaration = registry.get(skill)
+    except KeyError as exc:
+        raise TaskFileError(path, f"{what}: {exc.args[0]}", _line_of(skill_node)) from None
+    params: dict[str, Any] = {}
+    if "params" in entries:
+        params_node = entries["params"][1]
+        if not (isinstance(params_node, yaml.ScalarNode) and _construct(params_node) is None):
+            for key, (key_node, value_node) in _mapping(
+                params_node, path, f"{what}: 'params'"
+            ).items():
+                try:
+                    spec = declaration.parameter(key)
+                except KeyError as exc:
+                    raise TaskFileError(
+                        path, f"{what}: {exc.args[0]}", _line_of(key_node)
+                    ) from None
+                try:
+                    params[key] = _parameter_value(spec, _construct(value_node), prefixes)
+                except TypeError as exc:
+                    raise TaskFileError(
+                        path, f"{what} ({skill}): {exc}", _line_of(value_node)
+                    ) from None
+    missing = [p.name for p in declaration.parameters if p.required and p.name not in params]
+    if missing:
+        raise TaskFileError(
+            path,
+            f"{what} ({skill}): missing required parameter(s) {', '.join(missing)}; "
+            f"see `fof skills {skill}`",
+            _line_of(node),
+        )
+    label = (
+        _scalar_str(entries["label"][1], path, f"{what}: 'label'") if "label" in entries else None
+    )
+    return StepSpec(skill=skill, params=params, label=label)
+
+
+def load_task_yaml(path: str | Path, registry: SkillRegistry | None = None) -> TaskSpec:
+    """Read a YAML task file (see :func:`parse_task_yaml`)."""
+    file = Path(path)
+    try:
+        text = file.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise TaskFileError(str(path), f"cannot read task file: {exc}", malformed=True) from None
+    return parse_task_yaml(text, registry or SkillRegistry.default(), path=str(path))
+
+
+def task_to_yaml(spec: TaskSpec) -> str:
+    """The YAML form of a task (parameters in declaration-independent, sorted order)."""
+    prefixes = {**default_prefixes(), **spec.prefixes}
+    data: dict[str, Any] = {"task": spec.name}
+    for key in ("label", "comment", "workcell"):
+        value = getattr(spec, key)
+        if value is not None:
+            data[key] = value
+    if spec.prefixes:
+        data["prefixes"] = dict(sorted(spec.prefixes.items()))
+    steps = []
+    for step in spec.steps:
+        entry: dict[str, Any] = {"skill": step.skill}
+        if step.label is not None:
+            entry["label"] = step.label
+        if step.params:
+            entry["params"] = {
+                k: compact_iri(v, prefixes) if isinstance(v, Ref) else v
+                for k, v in sorted(step.params.items())
+            }
+        steps.append(entry)
+    data["steps"] = steps
+    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=100)

@@ -1,0 +1,154 @@
+"""The ``fof`` command through its real entry point (a subprocess)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from fof_framework.resources import example_workcell
+
+from .conftest import REPO, run_fof
+
+WORKCELL = str(example_workcell())
+TASK = str(REPO / "tasks" / "pick_and_place_housing.yaml")
+
+
+def test_help_has_examples() -> None:
+    result = run_fof("--help")
+    assert result.returncode == 0
+    assert "Examples" in result.stdout
+    for command in ("validate", "query", "pose", "frames", "skills", "task", "example"):
+        assert command in result.stdout
+    assert "fof pose vw:housing_1" in run_fof("pose", "--help").stdout
+
+
+def test_example_main_job() -> None:
+    result = run_fof("example")
+    assert result.returncode == 0, result.stderr
+    assert "conforms" in result.stdout
+    assert "vw:housing_1" in result.stdout and "pick" in result.stdout
+
+
+def test_validate_conforming_and_violating(tmp_path: Path) -> None:
+    ok = run_fof("validate", WORKCELL, TASK)
+    assert ok.returncode == 0, ok.stdout + ok.stderr
+    broken = tmp_path / "broken.ttl"
+    broken.write_text(
+        Path(WORKCELL).read_text()
+        + "\nvw:housing_1 fof:spatialParent vw:hs_place_5 .\n"  # a second parent
+    )
+    bad = run_fof("validate", str(broken))
+    assert bad.returncode == 1
+    assert "vw:housing_1" in bad.stdout or "housing_1" in bad.stdout
+    as_json = json.loads(run_fof("validate", str(broken), "--format", "json").stdout)
+    assert as_json["conforms"] is False and as_json["violations"]
+
+
+def test_validate_malformed_input_exits_2_with_line(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.ttl"
+    bad.write_text("@prefix ex: <http://e/> .\nex:a ex:b .\n")
+    result = run_fof("validate", str(bad))
+    assert result.returncode == 2
+    assert f"{bad}:2" in result.stderr
+    missing = run_fof("validate", str(tmp_path / "missing.ttl"))
+    assert missing.returncode == 2 and "no such file" in missing.stderr
+    yaml_bad = tmp_path / "t.yaml"
+    yaml_bad.write_text("task: t\nsteps: [\n")
+    assert run_fof("validate", str(yaml_bad)).returncode == 2
+
+
+def test_validate_task_with_missing_parameter_exits_1(tmp_path: Path) -> None:
+    task = tmp_path / "t.yaml"
+    task.write_text("task: t\nsteps:\n  - skill: pick\n")
+    result = run_fof("validate", WORKCELL, str(task))
+    assert result.returncode == 1
+    assert "missing required parameter(s) object" in result.stderr
+    assert f"{task}:3" in result.stderr
+
+
+def test_query_formats() -> None:
+    sparql = "SELECT ?a WHERE { ?a fof:idealizedByDesign vw:HousingDesign } ORDER BY ?a"
+    table = run_fof("query", sparql)
+    assert table.returncode == 0 and "vw:housing_1" in table.stdout and "4 row(s)" in table.stdout
+    csv_out = run_fof("query", sparql, "--kb", WORKCELL, "--format", "csv").stdout.splitlines()
+    assert csv_out[0] == "a" and len(csv_out) == 5
+    data = json.loads(run_fof("query", sparql, "--format", "json").stdout)
+    assert data["head"]["vars"] == ["a"]
+    assert data["results"]["bindings"][0]["a"]["type"] == "uri"
+    ask = run_fof("query", "ASK { vw:hs_place_3 a fof:Place }")
+    assert ask.stdout.strip() == "true"
+
+
+def test_query_syntax_error_exits_2() -> None:
+    result = run_fof("query", "SELEC ?x WHERE { ?x ?p ?o }")
+    assert result.returncode == 2 and "SPARQL error" in result.stderr
+
+
+def test_pose_text_and_json() -> None:
+    data = json.loads(run_fof("pose", "vw:housing_1", "--format", "json").stdout)
+    assert data["position"] == pytest.approx([-0.31, 0.38, 0.79])
+    assert data["quaternion"] == pytest.approx([0, 0, 0, 1])
+    full = run_fof(
+        "pose",
+        "<https://w3id.org/fof_framework/workcells/variable_workstation#housing_1>",
+        "--relative-to",
+        "vw:hs_place_1",
+        "--format",
+        "json",
+    )
+    assert json.loads(full.stdout)["position"] == pytest.approx([0, 0, 0.02])
+    assert "position" in run_fof("pose", "vw:housing_1").stdout
+
+
+def test_pose_errors() -> None:
+    unknown = run_fof("pose", "vw:ghost")
+    assert unknown.returncode == 1 and "vw:ghost" in unknown.stderr
+    prefix = run_fof("pose", "zz:ghost")
+    assert prefix.returncode == 2 and "unknown prefix 'zz'" in prefix.stderr
+
+
+def test_pose_of_cyclic_chain_exits_1(tmp_path: Path) -> None:
+    cyclic = tmp_path / "cycle.ttl"
+    t = "[ fof:x 0.0 ; fof:y 0.0 ; fof:z 0.0 ; fof:qx 0.0 ; fof:qy 0.0 ; fof:qz 0.0 ; fof:qw 1.0 ]"
+    cyclic.write_text(
+        "@prefix fof: <https://w3id.org/fof_framework/ontology#> .\n@prefix ex: <http://e/> .\n"
+        f"ex:a fof:spatialParent ex:b ; fof:transform {t} .\n"
+        f"ex:b fof:spatialParent ex:a ; fof:transform {t} .\n"
+    )
+    result = run_fof("pose", "ex:a", "--kb", str(cyclic))
+    assert result.returncode == 1 and "cycle" in result.stderr and "ex:b" in result.stderr
+    assert run_fof("validate", str(cyclic)).returncode == 1
+
+
+def test_frames_and_skills() -> None:
+    tree = run_fof("frames", "--kb", WORKCELL)
+    assert tree.returncode == 0
+    assert "fof:world" in tree.stdout and "vw:hs_place_1" in tree.stdout
+    skills = run_fof("skills")
+    assert skills.returncode == 0 and "velocity_scale" in skills.stdout
+    one = run_fof("skills", "pick")
+    assert "object" in one.stdout and "fof:Design" in one.stdout
+    assert run_fof("skills", "fly").returncode == 1
+
+
+def test_task_show_and_convert(tmp_path: Path) -> None:
+    show = run_fof("task", "show", TASK)
+    assert show.returncode == 0 and "vw:HousingDesign" in show.stdout
+    ttl = tmp_path / "sub" / "task.ttl"
+    ttl.parent.mkdir()
+    assert run_fof("task", "convert", TASK, str(ttl)).returncode == 0
+    back = tmp_path / "task.yaml"
+    assert run_fof("task", "convert", str(ttl), str(back)).returncode == 0
+    # The workcell path was rebased and still resolves.
+    assert run_fof("task", "show", str(back)).returncode == 0
+
+
+def test_task_convert_of_bad_input_writes_nothing(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("task: t\nsteps:\n  - skill: fly\n")
+    target = tmp_path / "out.ttl"
+    result = run_fof("task", "convert", str(bad), str(target))
+    assert result.returncode == 1 and "unknown skill 'fly'" in result.stderr
+    assert not target.exists()

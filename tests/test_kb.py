@@ -1,0 +1,170 @@
+"""KnowledgeBase: loading, atomic saving, SPARQL with bound variables, named queries."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+from rdflib import Graph, Literal, URIRef
+from rdflib.compare import isomorphic
+
+from fof_framework.kb import (
+    FOF,
+    VW,
+    KBError,
+    KBParseError,
+    KBQueryError,
+    KnowledgeBase,
+    UnknownEntityError,
+    UnknownPrefixError,
+    available_backends,
+    create_backend,
+)
+from fof_framework.kb import knowledge_base as kb_module
+from fof_framework.resources import example_workcell
+
+
+def test_malformed_ttl_names_file_and_line_and_adds_nothing(
+    tmp_path: Path, kb: KnowledgeBase
+) -> None:
+    bad = tmp_path / "bad.ttl"
+    bad.write_text('@prefix ex: <http://e/> .\nex:a ex:b ex:c .\nex:a ex:b "unterminated ;\n')
+    size = len(kb)
+    with pytest.raises(KBParseError) as info:
+        kb.load(bad)
+    assert info.value.line == 3
+    assert str(bad) in str(info.value)
+    assert len(kb) == size
+
+
+def test_missing_file_is_a_parse_error(tmp_path: Path) -> None:
+    with pytest.raises(KBParseError, match="no such file"):
+        KnowledgeBase(skills=False).load(tmp_path / "nope.ttl")
+
+
+def test_other_rdf_formats_load(tmp_path: Path, kb: KnowledgeBase) -> None:
+    nt = tmp_path / "cell.nt"
+    kb.save(nt)
+    fresh = KnowledgeBase(skills=False)
+    fresh.load(nt)
+    assert fresh.world_pose("vw:housing_1").is_close(kb.world_pose("vw:housing_1"))
+
+
+def test_save_round_trips_without_tbox(tmp_path: Path, kb: KnowledgeBase) -> None:
+    out = tmp_path / "saved.ttl"
+    kb.save(out)
+    original = Graph().parse(example_workcell())
+    saved = Graph().parse(out)
+    assert isomorphic(original, saved)
+    assert (FOF.Artifact, None, None) not in saved  # TBox stays out of saved ABox files
+
+
+def test_save_is_atomic(tmp_path: Path, kb: KnowledgeBase, monkeypatch: pytest.MonkeyPatch) -> None:
+    out = tmp_path / "cell.ttl"
+    out.write_text("# previous content\n")
+
+    def crash(src: str, dst: str) -> None:
+        raise OSError("simulated crash during rename")
+
+    monkeypatch.setattr(kb_module.os, "replace", crash)
+    with pytest.raises(OSError, match="simulated"):
+        kb.save(out)
+    assert out.read_text() == "# previous content\n"
+    assert os.listdir(tmp_path) == ["cell.ttl"]  # no temporary file left behind
+
+
+def test_query_binds_variables_and_never_pastes_them(kb: KnowledgeBase) -> None:
+    rows = kb.query(
+        "SELECT ?a WHERE { ?a fof:idealizedByDesign ?design } ORDER BY ?a", design=VW.HousingDesign
+    )
+    assert [kb.qname(r["a"]) for r in rows] == [
+        "vw:housing_1",
+        "vw:housing_2",
+        "vw:housing_3",
+        "vw:target_housing",
+    ]
+    hostile = '" } ; DROP ALL ; SELECT * { ?s ?p "'
+    result = kb.query("SELECT ?s WHERE { ?s rdfs:label ?name }", name=hostile)
+    assert len(result) == 0
+    assert kb.query("ASK { ?s rdfs:label ?name }", name=Literal(hostile)).boolean is False
+
+
+def test_sparql_syntax_error_is_clear(kb: KnowledgeBase) -> None:
+    with pytest.raises(KBQueryError, match="SPARQL error"):
+        kb.query("SELEC ?x WHERE { ?x ?p ?o }")
+
+
+def test_iri_resolution(kb: KnowledgeBase) -> None:
+    assert kb.iri("vw:table") == VW.table
+    assert kb.iri(f"<{VW.table}>") == VW.table
+    assert kb.iri(str(VW.table)) == VW.table
+    with pytest.raises(UnknownPrefixError, match="unknown prefix 'nope'"):
+        kb.iri("nope:thing")
+    assert kb.qname(VW.table) == "vw:table"
+
+
+def test_named_queries(kb: KnowledgeBase) -> None:
+    stored = kb.artifacts_of_design("vw:HousingDesign", "vw:housing_storage")
+    assert [(kb.qname(s.artifact), kb.qname(s.place)) for s in stored] == [
+        ("vw:housing_1", "vw:hs_place_1"),
+        ("vw:housing_2", "vw:hs_place_2"),
+        ("vw:housing_3", "vw:hs_place_4"),
+    ]
+    assert [kb.qname(p) for p in kb.free_places("vw:housing_storage")] == [
+        "vw:hs_place_3",
+        "vw:hs_place_5",
+    ]
+    assert [kb.qname(p) for p in kb.free_places("vw:box_staple")] == ["vw:p12"]
+    nxt = kb.next_artifact("vw:HousingDesign", "vw:housing_storage")
+    assert nxt is not None and kb.qname(nxt.artifact) == "vw:housing_1"
+    anywhere = kb.next_artifact("vw:HousingDesign")
+    assert anywhere is not None and kb.qname(anywhere.storage) == "vw:housing_storage"
+    assert kb.next_artifact("vw:HousingDesign", "vw:box_staple") is None
+    all_housings = kb.artifacts_of_design("vw:HousingDesign")
+    assert len(all_housings) == 4
+
+
+def test_grasp_set_has_paths_relative_to_object(kb: KnowledgeBase) -> None:
+    (grasp,) = kb.grasp_set("vw:HousingDesign")
+    assert grasp.width is not None and grasp.width > 0
+    assert len(grasp.approach) >= 1 and len(grasp.departure) >= 1
+    # Approach waypoints end above the grasp pose, the last one closest to it.
+    heights = [w.position[2] for w in grasp.approach]
+    assert heights == sorted(heights, reverse=True)
+    assert heights[-1] > grasp.pose.position[2]
+
+
+def test_named_queries_reject_wrong_kinds(kb: KnowledgeBase) -> None:
+    with pytest.raises(UnknownEntityError, match="vw:table is not a fof:Design"):
+        kb.grasp_set("vw:table")
+    with pytest.raises(UnknownEntityError, match="fof:StorageDevice"):
+        kb.free_places("vw:HousingDesign")
+    with pytest.raises(KBQueryError, match="unknown named query"):
+        kb.named_query("nope")
+
+
+def test_skill_library_is_in_the_kb(kb: KnowledgeBase) -> None:
+    library = {s["name"]: s for s in kb.skill_library()}
+    assert {"move", "pick", "place", "touch", "insert", "haptic_exploration"} <= set(library)
+    pick = library["pick"]["parameters"]
+    assert pick["object"]["type"] == FOF.Design and pick["object"]["required"]
+    assert pick["velocity_scale"]["default"] == 0.5
+    rows = kb.query(
+        "SELECT ?name WHERE { fof:PickSkill fof:declaresParameter ?p . ?p fof:parameterName ?name }"
+    )
+    assert {str(n) for n in rows.column("name")} == {"object", "storage", "velocity_scale"}
+
+
+def test_backend_registry() -> None:
+    assert "memory" in available_backends()
+    with pytest.raises(KBError, match="unknown knowledge-base backend 'nope'"):
+        create_backend("nope")
+    kb = KnowledgeBase(backend=create_backend("memory"), skills=False)
+    assert kb.exists(FOF.world)
+
+
+def test_builtin_triples_stay_out_of_abox(kb: KnowledgeBase) -> None:
+    abox = kb.abox()
+    assert (URIRef(FOF.PickSkill), FOF.declaresParameter, None) not in abox
+    assert (VW.table, None, None) in abox

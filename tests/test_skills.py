@@ -1,0 +1,142 @@
+"""Skill library: declarations, discovery from directories, instance validation."""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from fof_framework.kb import FOF, KnowledgeBase, SkillError
+from fof_framework.plugins import PluginError
+from fof_framework.primitive import Primitive, PrimitiveRegistry, Status
+from fof_framework.skill import ParameterSpec, SkillDeclaration, SkillRegistry
+from fof_framework.tasks import TaskSpec
+
+GLUE = """
+from fof_framework.skill import ParameterSpec, Skill, SkillDeclaration
+
+
+class Glue(Skill):
+    declaration = SkillDeclaration(
+        name="glue",
+        label="Glue",
+        comment="Apply glue along a seam.",
+        kb_class="fof:GlueSkill",
+        kind="fof:ContactSkill",
+        parameters=(ParameterSpec("part", "fof:Artifact", "Part"),
+                    ParameterSpec("force", "float", "Force", required=False, default=5.0)),
+    )
+"""
+
+
+def test_shipped_skills_are_discovered() -> None:
+    registry = SkillRegistry.discover()
+    assert {"move", "pick", "place"} <= {d.name for d in registry}
+    assert registry.get("pick").parameter("object").type == "fof:Design"
+    assert registry.origin("pick").endswith("pick.py")
+
+
+def test_user_skill_directory_via_env_and_argument(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    (tmp_path / "glue.py").write_text(GLUE)
+    assert "glue" in SkillRegistry.discover([tmp_path])
+    monkeypatch.setenv("FOF_SKILL_PATH", str(tmp_path))
+    registry = SkillRegistry.discover()
+    assert "glue" in registry
+    kb = KnowledgeBase(skills=registry)
+    assert kb.is_instance(kb.iri("fof:GlueSkill"), FOF.Class) is False  # classes are not instances
+    assert kb.query("ASK { fof:GlueSkill rdfs:subClassOf fof:ContactSkill }").boolean
+    assert {s["name"] for s in kb.skill_library()} >= {"glue", "pick"}
+
+
+def test_duplicate_and_broken_skill_files(tmp_path: Path) -> None:
+    (tmp_path / "a.py").write_text(GLUE)
+    (tmp_path / "b.py").write_text(GLUE)
+    with pytest.raises(PluginError, match="skill 'glue' defined twice"):
+        SkillRegistry.discover([tmp_path], include_shipped=False)
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    (broken / "oops.py").write_text("this is not python(\n")
+    with pytest.raises(PluginError, match=r"oops.py: import failed: SyntaxError"):
+        SkillRegistry.discover([broken], include_shipped=False)
+
+
+def test_declaration_validation() -> None:
+    with pytest.raises(ValueError, match="snake_case"):
+        ParameterSpec("Bad Name", "float", "x")
+    with pytest.raises(ValueError, match="must be one of"):
+        ParameterSpec("x", "complex", "x")
+    with pytest.raises(ValueError, match="takes no default"):
+        ParameterSpec("x", "float", "x", default=1.0)
+    with pytest.raises(TypeError, match="expects float"):
+        ParameterSpec("x", "float", "x", required=False, default="fast")
+    with pytest.raises(ValueError, match="declares parameters twice"):
+        SkillDeclaration("s", "S", "", "fof:S", parameters=(ParameterSpec("a", "int", "a"),) * 2)
+
+
+def _task(kb: KnowledgeBase) -> object:
+    return kb.add_task(TaskSpec(name="t", steps=()))
+
+
+def test_add_skill_instance_validates_against_declaration_and_world(
+    kb: KnowledgeBase, validated
+) -> None:
+    task = _task(kb)
+    step = kb.add_skill_instance(
+        task, "pick", {"object": "vw:HousingDesign", "velocity_scale": 0.2}
+    )
+    kb.add_skill_instance(task, "place", {"storage": "vw:housing_storage"})
+    assert kb.read_task(task).steps[0].params["velocity_scale"] == 0.2
+    assert kb.is_instance(step, FOF.PickSkill)
+    validated(kb, "task with two steps")
+    cases = [
+        ("fly", {}, "unknown skill 'fly'"),
+        ("pick", {}, "missing required parameter\\(s\\) object"),
+        ("pick", {"object": "vw:HousingDesign", "speed": 1.0}, "no parameter 'speed'"),
+        ("pick", {"object": "vw:HousingDesign", "velocity_scale": "fast"}, "expects float"),
+        ("pick", {"object": "vw:housing_1"}, "is not a fof:Design"),
+        ("pick", {"object": "vw:NoSuchDesign"}, "is not in the knowledge base"),
+        ("pick", {"object": 3}, "expects an IRI"),
+        ("pick", {"object": "zz:Thing"}, "unknown prefix 'zz'"),
+    ]
+    size = len(kb)
+    for skill, params, message in cases:
+        with pytest.raises(SkillError, match=message):
+            kb.add_skill_instance(task, skill, params)
+    assert len(kb) == size
+
+
+class _Wave(Primitive):
+    name = "wave"
+
+    def update(self) -> Status:
+        return Status.SUCCESS if self.params.get("times", 1) > 0 else self.fail("no waving")
+
+
+def test_primitive_registry_and_lifecycle(tmp_path: Path) -> None:
+    (tmp_path / "beep.py").write_text(
+        textwrap.dedent(
+            """
+            from fof_framework.primitive import Primitive, Status
+
+            class Beep(Primitive):
+                name = "beep"
+                writes = ("nothing",)
+
+                def update(self):
+                    return Status.SUCCESS
+            """
+        )
+    )
+    registry = PrimitiveRegistry.discover([tmp_path])
+    assert "beep" in registry
+    registry.register(_Wave)
+    with pytest.raises(PluginError, match="defined twice"):
+        registry.register(_Wave)
+    wave = registry.get("wave")(times=0)
+    wave.setup(robot=None, kb=None)
+    assert wave.update() is Status.FAILURE and wave.failure_reason == "no waving"
+    with pytest.raises(KeyError, match="unknown primitive 'nope'"):
+        registry.get("nope")

@@ -1,0 +1,123 @@
+"""Task files: YAML ↔ TTL round trips, and clear errors for bad task files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from rdflib import Graph
+from rdflib.compare import isomorphic
+
+from fof_framework.kb.taskfiles import check_task, load_task, save_task
+from fof_framework.resources import shipped_dir
+from fof_framework.skill import SkillRegistry
+from fof_framework.tasks import Ref, TaskFileError, parse_task_yaml, task_to_yaml
+
+TASKS = shipped_dir("tasks")
+TASK_FILES = sorted(p for p in TASKS.iterdir() if p.suffix in (".yaml", ".yml", ".ttl"))
+
+
+@pytest.mark.parametrize("path", TASK_FILES, ids=lambda p: p.name)
+def test_every_shipped_task_loads_and_validates(path: Path, validated) -> None:
+    spec = load_task(path)
+    kb = check_task(spec, path)
+    validated(kb, str(path))
+
+
+def test_yaml_and_ttl_forms_of_the_example_agree() -> None:
+    assert load_task(TASKS / "pick_and_place_housing.yaml") == load_task(
+        TASKS / "pick_and_place_housing.ttl"
+    )
+
+
+@pytest.mark.parametrize(
+    "path", [p for p in TASK_FILES if p.suffix == ".yaml"], ids=lambda p: p.name
+)
+def test_yaml_ttl_yaml_round_trip(path: Path, tmp_path: Path) -> None:
+    spec = load_task(path)
+    ttl = tmp_path / "task.ttl"
+    save_task(spec, ttl)
+    assert load_task(ttl) == spec
+    again = tmp_path / "task.yaml"
+    save_task(load_task(ttl), again)
+    assert load_task(again) == spec
+
+
+@pytest.mark.parametrize(
+    "path", [p for p in TASK_FILES if p.suffix == ".ttl"], ids=lambda p: p.name
+)
+def test_ttl_yaml_ttl_round_trip_is_isomorphic(path: Path, tmp_path: Path) -> None:
+    yaml_file = tmp_path / "task.yaml"
+    save_task(load_task(path), yaml_file)
+    ttl = tmp_path / "task.ttl"
+    save_task(load_task(yaml_file), ttl)
+    assert isomorphic(Graph().parse(path), Graph().parse(ttl))
+
+
+def test_extra_prefixes_survive_round_trip(tmp_path: Path) -> None:
+    text = """
+task: custom
+prefixes: {ex: "http://example.org/cell#"}
+steps:
+  - skill: move
+    params: {target: ex:spot, height_offset: 0.2}
+"""
+    spec = parse_task_yaml(text, SkillRegistry.default())
+    assert spec.steps[0].params["target"] == Ref("http://example.org/cell#spot")
+    ttl = tmp_path / "custom.ttl"
+    save_task(spec, ttl)
+    assert load_task(ttl) == spec
+    assert "ex:spot" in task_to_yaml(load_task(ttl))
+
+
+BAD_TASKS = [
+    ("task: t\nsteps: [\n", "malformed YAML", None),
+    ("", "empty task file", None),
+    ("- just\n- a list\n", "must be a mapping", 1),
+    ("task: t\nsteps: []\ncolour: red\n", "unknown key 'colour'", 3),
+    ("task: t\n", "missing required key 'steps'", 1),
+    ("task: 3\nsteps: []\n", "'task' must be a string", 1),
+    ("task: t\nsteps:\n  - skill: fly\n", "unknown skill 'fly'", 3),
+    ("task: t\nsteps:\n  - skil: pick\n", "unknown key 'skil'", 3),
+    ("task: t\nsteps:\n  - skill: pick\n", "missing required parameter\\(s\\) object", 3),
+    (
+        "task: t\nsteps:\n  - skill: pick\n    params:\n      object: vw:HousingDesign\n"
+        "      speed: 2\n",
+        "no parameter 'speed'",
+        6,
+    ),
+    (
+        "task: t\nsteps:\n  - skill: pick\n    params:\n      object: vw:HousingDesign\n"
+        "      velocity_scale: fast\n",
+        "expects float, got str",
+        6,
+    ),
+    ("task: t\nsteps:\n  - skill: pick\n    params:\n      object: 12\n", "expects an IRI", 5),
+    ("task: t\nsteps:\n  - skill: pick\n    params:\n      object: zz:x\n", "prefixes", 5),
+    ("task: t\nsteps: []\nsteps: []\n", "duplicate key 'steps'", 3),
+    ("task: !!python/object:os.system ls\nsteps: []\n", "malformed YAML", 1),
+]
+
+
+@pytest.mark.parametrize(("text", "message", "line"), BAD_TASKS)
+def test_bad_task_files_name_the_line_and_the_expected_form(
+    text: str, message: str, line: int | None
+) -> None:
+    with pytest.raises(TaskFileError, match=message) as info:
+        parse_task_yaml(text, SkillRegistry.default(), path="bad.yaml")
+    assert str(info.value).startswith("bad.yaml")
+    if line is not None:
+        assert info.value.line == line
+
+
+def test_world_check_catches_missing_individuals(tmp_path: Path) -> None:
+    workcell = shipped_dir("ontology") / "workcells" / "variable_workstation.ttl"
+    path = tmp_path / "t.yaml"
+    path.write_text(
+        f"task: t\nworkcell: {workcell}\nsteps:\n"
+        "  - skill: pick\n    params: {object: vw:Unicorn}\n"
+    )
+    with pytest.raises(
+        TaskFileError, match="step 0: skill 'pick': parameter 'object' = vw:Unicorn is not in"
+    ):
+        check_task(load_task(path), path)
