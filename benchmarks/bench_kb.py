@@ -1,6 +1,6 @@
 """Knowledge-base benchmarks: frames, named queries at 10 000 artifacts, validation.
 
-Run:  python benchmarks/bench_kb.py [--artifacts 10000] [--repeat 200]
+Run:  python benchmarks/bench_kb.py [--artifacts 10000] [--repeat 200] [--check]
 
 Prints a table of median / best times and the targets of issue 2 (2-core machine):
 cached world_pose <= 20 µs, uncached <= 1 ms, named queries <= 5 ms at 10 000
@@ -23,6 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from fof_framework.kb import KnowledgeBase
 from fof_framework.resources import example_workcell
+from fof_framework.tasks import Ref, StepSpec, TaskSpec
 from synthetic_workcell import generate
 
 
@@ -48,8 +49,9 @@ def main(argv: list[str] | None = None) -> int:
         "--artifacts", type=int, default=10_000, help="approximate number of stored artifacts"
     )
     parser.add_argument("--repeat", type=int, default=200, help="repetitions per measurement")
+    parser.add_argument("--check", action="store_true", help="exit 1 when a target is missed")
     args = parser.parse_args(argv)
-    console = Console()
+    console = Console(width=110)
     rows: list[tuple[str, float, float, float | None]] = []
 
     def validate_example() -> None:
@@ -66,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
         kb.load_data(generate(storages=storages, places=101), name="generated")
     console.print(f"generated workcell: {storages * 100} artifacts, {len(kb)} triples")
 
-    deep = "gen:a7_42"
+    deep = f"gen:a{storages - 1}_42"
     kb.world_pose(deep)
     rows.append(
         (
@@ -83,7 +85,12 @@ def main(argv: list[str] | None = None) -> int:
         )
     )
 
-    design, storage = kb.iri("gen:Design3"), kb.iri("gen:storage7")
+    design, storage = kb.iri("gen:Design3"), kb.iri(f"gen:storage{min(7, storages - 1)}")
+    steps = tuple(
+        StepSpec("pick", {"object": Ref(str(design)), "storage": Ref(str(storage))})
+        for _ in range(20)
+    )
+    task = kb.add_task(TaskSpec(name="bench", steps=steps))
     queries: list[tuple[str, Callable[[], object]]] = [
         ("artifacts_of_design(design, storage)", lambda: kb.artifacts_of_design(design, storage)),
         ("free_places(storage)", lambda: kb.free_places(storage)),
@@ -91,6 +98,7 @@ def main(argv: list[str] | None = None) -> int:
         ("next_artifact(design) any storage", lambda: kb.next_artifact(design)),
         ("grasp_set(design)", lambda: kb.grasp_set(design)),
         ("skill_library()", kb.skill_library),
+        ("task_steps(task) [20 steps]", lambda: kb.named_query("task_steps", task=task)),
         ("artifacts_of_design(design) [1000 rows]", lambda: kb.artifacts_of_design(design)),
     ]
     for name, fn in queries:
@@ -109,7 +117,7 @@ def main(argv: list[str] | None = None) -> int:
             name, _fmt(median), _fmt(best), "" if target is None else f"≤ {_fmt(target)}", ok
         )
     console.print(table)
-    return 1 if failed else 0
+    return 1 if failed and args.check else 0
 
 
 def _fmt(seconds: float) -> str:

@@ -5,13 +5,25 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from rdflib import Graph
 from rdflib.compare import isomorphic
 
 from fof_framework.kb.taskfiles import check_task, load_task, save_task
 from fof_framework.resources import shipped_dir
 from fof_framework.skill import SkillRegistry
-from fof_framework.tasks import Ref, TaskFileError, parse_task_yaml, task_to_yaml
+from fof_framework.tasks import (
+    Ref,
+    StepSpec,
+    TaskFileError,
+    TaskSpec,
+    default_prefixes,
+    expand_iri,
+    parse_task_yaml,
+    task_to_yaml,
+    used_prefixes,
+)
 
 TASKS = shipped_dir("tasks")
 TASK_FILES = sorted(p for p in TASKS.iterdir() if p.suffix in (".yaml", ".yml", ".ttl"))
@@ -121,3 +133,55 @@ def test_world_check_catches_missing_individuals(tmp_path: Path) -> None:
         TaskFileError, match="step 0: skill 'pick': parameter 'object' = vw:Unicorn is not in"
     ):
         check_task(load_task(path), path)
+
+
+# ------------------------------------------------------------------ property tests
+
+_IRIS = ["vw:HousingDesign", "vw:housing_storage", "vw:hs_place_3", "ex:thing", "<urn:x:y>"]
+_EXTRA = {"ex": "http://example.org/cell#"}
+
+
+@st.composite
+def task_specs(draw: st.DrawFn) -> TaskSpec:
+    registry = SkillRegistry.default()
+    prefixes = {**default_prefixes(), **_EXTRA}
+    steps = []
+    for _ in range(draw(st.integers(0, 5))):
+        declaration = draw(st.sampled_from(list(registry)))
+        params = {}
+        for spec in declaration.parameters:
+            if not spec.required and draw(st.booleans()):
+                continue
+            if spec.is_literal:
+                params[spec.name] = draw(
+                    {
+                        "float": st.floats(-1e6, 1e6, allow_nan=False),
+                        "int": st.integers(-(10**6), 10**6),
+                        "bool": st.booleans(),
+                        "str": st.text(min_size=0, max_size=20),
+                    }[spec.type]
+                )
+            else:
+                params[spec.name] = Ref(expand_iri(draw(st.sampled_from(_IRIS)), prefixes))
+        label = draw(st.none() | st.text(max_size=30))
+        steps.append(StepSpec(declaration.name, params, label))
+    return TaskSpec(
+        name=draw(st.from_regex(r"[A-Za-z][A-Za-z0-9_-]{0,12}", fullmatch=True)),
+        steps=tuple(steps),
+        label=draw(st.none() | st.text(max_size=30)),
+        comment=draw(st.none() | st.text(max_size=60)),
+        workcell=draw(st.none() | st.just("../ontology/workcells/variable_workstation.ttl")),
+        prefixes=used_prefixes(tuple(steps), _EXTRA),
+    )
+
+
+@given(spec=task_specs())
+@settings(
+    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+def test_any_task_survives_yaml_and_ttl(spec: TaskSpec, tmp_path: Path) -> None:
+    registry = SkillRegistry.default()
+    assert parse_task_yaml(task_to_yaml(spec), registry) == spec
+    ttl = tmp_path / "t.ttl"
+    save_task(spec, ttl)
+    assert load_task(ttl) == spec

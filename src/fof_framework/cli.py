@@ -315,13 +315,13 @@ def _frame_tree(kb: KnowledgeBase) -> Tree:
             return f"[bold]{escape(kb.qname(node.iri))}[/]{kind}"
         world = kb.world_pose(node.iri).position
         xyz = ", ".join(f"{v:.3f}" for v in world)
-        return f"{escape(kb.qname(node.iri))}{kind}  [cyan]world xyz = ({xyz})[/]"
+        return f"{escape(kb.qname(node.iri))}{kind} [cyan]@ ({xyz})[/]"
 
     def add(tree: Tree, node: Any) -> None:
         for child in node.children:
             add(tree.add(label(child)), child)
 
-    tree = Tree(label(root))
+    tree = Tree(label(root) + "  [dim](world positions in m)[/]")
     add(tree, root)
     return tree
 

@@ -179,6 +179,16 @@ def compact_iri(iri: str, prefixes: Mapping[str, str]) -> str:
     return f"<{iri}>"
 
 
+def used_prefixes(steps: tuple[StepSpec, ...], prefixes: Mapping[str, str]) -> dict[str, str]:
+    """The prefixes some IRI value of ``steps`` starts with (unused ones carry nothing)."""
+    values = [v for step in steps for v in step.params.values() if isinstance(v, Ref)]
+    return {
+        prefix: namespace
+        for prefix, namespace in sorted(prefixes.items())
+        if any(v.startswith(namespace) for v in values)
+    }
+
+
 def default_prefixes() -> dict[str, str]:
     """Prefixes every task file may use without declaring them."""
     return {p: str(ns) for p, ns in PREFIXES.items()}
@@ -254,7 +264,7 @@ def _parse_task(text: str, registry: SkillRegistry, path: str) -> TaskSpec:
         label=optional.get("label"),
         comment=optional.get("comment"),
         workcell=optional.get("workcell"),
-        prefixes=extra_prefixes,
+        prefixes=used_prefixes(tuple(steps), extra_prefixes),
     )
 
 

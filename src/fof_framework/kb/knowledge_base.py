@@ -14,6 +14,7 @@ import shutil
 import tempfile
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -201,7 +202,7 @@ class KnowledgeBase:
         return graph
 
     def _load_builtin(self, path: Path) -> None:
-        graph = self._parse(path, None)
+        graph = _parsed_builtin(path)
         self._merge(graph)
         for triple in graph:
             self._builtin.add(triple)
@@ -640,8 +641,9 @@ class KnowledgeBase:
             if node in seen:
                 raise CyclicFrameError([self.qname(n) for n in seen] + [self.qname(node)])
             local = None if node == FOF.world else self.local_pose(node)[1]
-            kinds = self.types(node)
-            kind = sorted(kinds, key=str)[0] if kinds else None
+            # Show the most telling type: one of ours before owl:NamedIndividual & co.
+            kinds = sorted(self.types(node), key=lambda t: (not str(t).startswith(FOF), str(t)))
+            kind = kinds[0] if kinds else None
             kids = tuple(build(c, seen | {node}) for c in sorted(children.get(node, []), key=str))
             return FrameNode(node, self.label(node), kind, local, kids)
 
@@ -918,6 +920,14 @@ class KnowledgeBase:
 
     def __len__(self) -> int:
         return len(self.backend)
+
+
+@lru_cache(maxsize=16)
+def _parsed_builtin(path: Path) -> Graph:
+    """Shipped ontology files, parsed once per process (treat as read-only)."""
+    graph = Graph()
+    graph.parse(path, format=guess_format(path))
+    return graph
 
 
 def atomic_write_text(path: Path, text: str) -> None:

@@ -10,7 +10,7 @@ checks both agree on every query and binding.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
 from rdflib import Graph, Literal, URIRef
@@ -75,16 +75,65 @@ def artifacts_of_design(graph: Graph, b: Mapping[str, Node]) -> Rows:
     return ("artifact", "place", "storage", "index"), rows
 
 
-def next_artifact(graph: Graph, b: Mapping[str, Node]) -> Rows:
+_Row = tuple[Node | None, ...]
+_Search = Iterator[_Row | None]
+_DONE = ("done",)
+
+
+def _supply_storages(graph: Graph) -> set[Node]:
+    """Instances of fof:StorageDevice or its subclasses, fixtures excluded."""
+    classes = set(graph.transitive_subjects(RDFS.subClassOf, FOF.StorageDevice))
+    storages = {s for cls in classes for s in graph.subjects(RDF.type, cls)}
+    return {s for s in storages if (s, RDF.type, FOF.Fixture) not in graph}
+
+
+def _scan_artifacts(graph: Graph, design: Node, supply: set[Node]) -> _Search:
+    """Every stored artifact of the design, then the best (storage, index, place)."""
     rows = []
-    for artifact in graph.subjects(FOF.idealizedByDesign, b["design"]):
+    for artifact in graph.subjects(FOF.idealizedByDesign, design):
         for occupation in graph.objects(artifact, FOF.causes):
             for place in graph.objects(occupation, FOF.ofPlace):
                 for storage in graph.objects(place, FOF.placeOf):
-                    if (storage, RDF.type, FOF.Fixture) not in graph:
+                    if storage in supply:
                         rows.append((artifact, place, storage, _index(graph, place)))
+        yield None
     rows.sort(key=lambda r: _order_key(r[2], r[3], r[1]))
-    return ("artifact", "place", "storage", "index"), rows[:1]
+    yield rows[0] if rows else _DONE
+
+
+def _scan_storages(graph: Graph, design: Node, supply: set[Node]) -> _Search:
+    """Storages in IRI order; the first holding an artifact of the design has the answer."""
+    for storage in sorted(supply, key=str):
+        rows = []
+        for place in graph.subjects(FOF.placeOf, storage):
+            for _, artifact in _occupant(graph, place):
+                if (artifact, FOF.idealizedByDesign, design) in graph:
+                    rows.append((artifact, place, storage, _index(graph, place)))
+            yield None
+        if rows:
+            rows.sort(key=lambda r: _order_key(r[3], r[1]))
+            yield rows[0]
+            return
+    yield _DONE
+
+
+def next_artifact(graph: Graph, b: Mapping[str, Node]) -> Rows:
+    """Two searches run interleaved; the first to finish answers.
+
+    Scanning the design's artifacts costs time proportional to how many there are;
+    scanning storages in IRI order stops at the first storage that holds one. Either
+    can be far cheaper. The storage scan gets two steps per artifact step (storages of
+    one design usually come early), so the pair costs at most three times the cheaper.
+    """
+    supply = _supply_storages(graph)
+    by_storage = _scan_storages(graph, b["design"], supply)
+    searches = [_scan_artifacts(graph, b["design"], supply), by_storage, by_storage]
+    while True:
+        for search in searches:
+            row = next(search)
+            if row is not None:
+                variables = ("artifact", "place", "storage", "index")
+                return variables, [] if row is _DONE else [row]
 
 
 def free_places(graph: Graph, b: Mapping[str, Node]) -> Rows:

@@ -68,6 +68,7 @@ SELECT ?artifact ?place ?storage ?index WHERE {
               fof:causes ?occupation .
     ?occupation fof:ofPlace ?place .
     ?place fof:placeOf ?storage .
+    ?storage a/rdfs:subClassOf* fof:StorageDevice .
     FILTER NOT EXISTS { ?storage a fof:Fixture }
     OPTIONAL { ?place fof:placeIndex ?index }
 } ORDER BY ?storage ?index ?place LIMIT 1

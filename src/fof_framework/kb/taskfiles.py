@@ -13,7 +13,14 @@ from typing import Any
 from rdflib import Graph, URIRef
 
 from ..skill import SkillRegistry
-from ..tasks import Ref, TaskFileError, TaskSpec, default_prefixes, load_task_yaml, task_to_yaml
+from ..tasks import (
+    TaskFileError,
+    TaskSpec,
+    default_prefixes,
+    load_task_yaml,
+    task_to_yaml,
+    used_prefixes,
+)
 from .errors import KBError, KBParseError, SkillError
 from .knowledge_base import KnowledgeBase, atomic_write_text, guess_format
 from .library import task_triples
@@ -98,17 +105,15 @@ def load_task(
         spec = kb.read_task(chosen)
     except (KBError, SkillError) as exc:
         raise TaskFileError(str(path), str(exc)) from None
+    # The file's own prefix declarations, minus the defaults and the task's empty prefix.
     defaults = default_prefixes()
-    used = {
-        prefix: namespace
-        for prefix, namespace in kb.prefixes.items()
-        if prefix not in defaults
-        and any(
-            isinstance(v, Ref) and v.startswith(namespace)
-            for s in spec.steps
-            for v in s.params.values()
-        )
+    declared = Graph(bind_namespaces="none").parse(path, format=guess_format(path))
+    extra = {
+        str(prefix): str(namespace)
+        for prefix, namespace in declared.namespaces()
+        if prefix and prefix not in defaults
     }
+    used = used_prefixes(spec.steps, extra)
     return TaskSpec(
         name=spec.name,
         steps=spec.steps,
