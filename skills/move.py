@@ -1,6 +1,6 @@
 """move: collision-free motion of the tool centre point to a frame of the world."""
 
-from fof_framework.skill import ParameterSpec, Skill, SkillDeclaration
+from fof_framework.skill import VELOCITY_SCALE, ParameterSpec, Skill, SkillDeclaration
 
 
 class Move(Skill):
@@ -26,13 +26,6 @@ class Move(Skill):
                 required=False,
                 default=0.1,
             ),
-            ParameterSpec(
-                "velocity_scale",
-                "float",
-                "Velocity scale",
-                "Fraction of the maximum joint velocity, in (0, 1].",
-                required=False,
-                default=0.5,
-            ),
+            VELOCITY_SCALE,
         ),
     )

@@ -1,6 +1,6 @@
 """pick: grasp an artifact of a design with its grasp set and lift it (thesis 8.2.1)."""
 
-from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
+from fof_framework.skill import VELOCITY_SCALE, OutputSpec, ParameterSpec, Skill, SkillDeclaration
 
 
 class Pick(Skill):
@@ -24,14 +24,7 @@ class Pick(Skill):
                 "Storage to take the artifact from; any storage when omitted.",
                 required=False,
             ),
-            ParameterSpec(
-                "velocity_scale",
-                "float",
-                "Velocity scale",
-                "Fraction of the maximum joint velocity, in (0, 1].",
-                required=False,
-                default=0.5,
-            ),
+            VELOCITY_SCALE,
         ),
         outputs=(OutputSpec("picked_artifact", "fof:Artifact", "Picked artifact"),),
     )

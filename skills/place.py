@@ -1,6 +1,6 @@
 """place: put the held artifact on a place using the design-place transform (thesis 8.1.4)."""
 
-from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
+from fof_framework.skill import VELOCITY_SCALE, OutputSpec, ParameterSpec, Skill, SkillDeclaration
 
 
 class Place(Skill):
@@ -24,14 +24,7 @@ class Place(Skill):
                 "Place of that storage; the free place of lowest index when omitted.",
                 required=False,
             ),
-            ParameterSpec(
-                "velocity_scale",
-                "float",
-                "Velocity scale",
-                "Fraction of the maximum joint velocity, in (0, 1].",
-                required=False,
-                default=0.5,
-            ),
+            VELOCITY_SCALE,
         ),
         outputs=(OutputSpec("placed_at", "fof:Place", "Place used"),),
     )

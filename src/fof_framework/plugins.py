@@ -22,7 +22,7 @@ from collections.abc import Iterable, Iterator
 from importlib.metadata import entry_points
 from pathlib import Path
 from types import ModuleType
-from typing import TypeVar
+from typing import ClassVar, Generic, Self, TypeVar
 
 T = TypeVar("T")
 
@@ -119,3 +119,77 @@ def discover(
                         sub = import_file(path, prefix)
                         found.extend((cls, str(path)) for cls in classes_in(sub, base))
     return found
+
+
+class Registry(Generic[T]):
+    """Library classes by name, discovered from directories and entry points.
+
+    Subclasses say what they hold (``base``), where to look (``shipped``, ``path_env``,
+    ``entry_point_group``) and how a class is named (:meth:`name_of`).
+    """
+
+    kind: ClassVar[str] = "item"
+    base: ClassVar[type]
+    shipped: ClassVar[str]
+    path_env: ClassVar[str]
+    entry_point_group: ClassVar[str]
+
+    def __init__(self, items: Iterable[type[T]] = ()) -> None:
+        self._items: dict[str, type[T]] = {}
+        self._origins: dict[str, str] = {}
+        for item in items:
+            self.register(item)
+
+    def name_of(self, item: type[T], origin: str) -> str:
+        """The name a class registers under; raise :class:`PluginError` when it has none."""
+        raise PluginError(f"{origin}: {type(self).__name__} cannot name {item.__name__}")
+
+    def register(self, item: type[T], origin: str = "<code>") -> None:
+        """Add a class; a second one with the same name is an error naming both origins."""
+        name = self.name_of(item, origin)
+        if name in self._items:
+            raise PluginError(
+                f"{self.kind} {name!r} defined twice: in {self._origins[name]} and in {origin}"
+            )
+        self._items[name] = item
+        self._origins[name] = origin
+
+    @classmethod
+    def discover(cls, extra_dirs: Iterable[Path] = (), *, include_shipped: bool = True) -> Self:
+        """The shipped library, ``$<path_env>``, ``extra_dirs`` and the entry points."""
+        from .resources import shipped_dir
+
+        directories = [shipped_dir(cls.shipped)] if include_shipped else []
+        directories += env_paths(cls.path_env) + [Path(d) for d in extra_dirs]
+        registry = cls()
+        for item, origin in discover(
+            cls.base,
+            prefix=cls.kind,
+            directories=directories,
+            entry_point_group=cls.entry_point_group,
+        ):
+            registry.register(item, origin)
+        return registry
+
+    def item(self, name: str) -> type[T]:
+        """The class called ``name``; :class:`KeyError` lists the known names."""
+        try:
+            return self._items[name]
+        except KeyError:
+            known = ", ".join(sorted(self._items)) or "none"
+            raise KeyError(f"unknown {self.kind} {name!r}; known {self.kind}s: {known}") from None
+
+    def origin(self, name: str) -> str:
+        """File or entry point the class came from."""
+        self.item(name)
+        return self._origins[name]
+
+    def names(self) -> list[str]:
+        """Registered names, sorted."""
+        return sorted(self._items)
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._items
+
+    def __len__(self) -> int:
+        return len(self._items)

@@ -23,12 +23,10 @@ from __future__ import annotations
 
 import enum
 import re
-from collections.abc import Iterable, Iterator
-from pathlib import Path
+from collections.abc import Iterator
 from typing import Any, ClassVar
 
 from . import plugins
-from .resources import shipped_dir
 
 PRIMITIVE_PATH_ENV = "FOF_PRIMITIVE_PATH"
 PRIMITIVE_ENTRY_POINTS = "fof_framework.primitives"
@@ -77,59 +75,30 @@ class Primitive:
         return Status.FAILURE
 
 
-class PrimitiveRegistry:
-    """Primitive classes by name, discovered like the skill library."""
+class PrimitiveRegistry(plugins.Registry[Primitive]):
+    """Primitive classes by name, discovered like the skill library.
 
-    def __init__(self, primitives: Iterable[type[Primitive]] = ()) -> None:
-        self._primitives: dict[str, type[Primitive]] = {}
-        self._origins: dict[str, str] = {}
-        for primitive in primitives:
-            self.register(primitive)
+    Sources: the shipped ``primitives/``, ``$FOF_PRIMITIVE_PATH``, extra directories and
+    the ``fof_framework.primitives`` entry points.
+    """
 
-    def register(self, primitive: type[Primitive], origin: str = "<code>") -> None:
-        """Add a primitive class; a second one with the same name is an error."""
-        name = getattr(primitive, "name", None)
+    kind = "primitive"
+    base = Primitive
+    shipped = "primitives"
+    path_env = PRIMITIVE_PATH_ENV
+    entry_point_group = PRIMITIVE_ENTRY_POINTS
+
+    def name_of(self, item: type[Primitive], origin: str) -> str:
+        name = getattr(item, "name", None)
         if not isinstance(name, str) or not _NAME.match(name):
             raise plugins.PluginError(
-                f"{origin}: primitive class {primitive.__name__} needs a snake_case 'name'"
+                f"{origin}: primitive class {item.__name__} needs a snake_case 'name'"
             )
-        if name in self._primitives:
-            raise plugins.PluginError(
-                f"primitive {name!r} defined twice: in {self._origins[name]} and in {origin}"
-            )
-        self._primitives[name] = primitive
-        self._origins[name] = origin
-
-    @classmethod
-    def discover(
-        cls, extra_dirs: Iterable[Path] = (), *, include_shipped: bool = True
-    ) -> PrimitiveRegistry:
-        """Shipped ``primitives/``, ``$FOF_PRIMITIVE_PATH``, ``extra_dirs``, entry points."""
-        directories = [shipped_dir("primitives")] if include_shipped else []
-        directories += plugins.env_paths(PRIMITIVE_PATH_ENV) + [Path(d) for d in extra_dirs]
-        registry = cls()
-        for primitive, origin in plugins.discover(
-            Primitive,
-            prefix="primitive",
-            directories=directories,
-            entry_point_group=PRIMITIVE_ENTRY_POINTS,
-        ):
-            registry.register(primitive, origin)
-        return registry
+        return name
 
     def get(self, name: str) -> type[Primitive]:
         """Primitive class ``name``; :class:`KeyError` lists the known primitives."""
-        try:
-            return self._primitives[name]
-        except KeyError:
-            known = ", ".join(sorted(self._primitives)) or "none"
-            raise KeyError(f"unknown primitive {name!r}; known primitives: {known}") from None
-
-    def __contains__(self, name: object) -> bool:
-        return name in self._primitives
+        return self.item(name)
 
     def __iter__(self) -> Iterator[type[Primitive]]:
-        return (self._primitives[n] for n in sorted(self._primitives))
-
-    def __len__(self) -> int:
-        return len(self._primitives)
+        return (self.item(name) for name in self.names())

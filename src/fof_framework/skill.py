@@ -16,13 +16,11 @@ class-typed parameter must be an individual of that class in the current world.
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, ClassVar
 
 from . import plugins
-from .resources import shipped_dir
 
 LITERAL_TYPES: dict[str, type] = {"float": float, "int": int, "str": str, "bool": bool}
 """Literal parameter types and the Python type of their values."""
@@ -140,14 +138,28 @@ def check_literal(spec: ParameterSpec, value: Any) -> Any:
     return value
 
 
+VELOCITY_SCALE = ParameterSpec(
+    "velocity_scale",
+    "float",
+    "Velocity scale",
+    "Fraction of the maximum joint velocity, in (0, 1].",
+    required=False,
+    default=0.5,
+)
+"""The speed parameter every motion skill shares."""
+
+
 class Skill:
     """Base class of every skill in a skill library. Subclasses set :attr:`declaration`."""
 
     declaration: ClassVar[SkillDeclaration]
 
 
-class SkillRegistry:
+class SkillRegistry(plugins.Registry[Skill]):
     """The skill library: skill declarations by name, discovered from directories.
+
+    Sources: the shipped ``skills/``, ``$FOF_SKILL_PATH``, extra directories and the
+    ``fof_framework.skills`` entry points (see :mod:`fof_framework.plugins`).
 
     Examples:
         >>> library = SkillRegistry.default()
@@ -155,41 +167,19 @@ class SkillRegistry:
         'fof:Design'
     """
 
-    def __init__(self, skills: Iterable[type[Skill]] = ()) -> None:
-        self._skills: dict[str, type[Skill]] = {}
-        self._origins: dict[str, str] = {}
-        for skill in skills:
-            self.register(skill)
+    kind = "skill"
+    base = Skill
+    shipped = "skills"
+    path_env = SKILL_PATH_ENV
+    entry_point_group = SKILL_ENTRY_POINTS
 
-    def register(self, skill: type[Skill], origin: str = "<code>") -> None:
-        """Add a skill class; a second skill with the same name is an error."""
-        declaration = getattr(skill, "declaration", None)
+    def name_of(self, item: type[Skill], origin: str) -> str:
+        declaration = getattr(item, "declaration", None)
         if not isinstance(declaration, SkillDeclaration):
             raise plugins.PluginError(
-                f"{origin}: skill class {skill.__name__} has no SkillDeclaration 'declaration'"
+                f"{origin}: skill class {item.__name__} has no SkillDeclaration 'declaration'"
             )
-        if declaration.name in self._skills:
-            raise plugins.PluginError(
-                f"skill {declaration.name!r} defined twice: in {self._origins[declaration.name]} "
-                f"and in {origin}"
-            )
-        self._skills[declaration.name] = skill
-        self._origins[declaration.name] = origin
-
-    @classmethod
-    def discover(
-        cls, extra_dirs: Iterable[Path] = (), *, include_shipped: bool = True
-    ) -> SkillRegistry:
-        """Build the registry from the shipped library, ``$FOF_SKILL_PATH``, ``extra_dirs``
-        and the ``fof_framework.skills`` entry points."""
-        directories = [shipped_dir("skills")] if include_shipped else []
-        directories += plugins.env_paths(SKILL_PATH_ENV) + [Path(d) for d in extra_dirs]
-        registry = cls()
-        for skill, origin in plugins.discover(
-            Skill, prefix="skill", directories=directories, entry_point_group=SKILL_ENTRY_POINTS
-        ):
-            registry.register(skill, origin)
-        return registry
+        return declaration.name
 
     @classmethod
     def default(cls) -> SkillRegistry:
@@ -201,30 +191,14 @@ class SkillRegistry:
 
     def get(self, name: str) -> SkillDeclaration:
         """Declaration of skill ``name``; :class:`KeyError` lists the known skills."""
-        try:
-            return self._skills[name].declaration
-        except KeyError:
-            raise KeyError(
-                f"unknown skill {name!r}; known skills: {', '.join(sorted(self._skills))}"
-            ) from None
+        return self.item(name).declaration
 
     def skill_class(self, name: str) -> type[Skill]:
         """The Python class implementing skill ``name``."""
-        self.get(name)
-        return self._skills[name]
-
-    def origin(self, name: str) -> str:
-        """File or entry point the skill came from."""
-        return self._origins[name]
-
-    def __contains__(self, name: object) -> bool:
-        return name in self._skills
+        return self.item(name)
 
     def __iter__(self) -> Iterator[SkillDeclaration]:
-        return (self._skills[n].declaration for n in sorted(self._skills))
-
-    def __len__(self) -> int:
-        return len(self._skills)
+        return (self.get(name) for name in self.names())
 
 
 _DEFAULT: SkillRegistry | None = None

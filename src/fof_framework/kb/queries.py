@@ -51,15 +51,7 @@ SELECT ?place ?index WHERE {
 """
 """Places of ``?storage`` that no occupation refers to, in place order."""
 
-NEXT_ARTIFACT_IN_STORAGE = """
-SELECT ?artifact ?place ?index WHERE {
-    ?place fof:placeOf ?storage .
-    ?occupation fof:ofPlace ?place .
-    ?artifact fof:causes ?occupation ;
-              fof:idealizedByDesign ?design .
-    OPTIONAL { ?place fof:placeIndex ?index }
-} ORDER BY ?index ?place LIMIT 1
-"""
+NEXT_ARTIFACT_IN_STORAGE = ARTIFACTS_OF_DESIGN_IN_STORAGE.rstrip() + " LIMIT 1\n"
 """The stored artifact of ``?design`` on the lowest-index place of ``?storage``."""
 
 NEXT_ARTIFACT = """
