@@ -168,3 +168,29 @@ def test_builtin_triples_stay_out_of_abox(kb: KnowledgeBase) -> None:
     abox = kb.abox()
     assert (URIRef(FOF.PickSkill), FOF.declaresParameter, None) not in abox
     assert (VW.table, None, None) in abox
+
+
+def test_design_properties_for_simulation(kb: KnowledgeBase) -> None:
+    housing = kb.design("vw:HousingDesign")
+    assert housing.geometry.kind == "box" and housing.geometry.size == pytest.approx(
+        (0.05, 0.05, 0.04)
+    )
+    assert housing.mass > 0 and housing.friction is not None and housing.rgba is not None
+    motor = kb.design(kb.design_of("vw:motor_1"))
+    assert motor.geometry.kind == "cylinder" and motor.geometry.radius > 0
+    assert kb.design("vw:TableDesign").mass == 0.0
+    assert kb.design_of("vw:robot") is None
+    artifacts = {kb.qname(a) for a in kb.artifacts()}
+    assert {"vw:housing_1", "vw:table", "vw:robot", "vw:gripper", "vw:box_staple"} <= artifacts
+    with pytest.raises(UnknownEntityError, match="not a fof:Design"):
+        kb.design("vw:housing_1")
+
+
+def test_design_without_geometry_is_reported() -> None:
+    kb = KnowledgeBase(skills=False)
+    kb.load_data(
+        "@prefix fof: <https://w3id.org/fof_framework/ontology#> .\n"
+        "@prefix ex: <http://example.org/d#> .\nex:D a fof:Design ; fof:mass 1.0 ."
+    )
+    with pytest.raises(KBError, match="ex:D has no fof:hasGeometry"):
+        kb.design("ex:D")

@@ -24,7 +24,9 @@ from .errors import (
     WorldStateError,
 )
 from .knowledge_base import (
+    DesignInfo,
     FrameNode,
+    Geometry,
     Grasp,
     KnowledgeBase,
     QueryResult,
@@ -42,8 +44,10 @@ __all__ = [
     "Backend",
     "CyclicFrameError",
     "DanglingParentError",
+    "DesignInfo",
     "FrameError",
     "FrameNode",
+    "Geometry",
     "Grasp",
     "KBError",
     "KBParseError",

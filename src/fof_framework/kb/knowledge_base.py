@@ -107,6 +107,34 @@ class Grasp:
 
 
 @dataclass(frozen=True)
+class Geometry:
+    """Shape of a design, centred on the artifact frame (cylinder axis = z), in metres.
+
+    ``kind`` is ``"box"`` (``size`` = full extents x, y, z), ``"cylinder"`` (``radius``,
+    ``height``) or ``"mesh"`` (``mesh_file`` resolved against the TTL's directory when
+    relative, ``mesh_scale``).
+    """
+
+    kind: str
+    size: tuple[float, float, float] | None = None
+    radius: float | None = None
+    height: float | None = None
+    mesh_file: str | None = None
+    mesh_scale: float = 1.0
+
+
+@dataclass(frozen=True)
+class DesignInfo:
+    """Physical properties of a design: geometry, mass (0 = static), friction, colour."""
+
+    iri: URIRef
+    geometry: Geometry
+    mass: float
+    friction: float | None
+    rgba: tuple[float, float, float, float] | None
+
+
+@dataclass(frozen=True)
 class FrameNode:
     """An entity of the frame tree with its local pose and children."""
 
@@ -464,6 +492,89 @@ class KnowledgeBase:
                 )
             )
         return result
+
+    def design(self, design: str | URIRef) -> DesignInfo:
+        """Geometry, mass, friction and colour of a design (for simulation and collision).
+
+        Raises:
+            UnknownEntityError: not a design.
+            KBError: the design lacks geometry or mass, or has malformed values.
+        """
+        iri = self._require(design, FOF.Design)
+        geometry_node = self.backend.value(iri, FOF.hasGeometry)
+        if geometry_node is None:
+            raise KBError(f"{self.qname(iri)} has no fof:hasGeometry")
+
+        def number(node: Node, prop: URIRef, default: float | None = None) -> float:
+            value = self.backend.value(node, prop)
+            if value is None:
+                if default is None:
+                    raise KBError(f"{self.qname(iri)}: geometry lacks {self.qname(prop)}")
+                return default
+            try:
+                return float(value)  # type: ignore[arg-type]
+            except (TypeError, ValueError):
+                raise KBError(
+                    f"{self.qname(iri)}: {self.qname(prop)} = {value!r} is not a number"
+                ) from None
+
+        kinds = set(self.types(geometry_node))
+        if FOF.Box in kinds:
+            geometry = Geometry(
+                "box",
+                size=(
+                    number(geometry_node, FOF.sizeX),
+                    number(geometry_node, FOF.sizeY),
+                    number(geometry_node, FOF.sizeZ),
+                ),
+            )
+        elif FOF.Cylinder in kinds:
+            geometry = Geometry(
+                "cylinder",
+                radius=number(geometry_node, FOF.radius),
+                height=number(geometry_node, FOF.height),
+            )
+        elif FOF.Mesh in kinds:
+            mesh = self.backend.value(geometry_node, FOF.meshFile)
+            if mesh is None:
+                raise KBError(f"{self.qname(iri)}: mesh geometry lacks fof:meshFile")
+            geometry = Geometry(
+                "mesh", mesh_file=str(mesh), mesh_scale=number(geometry_node, FOF.meshScale, 1.0)
+            )
+        else:
+            raise KBError(
+                f"{self.qname(iri)}: geometry must be a fof:Box, fof:Cylinder or fof:Mesh"
+            )
+        mass = self.backend.value(iri, FOF.mass)
+        if mass is None:
+            raise KBError(f"{self.qname(iri)} has no fof:mass")
+        friction = self.backend.value(iri, FOF.friction)
+        rgba_text = self.backend.value(iri, FOF.rgba)
+        rgba = None
+        if rgba_text is not None:
+            parts = str(rgba_text).split()
+            if len(parts) != 4:
+                raise KBError(
+                    f"{self.qname(iri)}: fof:rgba {rgba_text!s} must be four numbers 'r g b a'"
+                )
+            rgba = tuple(float(v) for v in parts)  # type: ignore[assignment]
+        return DesignInfo(
+            iri=iri,
+            geometry=geometry,
+            mass=float(mass),  # type: ignore[arg-type]
+            friction=None if friction is None else float(friction),  # type: ignore[arg-type]
+            rgba=rgba,  # type: ignore[arg-type]
+        )
+
+    def design_of(self, artifact: str | URIRef) -> URIRef | None:
+        """The design an artifact is idealized by (``None`` for robots and tools)."""
+        value = self.backend.value(self.iri(artifact), FOF.idealizedByDesign)
+        return value if isinstance(value, URIRef) else None
+
+    def artifacts(self) -> list[URIRef]:
+        """All artifacts (instances of fof:Artifact or a subclass), sorted by IRI."""
+        rows = self.query("SELECT DISTINCT ?a WHERE { ?a a/rdfs:subClassOf* fof:Artifact }")
+        return sorted((r for r in rows.column("a") if isinstance(r, URIRef)), key=str)
 
     def _require(self, entity: str | URIRef, cls: URIRef) -> URIRef:
         iri = self.iri(entity)
