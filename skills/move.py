@@ -1,6 +1,17 @@
-"""move: collision-free motion of the tool centre point to a frame of the world."""
+"""move: collision-free motion of the tool centre point above a frame of the world.
 
+Expansion: one ``planned_motion`` to the target frame's position raised by
+``height_offset`` along world z, with the tool pointing down.
+"""
+
+import numpy as np
+
+from fof_framework.geometry import Pose
+from fof_framework.primitive import PrimitiveCall
 from fof_framework.skill import VELOCITY_SCALE, ParameterSpec, Skill, SkillDeclaration
+
+TOOL_DOWN = np.array([1.0, 0.0, 0.0, 0.0])
+"""TCP orientation with its z axis pointing down (180° about world x)."""
 
 
 class Move(Skill):
@@ -29,3 +40,18 @@ class Move(Skill):
             VELOCITY_SCALE,
         ),
     )
+
+    def expand(self, params, kb):
+        frame = kb.world_pose(params["target"])
+        target = Pose(frame.position + np.array([0.0, 0.0, params["height_offset"]]), TOOL_DOWN)
+        return [
+            PrimitiveCall(
+                "planned_motion",
+                {
+                    "target": target,
+                    "target_name": f"above {kb.qname(params['target'])}",
+                    "velocity_scale": params["velocity_scale"],
+                },
+                "move",
+            )
+        ]

@@ -1,5 +1,22 @@
-"""pick: grasp an artifact of a design with its grasp set and lift it (thesis 8.2.1)."""
+"""pick: grasp an artifact of a design with its grasp set and lift it (thesis 8.2.1).
 
+Expansion (θ_p = f_p(θ), thesis 8.1.3), with O the pose of the next artifact of the
+design (lowest-index occupied place of the storage) and G its design's first grasp:
+
+=================  ===========================================================
+open_gripper       open fully
+planned_motion     collision-free to O ∘ approach[0]
+cartesian_path     O ∘ approach[1:], then the grasp pose O ∘ G
+close_gripper      must end holding the artifact (else: "closed on nothing")
+cartesian_path     O ∘ departure
+=================  ===========================================================
+
+Effect: the artifact is attached to the gripper in the KB (its occupation ends).
+Output: ``picked_artifact``.
+"""
+
+from fof_framework.kb import SkillError
+from fof_framework.primitive import PrimitiveCall
 from fof_framework.skill import VELOCITY_SCALE, OutputSpec, ParameterSpec, Skill, SkillDeclaration
 
 
@@ -28,3 +45,42 @@ class Pick(Skill):
         ),
         outputs=(OutputSpec("picked_artifact", "fof:Artifact", "Picked artifact"),),
     )
+
+    def expand(self, params, kb):
+        design, storage = params["object"], params.get("storage")
+        stored = kb.next_artifact(design, storage)
+        if stored is None:
+            where = f" in {kb.qname(storage)}" if storage is not None else ""
+            raise SkillError(f"pick: no stored artifact of {kb.qname(design)}{where}")
+        grasps = kb.grasp_set(design)
+        if not grasps:
+            raise SkillError(f"pick: design {kb.qname(design)} has no grasp")
+        grasp = grasps[0]
+        self.artifact, self.grasp = stored.artifact, grasp
+        obj = kb.world_pose(stored.artifact)
+        name = kb.qname(stored.artifact)
+        approach = [obj @ w for w in grasp.approach] or [obj @ grasp.pose]
+        speed = params["velocity_scale"]
+        return [
+            PrimitiveCall("open_gripper", {}, "open"),
+            PrimitiveCall(
+                "planned_motion",
+                {"target": approach[0], "target_name": f"{name} approach", "velocity_scale": speed},
+                "approach",
+            ),
+            PrimitiveCall(
+                "cartesian_path",
+                {"poses": [*approach[1:], obj @ grasp.pose], "target_name": f"{name} grasp"},
+                "descend",
+            ),
+            PrimitiveCall("close_gripper", {"object_name": name}, "grasp"),
+            PrimitiveCall(
+                "cartesian_path",
+                {"poses": [obj @ w for w in grasp.departure], "target_name": f"{name} departure"},
+                "lift",
+            ),
+        ]
+
+    def effects(self, params, kb, outputs):
+        kb.attach_to_gripper(self.artifact, kb.equipped_tool(), self.grasp.pose)
+        return {"picked_artifact": self.artifact}

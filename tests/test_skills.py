@@ -18,6 +18,9 @@ from fof_framework.skill import ParameterSpec, Skill, SkillDeclaration
 
 
 class Glue(Skill):
+    def expand(self, params, kb):
+        return []
+
     declaration = SkillDeclaration(
         name="glue",
         label="Glue",

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from fof_framework.geometry import Pose
-from fof_framework.kb import FOF, KnowledgeBase, UnknownEntityError, WorldStateError
+from fof_framework.kb import FOF, KBError, KnowledgeBase, UnknownEntityError, WorldStateError
 
 
 def test_pick_then_place_keeps_the_world_valid(kb: KnowledgeBase, validated) -> None:
@@ -93,3 +93,33 @@ def test_add_and_remove_errors(kb: KnowledgeBase) -> None:
     with pytest.raises(WorldStateError, match="spatial parent of"):
         kb.remove_artifact("vw:housing_storage")
     assert kb.is_instance("vw:housing_storage", FOF.Artifact)
+
+
+def test_robot_tool_and_rollback(kb: KnowledgeBase) -> None:
+    assert kb.qname(kb.robot()) == "vw:robot"
+    assert kb.qname(kb.equipped_tool()) == "vw:gripper"
+    assert kb.tcp_transform("vw:gripper").position[2] == pytest.approx(0.1034)
+    assert kb.held_artifact("vw:gripper") is None
+    transaction = kb.begin()
+    kb.attach_to_gripper("vw:housing_1", "vw:gripper")
+    assert kb.qname(kb.held_artifact("vw:gripper")) == "vw:housing_1"
+    kb.rollback(transaction)
+    assert kb.held_artifact("vw:gripper") is None
+    assert kb.qname(kb.local_pose("vw:housing_1")[0]) == "vw:hs_place_1"
+
+
+def test_nested_transactions(kb: KnowledgeBase) -> None:
+    size = len(kb)
+    outer = kb.begin()
+    kb.attach_to_gripper("vw:housing_1", "vw:gripper")
+    inner = kb.begin()
+    kb.place_on("vw:housing_1", "vw:hs_place_3")
+    kb.commit(inner)
+    assert kb.qname(kb.local_pose("vw:housing_1")[0]) == "vw:hs_place_3"
+    kb.rollback(outer)
+    assert kb.qname(kb.local_pose("vw:housing_1")[0]) == "vw:hs_place_1"
+    assert len(kb) == size
+    with pytest.raises(KBError, match="not the innermost"):
+        first = kb.begin()
+        kb.begin()
+        kb.commit(first)

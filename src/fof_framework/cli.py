@@ -22,10 +22,10 @@ from rich.tree import Tree
 
 from . import __version__
 from .geometry import Pose
-from .kb import FOF, KBError, KBParseError, KBQueryError, KnowledgeBase
+from .kb import FOF, KBError, KBParseError, KBQueryError, KnowledgeBase, atomic_write_text
 from .kb.taskfiles import check_task, is_yaml, load_task, rebase_workcell, save_task
 from .plugins import PluginError
-from .resources import example_workcell
+from .resources import example_workcell, shipped_dir
 from .skill import SkillRegistry
 from .tasks import Ref, TaskFileError, compact_iri, default_prefixes
 
@@ -475,6 +475,77 @@ def task_convert(
     out.print(f"wrote {escape(str(target))} ({len(spec.steps)} steps)")
 
 
+# ---------------------------------------------------------------------------- run
+
+
+@app.command()
+def run(
+    task: Annotated[Path, typer.Argument(help="Task file (.yaml/.yml or RDF).")],
+    kb_files: Annotated[
+        list[Path] | None, typer.Option("--kb", "-k", help="Extra RDF file to load (repeatable).")
+    ] = None,
+    gui: Annotated[bool, typer.Option("--gui", help="Show the pybullet GUI.")] = False,
+    report: Annotated[
+        Path | None, typer.Option("--report", help="Write the execution trace as JSON.")
+    ] = None,
+    save_kb: Annotated[
+        Path | None, typer.Option("--save-kb", help="Save the resulting world (validated) as TTL.")
+    ] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Planner seed.")] = 0,
+) -> None:
+    """Run a task in the pybullet simulation (headless unless --gui).
+
+    Exit 0 only when every skill succeeded.
+
+    Examples:
+
+      fof run tasks/pick_and_place.yaml
+
+      fof run tasks/pick_and_place.yaml --report run.json --save-kb after.ttl
+    """
+    from .execution.session import open_session
+
+    def show(step: Any) -> None:
+        colour = "green" if step.outcome == "success" else "red"
+        line = f"[{colour}]{step.outcome:7}[/] step {step.index} {step.skill}"
+        if step.label:
+            line += f" — {escape(step.label)}"
+        line += f"  [dim]({step.end_time - step.start_time:.1f} s)[/]"
+        if step.reason:
+            line += f"\n          {escape(step.reason)}"
+        out.print(line)
+
+    try:
+        session = open_session(task, kb_files=kb_files or [], gui=gui, seed=seed, on_step=show)
+    except KBParseError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED) from None
+    except TaskFileError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED if exc.malformed else EXIT_INVALID) from None
+    except KBError as exc:
+        raise _fail(str(exc), EXIT_INVALID) from None
+    with session:
+        with err.status(f"running {task}"):
+            result = session.run()
+        robot_time = result.end_time - result.start_time
+        summary = (
+            f"{result.outcome}: {len(result.steps)} skill(s), {robot_time:.1f} s robot time "
+            f"in {result.wall_time:.1f} s ({result.real_time_factor:.0f}× real time)"
+        )
+        out.print(("[green]" if result.success else "[red]") + escape(summary) + "[/]")
+        if report is not None:
+            atomic_write_text(report, json.dumps(result.to_dict(), indent=2))
+        if save_kb is not None:
+            validation = session.kb.validate()
+            if not validation.conforms:
+                for line in validation.lines():
+                    err.print(f"  {escape(line)}")
+                raise _fail(
+                    f"the resulting world violates the shapes; {save_kb} not written", EXIT_INVALID
+                )
+            session.kb.save(save_kb)
+    raise typer.Exit(0 if result.success else EXIT_INVALID)
+
+
 # ---------------------------------------------------------------------------- example
 
 
@@ -483,12 +554,18 @@ def example(
     workcell: Annotated[
         Path | None, typer.Option("--workcell", "-w", help="Workcell TTL (default: shipped).")
     ] = None,
+    run_task: Annotated[
+        bool, typer.Option("--run/--no-run", help="Also run the shipped pick_and_place task.")
+    ] = True,
 ) -> None:
-    """The main job on the example workcell: validate it, print its frame tree and skills.
+    """The main job on the example workcell: validate it, print its frame tree and skills,
+    and run the shipped pick-and-place task in the simulation.
 
     Example:
 
       fof example
+
+      fof example --no-run
     """
     path = workcell or example_workcell()
     kb = _open_kb([path])
@@ -503,7 +580,12 @@ def example(
             out.print(f"  {escape(line)}")
     out.print(_frame_tree(kb))
     out.print(_skills_table(kb.skill_registry))
-    raise typer.Exit(0 if report.conforms else EXIT_INVALID)
+    if not report.conforms:
+        raise typer.Exit(EXIT_INVALID)
+    if run_task and workcell is None:  # the shipped task is written for the shipped workcell
+        task = shipped_dir("tasks") / "pick_and_place.yaml"
+        out.print(f"\n[bold]fof run {escape(str(task))}[/]")
+        run(task, kb_files=None, gui=False, report=None, save_kb=None, seed=0)
 
 
 def _version(value: bool) -> None:

@@ -23,7 +23,8 @@ from __future__ import annotations
 
 import enum
 import re
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from . import plugins
@@ -41,15 +42,36 @@ class Status(enum.Enum):
     FAILURE = "failure"
 
 
+@dataclass(frozen=True)
+class PrimitiveCall:
+    """A configured primitive as data: its name and θ_p (thesis 8.1.3, θ_p = f_p(θ)).
+
+    Skills expand into calls, so an expansion can be inspected, printed and tested
+    without a robot; the executor instantiates them from the primitive registry.
+    """
+
+    name: str
+    params: Mapping[str, Any] = field(default_factory=dict)
+    label: str = ""
+
+
 class Primitive:
-    """Base class of every primitive. Subclasses set :attr:`name` and override the hooks."""
+    """Base class of every primitive. Subclasses set :attr:`name` and override the hooks.
+
+    Attributes:
+        outputs: values the primitive produced (e.g. a contact point), read by the skill.
+        failure_reason: why :meth:`update` returned FAILURE.
+        timeout: seconds of robot time after which the executor fails the primitive.
+    """
 
     name: ClassVar[str]
     reads: ClassVar[tuple[str, ...]] = ()
     writes: ClassVar[tuple[str, ...]] = ()
+    timeout: float = 60.0
 
     def __init__(self, **params: Any) -> None:
         self.params = params
+        self.outputs: dict[str, Any] = {}
         self.failure_reason: str | None = None
         self.robot: Any = None
         self.kb: Any = None
@@ -102,3 +124,36 @@ class PrimitiveRegistry(plugins.Registry[Primitive]):
 
     def __iter__(self) -> Iterator[type[Primitive]]:
         return (self.item(name) for name in self.names())
+
+
+def check_primitive(cls: type[Primitive]) -> list[str]:
+    """Problems with a primitive class's conformance to the uniform interface (empty = ok).
+
+    Like scikit-learn's ``check_estimator``: a snake_case ``name``, a docstring, declared
+    ``reads`` and ``writes``, an overridden :meth:`Primitive.update`, and an ``__init__``
+    whose parameters are keyword parameters with type annotations (θ_p as data).
+    """
+    import inspect
+
+    problems = []
+    name = getattr(cls, "name", None)
+    if not isinstance(name, str) or not _NAME.match(name):
+        problems.append("needs a snake_case class attribute 'name'")
+    if not (cls.__doc__ or "").strip():
+        problems.append("needs a docstring (what it does, its parameters)")
+    for attribute in ("reads", "writes"):
+        value = getattr(cls, attribute, ())
+        if not isinstance(value, tuple) or not value or not all(isinstance(v, str) for v in value):
+            problems.append(f"must declare '{attribute}' as a non-empty tuple of strings")
+    if cls.update is Primitive.update:
+        problems.append("must override update()")
+    for parameter in list(inspect.signature(cls.__init__).parameters.values())[1:]:
+        if parameter.kind in (parameter.VAR_POSITIONAL, parameter.POSITIONAL_ONLY):
+            problems.append(f"__init__ parameter {parameter.name!r} must be passable by keyword")
+        elif (
+            parameter.kind is not parameter.VAR_KEYWORD and parameter.annotation is parameter.empty
+        ):
+            problems.append(f"__init__ parameter {parameter.name!r} needs a type annotation")
+    if not isinstance(getattr(cls, "timeout", None), int | float) or cls.timeout <= 0:
+        problems.append("timeout must be a positive number of seconds")
+    return problems

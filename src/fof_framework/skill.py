@@ -16,11 +16,13 @@ class-typed parameter must be an individual of that class in the current world.
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
+from abc import ABC, abstractmethod
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from . import plugins
+from .primitive import PrimitiveCall
 
 LITERAL_TYPES: dict[str, type] = {"float": float, "int": int, "str": str, "bool": bool}
 """Literal parameter types and the Python type of their values."""
@@ -149,10 +151,36 @@ VELOCITY_SCALE = ParameterSpec(
 """The speed parameter every motion skill shares."""
 
 
-class Skill:
-    """Base class of every skill in a skill library. Subclasses set :attr:`declaration`."""
+class Skill(ABC):
+    """Base class of every skill in a skill library.
+
+    Subclasses set :attr:`declaration` and implement :meth:`expand`.
+    """
 
     declaration: ClassVar[SkillDeclaration]
+
+    @abstractmethod
+    def expand(self, params: Mapping[str, Any], kb: Any) -> list[PrimitiveCall]:
+        """The primitives this skill runs, configured for the current world (θ_p = f_p(θ)).
+
+        Called when the skill starts, so frames come from the KB as it is then.
+
+        Args:
+            params: parameter values with defaults filled in; IRI values as ``URIRef``.
+            kb: the :class:`~fof_framework.kb.KnowledgeBase`.
+
+        Raises:
+            SkillError: the parameters do not fit the world (e.g. nothing to pick).
+        """
+
+    def effects(
+        self, params: Mapping[str, Any], kb: Any, outputs: Mapping[str, Any]
+    ) -> dict[str, Any]:
+        """World-state changes after all primitives succeeded; returns the skill's outputs.
+
+        ``outputs`` holds each primitive's outputs by primitive label. Default: none.
+        """
+        return {}
 
 
 class SkillRegistry(plugins.Registry[Skill]):

@@ -45,6 +45,20 @@ class Backend(ABC):
         Either all of it happens or, on error, none of it.
         """
 
+    def begin(self) -> Any:
+        """Start a transaction; returns a token for :meth:`rollback` / :meth:`commit`.
+
+        Default: a full snapshot (backends with a journal or native transactions do better).
+        """
+        return self.snapshot()
+
+    def rollback(self, token: Any) -> None:
+        """Undo every change since :meth:`begin` returned ``token``."""
+        self.apply(remove=[(None, None, None)], add=iter(token))
+
+    def commit(self, token: Any) -> None:  # noqa: B027 (snapshot transactions need no work)
+        """Keep the changes since :meth:`begin` returned ``token``."""
+
     @abstractmethod
     def query(self, sparql: Any, bindings: Mapping[str, Node]) -> Result:
         """Evaluate a SPARQL query (text or prepared) with pre-bound variables."""
@@ -78,6 +92,9 @@ class MemoryBackend(Backend):
 
     def __init__(self, graph: Graph | None = None) -> None:
         self.graph = graph if graph is not None else Graph()
+        # Undo journal of (removed, added) triples, kept while a transaction is open.
+        self._journal: list[tuple[list[Triple], list[Triple]]] = []
+        self._open: list[int] = []
 
     def triples(self, pattern: Pattern) -> Iterator[Triple]:
         return self.graph.triples(pattern)  # type: ignore[arg-type,return-value]
@@ -95,6 +112,8 @@ class MemoryBackend(Backend):
                 self.graph.remove(triple)
             for triple in to_add:
                 self.graph.add(triple)
+            if self._open:
+                self._journal.append((removed, [t for t in to_add if t not in removed]))
         except Exception:
             # Roll back: the memory store cannot half-apply a change.
             for triple in to_add:
@@ -102,6 +121,32 @@ class MemoryBackend(Backend):
             for triple in removed:
                 self.graph.add(triple)
             raise
+
+    def begin(self) -> int:
+        self._open.append(len(self._journal))
+        return len(self._open)
+
+    def rollback(self, token: int) -> None:
+        self._close(token)
+        mark = self._open.pop()
+        while len(self._journal) > mark:
+            removed, added = self._journal.pop()
+            for triple in added:
+                self.graph.remove(triple)
+            for triple in removed:
+                self.graph.add(triple)
+
+    def commit(self, token: int) -> None:
+        self._close(token)
+        mark = self._open.pop()
+        if not self._open:
+            del self._journal[mark:]
+
+    def _close(self, token: int) -> None:
+        if token != len(self._open):
+            raise KBError(
+                f"transaction {token} is not the innermost open one ({len(self._open)} open)"
+            )
 
     def query(self, sparql: Any, bindings: Mapping[str, Node]) -> Result:
         return self.graph.query(sparql, initBindings=dict(bindings))

@@ -566,6 +566,59 @@ class KnowledgeBase:
             rgba=rgba,  # type: ignore[arg-type]
         )
 
+    def robot(self) -> URIRef:
+        """The workcell's robot (exactly one fof:Robot is expected)."""
+        robots = sorted(
+            (s for s, _, _ in self.backend.triples((None, RDF.type, FOF.Robot))), key=str
+        )
+        if len(robots) != 1:
+            found = ", ".join(self.qname(r) for r in robots) or "none"
+            raise UnknownEntityError(f"expected exactly one fof:Robot in the KB, found {found}")
+        return robots[0]  # type: ignore[return-value]
+
+    def robot_urdf(self, robot: str | URIRef | None = None) -> str | None:
+        """The robot's kinematic model (``fof:urdf``: a path or a pybullet_data name)."""
+        value = self.backend.value(self.robot() if robot is None else self.iri(robot), FOF.urdf)
+        return None if value is None else str(value)
+
+    def equipped_tool(self, robot: str | URIRef | None = None) -> URIRef:
+        """The tool mounted on the robot (``fof:equippedWith``)."""
+        robot_iri = self.robot() if robot is None else self.iri(robot)
+        tool = self.backend.value(robot_iri, FOF.equippedWith)
+        if not isinstance(tool, URIRef):
+            raise UnknownEntityError(f"{self.qname(robot_iri)} is not equipped with a tool")
+        return tool
+
+    def tcp_transform(self, tool: str | URIRef) -> Pose:
+        """Tool centre point relative to the tool frame (identity when not modelled)."""
+        tool_iri = self.iri(tool)
+        node = self.backend.value(tool_iri, FOF.tcpTransform)
+        return Pose.identity() if node is None else self._read_transform(node, tool_iri)
+
+    def held_artifact(self, tool: str | URIRef) -> URIRef | None:
+        """The artifact whose spatial parent is the tool, if any."""
+        tool_iri = self.iri(tool)
+        for child, _, _ in self.backend.triples((None, FOF.spatialParent, tool_iri)):
+            if isinstance(child, URIRef) and self.is_instance(child, FOF.Artifact):
+                return child
+        return None
+
+    def begin(self) -> Any:
+        """Open a transaction (e.g. one skill); end it with :meth:`commit` or :meth:`rollback`.
+
+        Transactions nest; every write in between is undone by :meth:`rollback`.
+        """
+        return self.backend.begin()
+
+    def commit(self, token: Any) -> None:
+        """Keep the writes of the transaction ``token``."""
+        self.backend.commit(token)
+
+    def rollback(self, token: Any) -> None:
+        """Undo the writes of the transaction ``token`` (a failed skill leaves no trace)."""
+        self.backend.rollback(token)
+        self._invalidate()
+
     def design_of(self, artifact: str | URIRef) -> URIRef | None:
         """The design an artifact is idealized by (``None`` for robots and tools)."""
         value = self.backend.value(self.iri(artifact), FOF.idealizedByDesign)
@@ -778,14 +831,10 @@ class KnowledgeBase:
             raise WorldStateError(
                 f"{self.qname(artifact_iri)} is already held by {self.qname(gripper_iri)}"
             )
-        held = [
-            s
-            for s, _, _ in self.backend.triples((None, FOF.spatialParent, gripper_iri))
-            if self.is_instance(s, FOF.Artifact)
-        ]
-        if held:
+        held = self.held_artifact(gripper_iri)
+        if held is not None:
             raise WorldStateError(
-                f"{self.qname(gripper_iri)} already holds {self.qname(held[0])}; place it first"
+                f"{self.qname(gripper_iri)} already holds {self.qname(held)}; place it first"
             )
         if grasp is None:
             relative = self.relative_pose(artifact_iri, gripper_iri)
@@ -968,6 +1017,41 @@ class KnowledgeBase:
         from .library import read_task
 
         return read_task(self, self._require(task, FOF.Task))
+
+    def record_execution(self, task: str | URIRef, report: Mapping[str, Any]) -> URIRef:
+        """Store an execution trace of a task (see :mod:`fof_framework.execution`)."""
+        from .library import execution_triples
+
+        run, triples = execution_triples(self, self._require(task, FOF.Task), report)
+        self.backend.apply(add=triples)
+        self._invalidate()
+        return run
+
+    def skill_parameters(self, step: str | URIRef) -> dict[str, Any]:
+        """Parameter values of a skill instance with the declaration's defaults filled in.
+
+        IRI values are ``URIRef``, literals Python values.
+        """
+        step_iri = self._require(step, FOF.Skill)
+        explicit = {
+            str(r["name"]): r["value"] for r in self.named_query("step_parameters", step=step_iri)
+        }
+        name = None
+        for cls in self.types(step_iri):
+            value = self.backend.value(cls, FOF.skillName)
+            if value is not None:
+                name = str(value)
+        if name is None:
+            raise UnknownEntityError(f"{self.qname(step_iri)} is not an instance of a known skill")
+        declaration = self.skill_registry.get(name)
+        params: dict[str, Any] = {}
+        for spec in declaration.parameters:
+            if spec.name in explicit:
+                value = explicit[spec.name]
+                params[spec.name] = value.toPython() if isinstance(value, Literal) else value
+            elif spec.default is not None:
+                params[spec.name] = spec.default
+        return params
 
     def tasks(self) -> list[URIRef]:
         """IRIs of all tasks in the KB."""

@@ -264,3 +264,37 @@ def read_task(kb: KnowledgeBase, iri: URIRef) -> TaskSpec:
 def python_type_of_datatype(datatype: URIRef) -> str | None:
     """Literal type name (``"float"``…) of an XSD datatype, if it is one we use."""
     return _TYPE_OF_DATATYPE.get(datatype)
+
+
+def execution_triples(
+    kb: KnowledgeBase, task: URIRef, report: Mapping[str, Any]
+) -> tuple[URIRef, list[Triple]]:
+    """Triples of an execution trace (``report`` as produced by the executor)."""
+    base = str(task).split("#", 1)[0]
+    count = sum(1 for _ in kb.backend.triples((None, FOF.ofTask, task)))
+    run = URIRef(f"{base}#run{count}")
+    triples: list[Triple] = [
+        (run, RDF.type, FOF.Execution),
+        (run, FOF.ofTask, task),
+        (run, FOF.outcome, Literal(report["outcome"])),
+        (run, FOF.startTime, Literal(float(report["start_time"]))),
+        (run, FOF.endTime, Literal(float(report["end_time"]))),
+    ]
+    if report.get("reason"):
+        triples.append((run, FOF.reason, Literal(report["reason"])))
+    for i, step in enumerate(report["steps"]):
+        node = URIRef(f"{run}_skill{i}")
+        triples += [
+            (run, FOF.hasSkillExecution, node),
+            (node, RDF.type, FOF.SkillExecution),
+            (node, FOF.sequenceIndex, Literal(i)),
+            (node, FOF.executedStep, URIRef(step["step"])),
+            (node, FOF.outcome, Literal(step["outcome"])),
+            (node, FOF.startTime, Literal(float(step["start_time"]))),
+            (node, FOF.endTime, Literal(float(step["end_time"]))),
+        ]
+        if step.get("reason"):
+            triples.append((node, FOF.reason, Literal(step["reason"])))
+        if step.get("failed_primitive"):
+            triples.append((node, FOF.failedPrimitive, Literal(step["failed_primitive"])))
+    return run, triples

@@ -1,0 +1,256 @@
+"""The executor: runs a task's skill instances from the KB on a robot (thesis 8.1.3).
+
+Each skill instance is a transaction on the world state: it is expanded into primitives
+with the KB as it is when the skill starts (θ_p = f_p(θ)), the primitives are ticked on
+the robot until they succeed or fail, and only when all of them succeeded are the skill's
+effects written to the KB. On failure the KB is rolled back to its state before the
+skill, and the run stops, naming the skill, the primitive and the reason.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+from rdflib import URIRef
+
+from ..kb import KBError, KnowledgeBase
+from ..primitive import Primitive, PrimitiveCall, PrimitiveRegistry, Status
+from ..robot import RobotInterface
+
+SAMPLE_RATE = 50.0
+"""Recording rate of the robot state, Hz (thesis 3.1)."""
+
+
+@dataclass
+class PrimitiveRecord:
+    """Outcome of one primitive."""
+
+    name: str
+    label: str
+    outcome: str
+    start_time: float
+    end_time: float
+    reason: str | None = None
+
+
+@dataclass
+class StepRecord:
+    """Outcome of one skill instance."""
+
+    index: int
+    step: str
+    skill: str
+    label: str | None
+    outcome: str
+    start_time: float
+    end_time: float
+    reason: str | None = None
+    failed_primitive: str | None = None
+    outputs: dict[str, str] = field(default_factory=dict)
+    primitives: list[PrimitiveRecord] = field(default_factory=list)
+
+
+@dataclass
+class ExecutionReport:
+    """The execution trace of a task run (also written to the KB and as JSON)."""
+
+    task: str
+    outcome: str
+    start_time: float
+    end_time: float
+    wall_time: float
+    steps: list[StepRecord]
+    reason: str | None = None
+    next_step: int | None = None
+
+    @property
+    def success(self) -> bool:
+        """True when every skill succeeded."""
+        return self.outcome == "success"
+
+    @property
+    def real_time_factor(self) -> float:
+        """Robot time per wall-clock time (> 1: faster than real time)."""
+        return (self.end_time - self.start_time) / max(self.wall_time, 1e-9)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form."""
+        data = asdict(self)
+        data["real_time_factor"] = self.real_time_factor
+        return data
+
+
+class Executor:
+    """Run tasks of skill instances from the KB on a robot.
+
+    Args:
+        kb: the knowledge base holding the task and the world.
+        robot: the robot backend.
+        services: motion services handed to primitives (:class:`MotionServices`).
+        primitives: the primitive library (default: discovered).
+        on_step: called with each finished :class:`StepRecord` (progress display).
+        on_tick: called after every control period with the running primitive's call
+            (monitoring, e.g. contact checks in tests).
+    """
+
+    def __init__(
+        self,
+        kb: KnowledgeBase,
+        robot: RobotInterface,
+        services: Any,
+        *,
+        primitives: PrimitiveRegistry | None = None,
+        on_step: Callable[[StepRecord], None] | None = None,
+        on_tick: Callable[[PrimitiveCall], None] | None = None,
+    ) -> None:
+        self.kb = kb
+        self.robot = robot
+        self.services = services
+        self.primitives = primitives or PrimitiveRegistry.discover()
+        self.on_step = on_step
+        self.on_tick = on_tick
+        self.samples: list[np.ndarray] = []
+        self._stop_requested = False
+        self._ticks = 0
+        self._ticks_per_sample = max(1, round(1.0 / (SAMPLE_RATE * robot.dt)))
+        self._robot_iri = kb.robot()
+        self._tool_iri = kb.equipped_tool(self._robot_iri)
+
+    # ----------------------------------------------------------------- control
+
+    def request_stop(self) -> None:
+        """Stop after the current skill (resume with ``run(task, start_step=next_step)``)."""
+        self._stop_requested = True
+
+    pause = request_stop
+
+    def run(self, task: str | URIRef, *, start_step: int = 0) -> ExecutionReport:
+        """Run the task's steps from ``start_step`` on; stop at the first failure."""
+        self._stop_requested = False
+        task_iri = self.kb.iri(task)
+        steps = self.kb.named_query("task_steps", task=task_iri)
+        start_time, wall = self.robot.state().time, time.perf_counter()
+        records: list[StepRecord] = []
+        outcome, reason, next_step = "success", None, None
+        for row in steps:
+            index = int(row["index"].toPython())  # type: ignore[union-attr]
+            if index < start_step:
+                continue
+            if self._stop_requested:
+                outcome, next_step = "stopped", index
+                reason = f"stopped before step {index}"
+                break
+            record = self.run_step(
+                row["step"],  # type: ignore[arg-type]
+                index,
+                str(row["name"]),
+                None if row["label"] is None else str(row["label"]),
+            )
+            records.append(record)
+            if self.on_step is not None:
+                self.on_step(record)
+            if record.outcome != "success":
+                outcome, next_step = "failure", index
+                reason = f"step {index} ({record.skill}): {record.reason}"
+                break
+        report = ExecutionReport(
+            task=str(task_iri),
+            outcome=outcome,
+            start_time=start_time,
+            end_time=self.robot.state().time,
+            wall_time=time.perf_counter() - wall,
+            steps=records,
+            reason=reason,
+            next_step=next_step,
+        )
+        self.kb.record_execution(task_iri, report.to_dict())
+        return report
+
+    # ----------------------------------------------------------------- one skill
+
+    def run_step(self, step: URIRef, index: int, skill_name: str, label: str | None) -> StepRecord:
+        """Run one skill instance as a transaction on the KB."""
+        transaction = self.kb.begin()
+        start = self.robot.state().time
+        record = StepRecord(index, str(step), skill_name, label, "success", start, start)
+        try:
+            skill = self.kb.skill_registry.skill_class(skill_name)()
+            params = self.kb.skill_parameters(step)
+            calls = skill.expand(params, self.kb)
+        except (KBError, KeyError, ValueError) as exc:
+            return self._failed(record, transaction, f"cannot expand: {_message(exc)}")
+        outputs: dict[str, dict[str, Any]] = {}
+        for call in calls:
+            primitive_record, primitive = self.run_primitive(call)
+            record.primitives.append(primitive_record)
+            if primitive_record.outcome != "success":
+                record.failed_primitive = f"{call.name} ({call.label or call.name})"
+                return self._failed(record, transaction, primitive_record.reason or "failed")
+            outputs[call.label or call.name] = primitive.outputs
+        try:
+            produced = skill.effects(params, self.kb, outputs)
+            self.sync_tool_pose()
+            self.services.refresh(self.kb)
+        except KBError as exc:
+            return self._failed(record, transaction, f"effects: {_message(exc)}")
+        record.outputs = {
+            k: self.kb.qname(v) if isinstance(v, URIRef) else str(v) for k, v in produced.items()
+        }
+        record.end_time = self.robot.state().time
+        self.kb.commit(transaction)
+        return record
+
+    def _failed(self, record: StepRecord, transaction: Any, reason: str) -> StepRecord:
+        self.kb.rollback(transaction)
+        self.services.refresh(self.kb)
+        record.outcome, record.reason = "failure", reason
+        record.end_time = self.robot.state().time
+        return record
+
+    def run_primitive(self, call: PrimitiveCall) -> tuple[PrimitiveRecord, Primitive]:
+        """Instantiate and tick one primitive until it succeeds, fails or times out."""
+        start = self.robot.state().time
+        label = call.label or call.name
+        try:
+            primitive = self.primitives.get(call.name)(**call.params)
+            primitive.setup(self.robot, self.kb, self.services)
+            primitive.initialise()
+        except (KeyError, TypeError, ValueError, KBError) as exc:
+            record = PrimitiveRecord(call.name, label, "failure", start, start, _message(exc))
+            return record, Primitive()
+        status = Status.RUNNING
+        elapsed = 0.0
+        while status is Status.RUNNING:
+            status = primitive.update()
+            self.robot.step()
+            self._record_sample()
+            if self.on_tick is not None:
+                self.on_tick(call)
+            elapsed += self.robot.dt
+            if status is Status.RUNNING and elapsed > primitive.timeout:
+                status = primitive.fail(f"timed out after {primitive.timeout:.1f} s")
+        primitive.terminate(status)
+        outcome = "success" if status is Status.SUCCESS else "failure"
+        record = PrimitiveRecord(
+            call.name, label, outcome, start, self.robot.state().time, primitive.failure_reason
+        )
+        return record, primitive
+
+    def _record_sample(self) -> None:
+        self._ticks += 1
+        if self._ticks % self._ticks_per_sample == 0:
+            self.samples.append(self.robot.state().sample())
+
+    def sync_tool_pose(self) -> None:
+        """Write the tool's current pose (flange relative to the robot base) into the KB."""
+        flange = self.robot.state().flange_pose
+        base = self.kb.world_pose(self._robot_iri)
+        self.kb.set_pose(self._tool_iri, self._robot_iri, base.inverse() @ flange)
+
+
+def _message(exc: BaseException) -> str:
+    return exc.args[0] if isinstance(exc, KeyError) and exc.args else str(exc)

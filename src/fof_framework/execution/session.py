@@ -1,0 +1,81 @@
+"""One simulated run of a task file: KB + pybullet world + robot + planner + executor."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..kb import KnowledgeBase
+from ..kb.taskfiles import load_task, world_for_task
+from .executor import ExecutionReport, Executor, StepRecord
+from .services import MotionServices
+
+EXECUTION_TIME_STEP = 1.0 / 240.0
+"""Physics step for task execution, s. Demonstrations use 1 kHz with sub-sample
+averaging (the sensor's anti-alias filter); executing planned motions and grasps needs
+neither, and 480 Hz keeps contacts stable while running many times faster than real time."""
+
+EXECUTION_SUBSTEPS = 1
+"""Physics steps per control period (control at 240 Hz)."""
+
+
+@dataclass
+class Session:
+    """Everything a run needs, built from a task file and its workcell."""
+
+    kb: KnowledgeBase
+    task: Any
+    world: Any
+    robot: Any
+    services: MotionServices
+    executor: Executor
+
+    def run(self) -> ExecutionReport:
+        """Run the task from its first step."""
+        return self.executor.run(self.task)
+
+    def close(self) -> None:
+        """Disconnect the simulation."""
+        self.world.close()
+
+    def __enter__(self) -> Session:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def open_session(
+    task_file: str | Path,
+    *,
+    kb_files: Iterable[str | Path] = (),
+    gui: bool = False,
+    seed: int = 0,
+    time_step: float = EXECUTION_TIME_STEP,
+    on_step: Callable[[StepRecord], None] | None = None,
+) -> Session:
+    """Load a task file (YAML or TTL) with its workcell and extra KB files; build the sim.
+
+    Raises:
+        TaskFileError, KBParseError, SkillError: bad task or world files.
+    """
+    from ..sim import PybulletRobot, SimWorld
+
+    spec = load_task(task_file)
+    kb = world_for_task(spec, task_file)
+    for path in kb_files:
+        kb.load(path)
+    task = kb.add_task(spec, check_world=True)
+    world = SimWorld(kb, gui=gui, time_step=time_step)
+    try:
+        robot = PybulletRobot(world, dt=time_step * EXECUTION_SUBSTEPS)
+        robot.reset()
+        services = MotionServices.for_kb(kb, seed=seed)
+        executor = Executor(kb, robot, services, on_step=on_step)
+        executor.sync_tool_pose()
+    except Exception:
+        world.close()
+        raise
+    return Session(kb, task, world, robot, services, executor)

@@ -1,0 +1,1 @@
+"""Tests of fof_framework.planning."""

@@ -1,0 +1,1 @@
+"""Tests of the pybullet simulation (marked ``sim``)."""

@@ -1,0 +1,144 @@
+"""Task files run end to end in pybullet DIRECT mode (thesis 8.1.3, Fig. 8.1)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fof_framework.execution.session import open_session
+from fof_framework.kb import KnowledgeBase
+
+from ..conftest import REPO, run_fof
+
+pytestmark = pytest.mark.sim
+
+PICK_AND_PLACE = REPO / "tasks" / "pick_and_place.yaml"
+
+
+class ContactMonitor:
+    """Records unexpected contacts of the robot and the held object during planned motions."""
+
+    def __init__(self, session) -> None:
+        self.session = session
+        self.unexpected: set[tuple[str, str]] = set()
+
+    def __call__(self, call) -> None:
+        if call.name != "planned_motion":
+            return
+        world, robot = self.session.world, self.session.robot
+        table = world.body_of("vw:table")
+        held = robot.held_body()
+        for contact in world.contacts(world.robot_id):
+            if contact.body_b == held or (contact.body_b == table and contact.link_a <= 0):
+                continue  # fingers on the held object; the robot base on its table
+            self.unexpected.add((f"robot link {contact.link_a}", self._name(contact.body_b)))
+        if held is not None:
+            for contact in world.contacts(held):
+                if contact.body_b != world.robot_id:
+                    self.unexpected.add(("held object", self._name(contact.body_b)))
+
+    def _name(self, body: int) -> str:
+        artifact = self.session.world.artifact_of(body)
+        return self.session.kb.qname(artifact) if artifact is not None else str(body)
+
+
+def test_pick_and_place_runs_collision_free_and_ends_where_the_kb_says(validated) -> None:
+    with open_session(PICK_AND_PLACE) as session:
+        monitor = ContactMonitor(session)
+        session.executor.on_tick = monitor
+        report = session.run()
+        assert report.success, report.reason
+        assert [s.skill for s in report.steps] == ["pick", "place", "move"]
+        assert monitor.unexpected == set()
+        kb = session.kb
+        assert kb.qname(kb.local_pose("vw:housing_1")[0]) == "vw:hs_place_3"
+        expected = kb.world_pose("vw:housing_1")
+        actual = session.world.pose_of("vw:housing_1")
+        assert np.linalg.norm(actual.position - expected.position) < 0.005
+        assert abs(float(actual.quaternion @ expected.quaternion)) > np.cos(np.radians(3) / 2)
+        assert "vw:hs_place_1" in [kb.qname(p) for p in kb.free_places("vw:housing_storage")]
+        validated(kb, "world after pick_and_place")
+        assert report.real_time_factor > 1.0
+        runs = kb.query("SELECT ?r WHERE { ?r a fof:Execution ; fof:outcome 'success' }")
+        assert len(runs) == 1
+        assert len(session.executor.samples) > 50
+        assert session.executor.samples[0].shape == (15,)
+
+
+def test_fof_run_writes_report_and_valid_kb(tmp_path: Path) -> None:
+    report, saved = tmp_path / "run.json", tmp_path / "after.ttl"
+    result = run_fof("run", str(PICK_AND_PLACE), "--report", str(report), "--save-kb", str(saved))
+    assert result.returncode == 0, result.stdout + result.stderr
+    data = json.loads(report.read_text())
+    assert data["outcome"] == "success" and len(data["steps"]) == 3
+    assert data["steps"][0]["primitives"][0]["name"] == "open_gripper"
+    kb = KnowledgeBase()
+    kb.load(saved)
+    assert kb.validate().conforms
+    assert kb.qname(kb.local_pose("vw:housing_1")[0]) == "vw:hs_place_3"
+
+
+def _task(tmp_path: Path, steps: str) -> Path:
+    workcell = REPO / "ontology" / "workcells" / "variable_workstation.ttl"
+    path = tmp_path / "task.yaml"
+    path.write_text(f"task: faulty\nworkcell: {workcell}\nsteps:\n{steps}")
+    return path
+
+
+def test_grasp_of_a_missing_object_fails_cleanly(tmp_path: Path, validated) -> None:
+    task = _task(
+        tmp_path,
+        "  - skill: pick\n    params: {object: vw:HousingDesign, storage: vw:housing_storage}\n",
+    )
+    with open_session(task) as session:
+        # The KB believes housing_1 is on place 1; in the world someone took it away.
+        session.world.set_pose(session.world.body_of("vw:housing_1"), _far_away())
+        report = session.run()
+        assert not report.success
+        step = report.steps[0]
+        assert step.failed_primitive.startswith("close_gripper")
+        assert "closed on nothing: expected vw:housing_1" in step.reason
+        kb = session.kb
+        assert kb.qname(kb.local_pose("vw:housing_1")[0]) == "vw:hs_place_1"  # rolled back
+        validated(kb, "world after a failed pick")
+
+
+def test_unreachable_target_names_the_target(tmp_path: Path) -> None:
+    task = _task(tmp_path, "  - skill: move\n    params: {target: vw:table, height_offset: 2.5}\n")
+    with open_session(task) as session:
+        report = session.run()
+    assert not report.success
+    assert "above vw:table" in report.steps[0].reason
+    assert report.steps[0].failed_primitive.startswith("planned_motion")
+
+
+def test_place_errors_stop_the_run_with_a_clear_reason(tmp_path: Path) -> None:
+    task = _task(
+        tmp_path,
+        "  - skill: pick\n    params: {object: vw:HousingDesign, storage: vw:housing_storage}\n"
+        "  - skill: place\n    params: {storage: vw:housing_storage, place: vw:hs_place_2}\n",
+    )
+    result = run_fof("run", str(task))
+    assert result.returncode == 1
+    assert "vw:hs_place_2 is not a free place of vw:housing_storage" in result.stdout
+
+
+def test_place_with_nothing_in_hand(tmp_path: Path) -> None:
+    task = _task(tmp_path, "  - skill: place\n    params: {storage: vw:housing_storage}\n")
+    result = run_fof("run", str(task))
+    assert result.returncode == 1 and "vw:gripper holds nothing" in result.stdout
+
+
+def test_missing_parameter_is_rejected_before_anything_moves(tmp_path: Path) -> None:
+    task = _task(tmp_path, "  - skill: pick\n    params: {storage: vw:housing_storage}\n")
+    result = run_fof("run", str(task))
+    assert result.returncode == 1 and "missing required parameter(s) object" in result.stderr
+
+
+def _far_away():
+    from fof_framework.geometry import Pose
+
+    return Pose.from_xyz_quat([3.0, 3.0, 0.02])
