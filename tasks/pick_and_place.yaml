@@ -16,7 +16,7 @@ steps:
       storage: vw:housing_storage
       place: vw:hs_place_3
   - skill: move
-    label: Clear the workspace
+    label: Look at the place used (wired to the place step's output)
     params:
-      target: vw:housing_storage
-      height_offset: 0.3
+      target: {from_step: 1, output: placed_at}
+      height_offset: 0.2

@@ -10,10 +10,12 @@ from hypothesis import strategies as st
 from rdflib import Graph
 from rdflib.compare import isomorphic
 
+from fof_framework.kb import SkillError
 from fof_framework.kb.taskfiles import check_task, load_task, save_task
 from fof_framework.resources import shipped_dir
 from fof_framework.skill import SkillRegistry
 from fof_framework.tasks import (
+    OutputRef,
     Ref,
     StepSpec,
     TaskFileError,
@@ -185,3 +187,56 @@ def test_any_task_survives_yaml_and_ttl(spec: TaskSpec, tmp_path: Path) -> None:
     ttl = tmp_path / "t.ttl"
     save_task(spec, ttl)
     assert load_task(ttl) == spec
+
+
+WIRED = """
+task: wired
+steps:
+  - skill: pick
+    params: {object: vw:HousingDesign}
+  - skill: place
+    params: {storage: vw:housing_storage}
+  - skill: move
+    params:
+      target: {from_step: 1, output: placed_at}
+"""
+
+
+def test_output_references_round_trip(tmp_path: Path, kb) -> None:
+    spec = parse_task_yaml(WIRED, SkillRegistry.default())
+    assert spec.steps[2].params["target"] == OutputRef(1, "placed_at")
+    ttl = tmp_path / "wired.ttl"
+    save_task(spec, ttl)
+    assert load_task(ttl) == spec
+    assert parse_task_yaml(task_to_yaml(spec), SkillRegistry.default()) == spec
+    task = kb.add_task(spec)
+    assert kb.read_task(task) == spec
+    assert kb.validate().conforms
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        ("{from_step: 2, output: placed_at}", "from_step must be the index of an earlier step"),
+        ("{from_step: 0, output: placed_at}", "step 0 \\(pick\\) has no output 'placed_at'"),
+        ("{from_step: 1, output: placed_at, extra: 1}", "an output reference is"),
+    ],
+)
+def test_bad_output_references(value: str, message: str) -> None:
+    text = WIRED.replace("{from_step: 1, output: placed_at}", value)
+    with pytest.raises(TaskFileError, match=message):
+        parse_task_yaml(text, SkillRegistry.default())
+
+
+def test_output_type_must_fit_the_parameter(kb) -> None:
+    spec = TaskSpec(
+        name="mismatch",
+        steps=(
+            StepSpec("pick", {"object": Ref(str(kb.iri("vw:HousingDesign")))}),
+            StepSpec("place", {"storage": OutputRef(0, "picked_artifact")}),
+        ),
+    )
+    with pytest.raises(
+        SkillError, match="expects a fof:StorageDevice, but output 'picked_artifact'"
+    ):
+        kb.add_task(spec)

@@ -491,6 +491,12 @@ def run(
     save_kb: Annotated[
         Path | None, typer.Option("--save-kb", help="Save the resulting world (validated) as TTL.")
     ] = None,
+    record: Annotated[
+        Path | None,
+        typer.Option(
+            "--record", help="Write the 15-D robot state at 50 Hz as a sequence file (.h5)."
+        ),
+    ] = None,
     seed: Annotated[int, typer.Option("--seed", help="Planner seed.")] = 0,
 ) -> None:
     """Run a task in the pybullet simulation (headless unless --gui).
@@ -502,6 +508,8 @@ def run(
       fof run tasks/pick_and_place.yaml
 
       fof run tasks/pick_and_place.yaml --report run.json --save-kb after.ttl
+
+      fof run tasks/pick_and_place.yaml --record run.h5
     """
     from .execution.session import open_session
 
@@ -534,6 +542,11 @@ def run(
         out.print(("[green]" if result.success else "[red]") + escape(summary) + "[/]")
         if report is not None:
             atomic_write_text(report, json.dumps(result.to_dict(), indent=2))
+        if record is not None:
+            from .execution.recording import write_sequence_file
+
+            executor = session.executor
+            write_sequence_file(record, executor.samples, executor.sample_labels, result.task)
         if save_kb is not None:
             validation = session.kb.validate()
             if not validation.conforms:
@@ -585,7 +598,7 @@ def example(
     if run_task and workcell is None:  # the shipped task is written for the shipped workcell
         task = shipped_dir("tasks") / "pick_and_place.yaml"
         out.print(f"\n[bold]fof run {escape(str(task))}[/]")
-        run(task, kb_files=None, gui=False, report=None, save_kb=None, seed=0)
+        run(task, kb_files=None, gui=False, report=None, save_kb=None, record=None, seed=0)
 
 
 def _version(value: bool) -> None:

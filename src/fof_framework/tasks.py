@@ -31,7 +31,7 @@ from typing import Any
 import yaml
 
 from .kb.namespaces import PREFIXES
-from .skill import ParameterSpec, SkillRegistry, check_literal
+from .skill import LITERAL_TYPES, ParameterSpec, SkillRegistry, check_literal
 
 TASK_KEYS = {"task", "label", "comment", "workcell", "prefixes", "steps"}
 STEP_KEYS = {"skill", "label", "params"}
@@ -59,6 +59,17 @@ class Ref(str):
 
     def __repr__(self) -> str:
         return f"Ref({str(self)!r})"
+
+
+@dataclass(frozen=True)
+class OutputRef:
+    """A parameter value taken at run time from output ``output`` of step ``step``.
+
+    YAML: ``{from_step: 0, output: picked_artifact}``.
+    """
+
+    step: int
+    output: str
 
 
 @dataclass(frozen=True)
@@ -194,6 +205,39 @@ def default_prefixes() -> dict[str, str]:
     return {p: str(ns) for p, ns in PREFIXES.items()}
 
 
+def _output_ref(
+    spec: ParameterSpec,
+    raw: dict[str, Any],
+    index: int,
+    previous: list[StepSpec],
+    registry: SkillRegistry,
+) -> OutputRef:
+    if set(raw) != {"from_step", "output"}:
+        raise TypeError(
+            f"parameter {spec.name!r}: an output reference is {{from_step: <earlier step index>, "
+            f"output: <name>}}, got keys {sorted(raw)}"
+        )
+    step, output = raw["from_step"], raw["output"]
+    if not isinstance(step, int) or isinstance(step, bool) or not 0 <= step < index:
+        raise TypeError(
+            f"parameter {spec.name!r}: from_step must be the index of an earlier step "
+            f"(0..{index - 1}), got {step!r}"
+        )
+    outputs = registry.get(previous[step].skill).outputs
+    declared = {o.name: o for o in outputs}
+    if output not in declared:
+        raise TypeError(
+            f"parameter {spec.name!r}: step {step} ({previous[step].skill}) has no output "
+            f"{output!r}; its outputs: {', '.join(declared) or 'none'}"
+        )
+    if spec.is_literal != (declared[output].type in LITERAL_TYPES):
+        raise TypeError(
+            f"parameter {spec.name!r} expects {spec.type}, but output {output!r} of step {step} "
+            f"is a {declared[output].type}"
+        )
+    return OutputRef(step, output)
+
+
 def _parameter_value(spec: ParameterSpec, raw: Any, prefixes: Mapping[str, str]) -> Any:
     if spec.is_literal:
         return check_literal(spec, raw)
@@ -255,9 +299,9 @@ def _parse_task(text: str, registry: SkillRegistry, path: str) -> TaskSpec:
     steps_node = top["steps"][1]
     if not isinstance(steps_node, yaml.SequenceNode):
         raise TaskFileError(path, "'steps' must be a list of steps", _line_of(steps_node))
-    steps = [
-        _parse_step(node, i, registry, prefixes, path) for i, node in enumerate(steps_node.value)
-    ]
+    steps: list[StepSpec] = []
+    for i, node in enumerate(steps_node.value):
+        steps.append(_parse_step(node, i, registry, prefixes, path, steps))
     return TaskSpec(
         name=name,
         steps=tuple(steps),
@@ -269,7 +313,12 @@ def _parse_task(text: str, registry: SkillRegistry, path: str) -> TaskSpec:
 
 
 def _parse_step(
-    node: yaml.Node, index: int, registry: SkillRegistry, prefixes: Mapping[str, str], path: str
+    node: yaml.Node,
+    index: int,
+    registry: SkillRegistry,
+    prefixes: Mapping[str, str],
+    path: str,
+    previous: list[StepSpec],
 ) -> StepSpec:
     what = f"step {index}"
     entries = _mapping(node, path, what)
@@ -296,7 +345,12 @@ def _parse_step(
                         path, f"{what}: {exc.args[0]}", _line_of(key_node)
                     ) from None
                 try:
-                    params[key] = _parameter_value(spec, _construct(value_node), prefixes)
+                    raw = _construct(value_node)
+                    params[key] = (
+                        _output_ref(spec, raw, index, previous, registry)
+                        if isinstance(raw, dict)
+                        else _parameter_value(spec, raw, prefixes)
+                    )
                 except TypeError as exc:
                     raise TaskFileError(
                         path, f"{what} ({skill}): {exc}", _line_of(value_node)
@@ -325,6 +379,14 @@ def load_task_yaml(path: str | Path, registry: SkillRegistry | None = None) -> T
     return parse_task_yaml(text, registry or SkillRegistry.default(), path=str(path))
 
 
+def _yaml_value(value: Any, prefixes: Mapping[str, str]) -> Any:
+    if isinstance(value, Ref):
+        return compact_iri(value, prefixes)
+    if isinstance(value, OutputRef):
+        return {"from_step": value.step, "output": value.output}
+    return value
+
+
 def task_to_yaml(spec: TaskSpec) -> str:
     """The YAML form of a task (parameters in declaration-independent, sorted order)."""
     prefixes = {**default_prefixes(), **spec.prefixes}
@@ -341,10 +403,7 @@ def task_to_yaml(spec: TaskSpec) -> str:
         if step.label is not None:
             entry["label"] = step.label
         if step.params:
-            entry["params"] = {
-                k: compact_iri(v, prefixes) if isinstance(v, Ref) else v
-                for k, v in sorted(step.params.items())
-            }
+            entry["params"] = {k: _yaml_value(v, prefixes) for k, v in sorted(step.params.items())}
         steps.append(entry)
     data["steps"] = steps
     return yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=100)

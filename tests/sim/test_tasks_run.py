@@ -60,6 +60,11 @@ def test_pick_and_place_runs_collision_free_and_ends_where_the_kb_says(validated
         assert np.linalg.norm(actual.position - expected.position) < 0.005
         assert abs(float(actual.quaternion @ expected.quaternion)) > np.cos(np.radians(3) / 2)
         assert "vw:hs_place_1" in [kb.qname(p) for p in kb.free_places("vw:housing_storage")]
+        # The move step took its target from the place step's output (wired in the task).
+        assert report.steps[1].outputs == {"placed_at": "vw:hs_place_3"}
+        tcp = session.robot.state().tcp_pose.position
+        above = kb.world_pose("vw:hs_place_3").position + np.array([0.0, 0.0, 0.2])
+        assert np.linalg.norm(tcp - above) < 0.005
         validated(kb, "world after pick_and_place")
         assert report.real_time_factor > 1.0
         runs = kb.query("SELECT ?r WHERE { ?r a fof:Execution ; fof:outcome 'success' }")
@@ -70,7 +75,17 @@ def test_pick_and_place_runs_collision_free_and_ends_where_the_kb_says(validated
 
 def test_fof_run_writes_report_and_valid_kb(tmp_path: Path) -> None:
     report, saved = tmp_path / "run.json", tmp_path / "after.ttl"
-    result = run_fof("run", str(PICK_AND_PLACE), "--report", str(report), "--save-kb", str(saved))
+    recording = tmp_path / "run.h5"
+    result = run_fof(
+        "run",
+        str(PICK_AND_PLACE),
+        "--report",
+        str(report),
+        "--save-kb",
+        str(saved),
+        "--record",
+        str(recording),
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     data = json.loads(report.read_text())
     assert data["outcome"] == "success" and len(data["steps"]) == 3
@@ -79,6 +94,16 @@ def test_fof_run_writes_report_and_valid_kb(tmp_path: Path) -> None:
     kb.load(saved)
     assert kb.validate().conforms
     assert kb.qname(kb.local_pose("vw:housing_1")[0]) == "vw:hs_place_3"
+    import h5py
+
+    with h5py.File(recording) as handle:
+        data = handle["demos/0/data"][()]
+        labels = [label.decode() for label in handle["demos/0/labels"][()]]
+        assert handle.attrs["sample_rate"] == 50.0
+    assert data.shape[1] == 15 and len(labels) == len(data)
+    assert labels[0] == "pick" and labels[-1] == "move" and "place" in labels
+    np.testing.assert_allclose(np.linalg.norm(data[:, 3:7], axis=1), 1.0, atol=1e-6)
+    assert set(np.unique(data[:, 14])) <= {-1.0, 0.0, 1.0}
 
 
 def _task(tmp_path: Path, steps: str) -> Path:

@@ -20,6 +20,7 @@ from rdflib import URIRef
 from ..kb import KBError, KnowledgeBase
 from ..primitive import Primitive, PrimitiveCall, PrimitiveRegistry, Status
 from ..robot import RobotInterface
+from ..tasks import OutputRef
 
 SAMPLE_RATE = 50.0
 """Recording rate of the robot state, Hz (thesis 3.1)."""
@@ -114,6 +115,8 @@ class Executor:
         self.on_step = on_step
         self.on_tick = on_tick
         self.samples: list[np.ndarray] = []
+        self.sample_labels: list[str] = []
+        self._current_skill = "move"
         self._stop_requested = False
         self._ticks = 0
         self._ticks_per_sample = max(1, round(1.0 / (SAMPLE_RATE * robot.dt)))
@@ -149,6 +152,7 @@ class Executor:
                 index,
                 str(row["name"]),
                 None if row["label"] is None else str(row["label"]),
+                steps=[r["step"] for r in steps],  # type: ignore[misc]
             )
             records.append(record)
             if self.on_step is not None:
@@ -172,14 +176,28 @@ class Executor:
 
     # ----------------------------------------------------------------- one skill
 
-    def run_step(self, step: URIRef, index: int, skill_name: str, label: str | None) -> StepRecord:
-        """Run one skill instance as a transaction on the KB."""
+    def run_step(
+        self,
+        step: URIRef,
+        index: int,
+        skill_name: str,
+        label: str | None,
+        *,
+        steps: list[URIRef] | None = None,
+    ) -> StepRecord:
+        """Run one skill instance as a transaction on the KB.
+
+        ``steps`` are the task's skill instances in order; parameters wired to an earlier
+        step's output (:class:`~fof_framework.tasks.OutputRef`) are read from the outputs
+        the KB recorded for that step.
+        """
         transaction = self.kb.begin()
+        self._current_skill = skill_name
         start = self.robot.state().time
         record = StepRecord(index, str(step), skill_name, label, "success", start, start)
         try:
             skill = self.kb.skill_registry.skill_class(skill_name)()
-            params = self.kb.skill_parameters(step)
+            params = self._resolve(self.kb.skill_parameters(step), steps or [])
             calls = skill.expand(params, self.kb)
         except (KBError, KeyError, ValueError) as exc:
             return self._failed(record, transaction, f"cannot expand: {_message(exc)}")
@@ -197,12 +215,31 @@ class Executor:
             self.services.refresh(self.kb)
         except KBError as exc:
             return self._failed(record, transaction, f"effects: {_message(exc)}")
+        self.kb.set_skill_outputs(step, produced)
         record.outputs = {
             k: self.kb.qname(v) if isinstance(v, URIRef) else str(v) for k, v in produced.items()
         }
         record.end_time = self.robot.state().time
         self.kb.commit(transaction)
         return record
+
+    def _resolve(self, params: dict[str, Any], steps: list[URIRef]) -> dict[str, Any]:
+        resolved = dict(params)
+        for name, value in params.items():
+            if not isinstance(value, OutputRef):
+                continue
+            if not 0 <= value.step < len(steps):
+                raise KBError(
+                    f"parameter {name!r} refers to step {value.step}, which the task lacks"
+                )
+            produced = self.kb.skill_outputs(steps[value.step])
+            if value.output not in produced:
+                raise KBError(
+                    f"parameter {name!r} takes output {value.output!r} of step {value.step}, "
+                    "which has not produced it (has that step run successfully?)"
+                )
+            resolved[name] = produced[value.output]
+        return resolved
 
     def _failed(self, record: StepRecord, transaction: Any, reason: str) -> StepRecord:
         self.kb.rollback(transaction)
@@ -244,6 +281,7 @@ class Executor:
         self._ticks += 1
         if self._ticks % self._ticks_per_sample == 0:
             self.samples.append(self.robot.state().sample())
+            self.sample_labels.append(self._current_skill)
 
     def sync_tool_pose(self) -> None:
         """Write the tool's current pose (flange relative to the robot base) into the KB."""

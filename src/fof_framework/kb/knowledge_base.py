@@ -24,6 +24,7 @@ from rdflib.term import Node
 
 from ..geometry import Pose
 from ..resources import ontology_dir, ontology_file
+from ..tasks import Ref
 from . import queries
 from .backend import Backend, Pattern, Triple, create_backend
 from .errors import (
@@ -1006,8 +1007,10 @@ class KnowledgeBase:
         from .library import skill_instance_triples
 
         task_iri = self._require(task, FOF.Task)
-        index = sum(1 for _ in self.backend.triples((task_iri, FOF.hasStep, None)))
-        step, triples = skill_instance_triples(self, task_iri, index, skill, params, label)
+        earlier = [s.skill for s in self.read_task(task_iri).steps]
+        step, triples = skill_instance_triples(
+            self, task_iri, len(earlier), skill, params, label, earlier=earlier
+        )
         self.backend.apply(add=triples)
         self._invalidate()
         return step
@@ -1030,11 +1033,15 @@ class KnowledgeBase:
     def skill_parameters(self, step: str | URIRef) -> dict[str, Any]:
         """Parameter values of a skill instance with the declaration's defaults filled in.
 
-        IRI values are ``URIRef``, literals Python values.
+        IRI values are ``URIRef``, literals Python values, and values wired from an earlier
+        step's output :class:`~fof_framework.tasks.OutputRef` (the executor resolves them).
         """
+        from .library import parameter_value
+
         step_iri = self._require(step, FOF.Skill)
         explicit = {
-            str(r["name"]): r["value"] for r in self.named_query("step_parameters", step=step_iri)
+            str(r["name"]): parameter_value(r)
+            for r in self.named_query("step_parameters", step=step_iri)
         }
         name = None
         for cls in self.types(step_iri):
@@ -1048,10 +1055,38 @@ class KnowledgeBase:
         for spec in declaration.parameters:
             if spec.name in explicit:
                 value = explicit[spec.name]
-                params[spec.name] = value.toPython() if isinstance(value, Literal) else value
+                params[spec.name] = URIRef(value) if isinstance(value, Ref) else value
             elif spec.default is not None:
                 params[spec.name] = spec.default
         return params
+
+    def set_skill_outputs(self, step: str | URIRef, outputs: Mapping[str, Any]) -> None:
+        """Record the outputs an executed skill instance produced (replacing earlier ones)."""
+        step_iri = self._require(step, FOF.Skill)
+        remove: list[Pattern] = [(step_iri, FOF.hasOutput, None)]
+        for _, _, old in self.backend.triples((step_iri, FOF.hasOutput, None)):
+            remove.append((old, None, None))
+        add: list[Triple] = []
+        for name, value in sorted(outputs.items()):
+            node = URIRef(f"{step_iri}_output_{name}")
+            add += [
+                (step_iri, FOF.hasOutput, node),
+                (node, RDF.type, FOF.Output),
+                (node, FOF.parameterName, Literal(name)),
+                (node, FOF.value, value if isinstance(value, URIRef) else Literal(value)),
+            ]
+        self.backend.apply(remove=remove, add=add)
+        self._invalidate()
+
+    def skill_outputs(self, step: str | URIRef) -> dict[str, Any]:
+        """Outputs recorded for a skill instance (IRIs as ``URIRef``, literals as Python values)."""
+        outputs: dict[str, Any] = {}
+        for _, _, node in self.backend.triples((self.iri(step), FOF.hasOutput, None)):
+            name = self.backend.value(node, FOF.parameterName)
+            value = self.backend.value(node, FOF.value)
+            if name is not None and value is not None:
+                outputs[str(name)] = value.toPython() if isinstance(value, Literal) else value
+        return outputs
 
     def tasks(self) -> list[URIRef]:
         """IRIs of all tasks in the KB."""

@@ -7,14 +7,14 @@ skill class; tasks (:mod:`fof_framework.tasks`) become ``fof:Task`` individuals 
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 from rdflib import Literal, URIRef
 from rdflib.term import Node
 
 from ..skill import LITERAL_TYPES, SkillDeclaration, check_literal
-from ..tasks import Ref, StepSpec, TaskSpec
+from ..tasks import OutputRef, Ref, StepSpec, TaskSpec
 from .backend import Triple
 from .errors import SkillError, UnknownPrefixError
 from .namespaces import FOF, OWL, RDF, RDFS, TASK, XSD
@@ -163,8 +163,12 @@ def skill_instance_triples(
     label: str | None,
     *,
     check_world: bool = True,
+    earlier: Sequence[str] = (),
 ) -> tuple[URIRef, list[Triple]]:
-    """Triples of one skill instance (step ``index`` of ``task``), validated."""
+    """Triples of one skill instance (step ``index`` of ``task``), validated.
+
+    ``earlier`` names the skills of steps 0..index-1 (for output references).
+    """
     try:
         declaration = kb.skill_registry.get(skill)
     except KeyError as exc:
@@ -185,15 +189,70 @@ def skill_instance_triples(
     if label is not None:
         triples.append((step, RDFS.label, Literal(label)))
     for name, value in sorted(params.items()):
-        node = _value_node(kb, declaration, name, value, check_world)
         parameter = URIRef(f"{step}_{name}")
         triples += [
             (step, FOF.hasParameter, parameter),
             (parameter, RDF.type, FOF.Parameter),
             (parameter, FOF.parameterName, Literal(name)),
-            (parameter, FOF.value, node),
         ]
+        if isinstance(value, OutputRef):
+            _check_output_ref(kb, declaration, name, value, index, earlier)
+            reference = URIRef(f"{parameter}_source")
+            triples += [
+                (parameter, FOF.fromOutput, reference),
+                (reference, RDF.type, FOF.OutputReference),
+                (reference, FOF.ofStep, _step_iri(task, value.step)),
+                (reference, FOF.outputName, Literal(value.output)),
+            ]
+        else:
+            node = _value_node(kb, declaration, name, value, check_world)
+            triples.append((parameter, FOF.value, node))
     return step, triples
+
+
+def _check_output_ref(
+    kb: KnowledgeBase,
+    declaration: SkillDeclaration,
+    name: str,
+    ref: OutputRef,
+    index: int,
+    earlier: Sequence[str],
+) -> None:
+    """An output reference must name a declared output of an earlier step, of a fitting type."""
+    try:
+        spec = declaration.parameter(name)
+    except KeyError as exc:
+        raise SkillError(exc.args[0]) from None
+    if not 0 <= ref.step < min(index, len(earlier)):
+        raise SkillError(
+            f"skill {declaration.name!r}: parameter {name!r} takes an output of step {ref.step}, "
+            f"which is not an earlier step (this is step {index})"
+        )
+    producer = kb.skill_registry.get(earlier[ref.step])
+    outputs = {o.name: o for o in producer.outputs}
+    if ref.output not in outputs:
+        raise SkillError(
+            f"skill {declaration.name!r}: parameter {name!r} takes output {ref.output!r} of "
+            f"step {ref.step} ({producer.name}), which declares: {', '.join(outputs) or 'none'}"
+        )
+    produced = outputs[ref.output].type
+    if spec.is_literal or produced in LITERAL_DATATYPES:
+        if produced != spec.type:
+            raise SkillError(
+                f"skill {declaration.name!r}: parameter {name!r} expects a {spec.type}, but "
+                f"output {ref.output!r} of step {ref.step} is a {produced}"
+            )
+        return
+    compatible = kb.query(
+        "ASK { ?produced rdfs:subClassOf* ?expected }",
+        produced=kb.iri(produced),
+        expected=kb.iri(spec.type),
+    ).boolean
+    if not compatible:
+        raise SkillError(
+            f"skill {declaration.name!r}: parameter {name!r} expects a {spec.type}, but "
+            f"output {ref.output!r} of step {ref.step} is a {produced}"
+        )
 
 
 def task_triples(
@@ -215,7 +274,14 @@ def task_triples(
     for index, step in enumerate(spec.steps):
         try:
             _, step_triples = skill_instance_triples(
-                kb, iri, index, step.skill, step.params, step.label, check_world=check_world
+                kb,
+                iri,
+                index,
+                step.skill,
+                step.params,
+                step.label,
+                check_world=check_world,
+                earlier=[s.skill for s in spec.steps[:index]],
             )
         except SkillError as exc:
             raise SkillError(f"task {spec.name!r}, step {index}: {exc}") from None
@@ -235,10 +301,7 @@ def read_task(kb: KnowledgeBase, iri: URIRef) -> TaskSpec:
             )
         params: dict[str, Any] = {}
         for param in kb.named_query("step_parameters", step=row["step"]):
-            value = param["value"]
-            params[str(param["name"])] = (
-                Ref(str(value)) if isinstance(value, URIRef) else value.toPython()  # type: ignore[union-attr]
-            )
+            params[str(param["name"])] = parameter_value(param)
         label = row["label"]
         steps.append(StepSpec(str(row["name"]), params, None if label is None else str(label)))
 
@@ -259,6 +322,18 @@ def read_task(kb: KnowledgeBase, iri: URIRef) -> TaskSpec:
         comment=text(RDFS.comment),
         workcell=text(FOF.workcellFile),
     )
+
+
+def parameter_value(row: Mapping[str, Any]) -> Any:
+    """A row of the ``step_parameters`` query as a task value (Ref, OutputRef or literal)."""
+    value = row["value"]
+    if value is None and row["fromIndex"] is not None:
+        return OutputRef(int(row["fromIndex"].toPython()), str(row["output"]))
+    if isinstance(value, URIRef):
+        return Ref(str(value))
+    if value is None:
+        raise SkillError(f"parameter {row['name']} has neither fof:value nor fof:fromOutput")
+    return value.toPython()
 
 
 def python_type_of_datatype(datatype: URIRef) -> str | None:

@@ -118,13 +118,20 @@ SELECT ?step ?index ?skill ?name ?label WHERE {
 """Ordered steps of ``?task``: skill instance, index, skill class and short name."""
 
 STEP_PARAMETERS = """
-SELECT ?name ?value WHERE {
+SELECT ?name ?value ?fromIndex ?output WHERE {
     ?step fof:hasParameter ?parameter .
-    ?parameter fof:parameterName ?name ;
-               fof:value ?value .
+    ?parameter fof:parameterName ?name .
+    OPTIONAL { ?parameter fof:value ?value }
+    OPTIONAL {
+        ?parameter fof:fromOutput ?reference .
+        ?reference fof:ofStep ?producer ;
+                   fof:outputName ?output .
+        ?producer fof:stepIndex ?fromIndex .
+    }
 } ORDER BY ?name
 """
-"""Parameter values of skill instance ``?step``."""
+"""Parameter values of skill instance ``?step``: a ``?value``, or ``?fromIndex`` and
+``?output`` naming an output of an earlier step."""
 
 INSTANCES_OF = """
 ASK { ?entity a/rdfs:subClassOf* ?class }
