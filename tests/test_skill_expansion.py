@@ -82,3 +82,17 @@ def test_move_targets_above_the_frame(kb: KnowledgeBase) -> None:
         target.position, kb.world_pose("vw:housing_storage").position + np.array([0, 0, 0.25])
     )
     np.testing.assert_allclose(target.rotation_matrix @ [0, 0, 1], [0, 0, -1], atol=1e-12)
+
+
+def test_equip_device(kb: KnowledgeBase) -> None:
+    _, calls = _expand(kb, "equip_device", tool="vw:gripper")
+    assert calls == []
+    kb.load_data(
+        "@prefix fof: <https://w3id.org/fof_framework/ontology#> .\n"
+        "@prefix vw: <https://w3id.org/fof_framework/workcells/variable_workstation#> .\n"
+        "vw:robotiq a fof:Gripper ."
+    )
+    with pytest.raises(
+        SkillError, match="vw:robotiq cannot be mounted: the robot carries vw:gripper"
+    ):
+        _expand(kb, "equip_device", tool="vw:robotiq")

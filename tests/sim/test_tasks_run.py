@@ -167,3 +167,23 @@ def _far_away():
     from fof_framework.geometry import Pose
 
     return Pose.from_xyz_quat([3.0, 3.0, 0.02])
+
+
+def test_stop_between_skills_and_resume() -> None:
+    with open_session(PICK_AND_PLACE) as session:
+        executor = session.executor
+
+        def stop_after_first(step) -> None:
+            if step.index == 0:
+                executor.request_stop()
+
+        executor.on_step = stop_after_first
+        first = session.run()
+        assert first.outcome == "stopped" and first.next_step == 1
+        assert [s.skill for s in first.steps] == ["pick"]
+        assert session.kb.qname(session.kb.held_artifact("vw:gripper")) == "vw:housing_1"
+        executor.on_step = None
+        rest = executor.run(session.task, start_step=first.next_step)
+        assert rest.success, rest.reason
+        assert [s.skill for s in rest.steps] == ["place", "move"]
+        assert session.kb.validate().conforms
