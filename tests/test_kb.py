@@ -194,3 +194,15 @@ def test_design_without_geometry_is_reported() -> None:
     )
     with pytest.raises(KBError, match="ex:D has no fof:hasGeometry"):
         kb.design("ex:D")
+
+
+def test_places_in_index_order(kb: KnowledgeBase) -> None:
+    assert [kb.qname(p) for p in kb.places("vw:housing_storage")] == [
+        f"vw:hs_place_{i}" for i in range(1, 6)
+    ]
+    assert [kb.qname(p) for p in kb.places("vw:box_staple")] == [
+        "vw:p12",
+        "vw:p11",
+        "vw:p22",
+        "vw:p21",
+    ]

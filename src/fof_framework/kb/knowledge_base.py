@@ -437,6 +437,17 @@ class KnowledgeBase:
             for r in rows
         ]
 
+    def places(self, storage: str | URIRef) -> list[URIRef]:
+        """All places of a storage, by place index (places without one last, by IRI)."""
+        storage_iri = self._require(storage, FOF.StorageDevice)
+
+        def order(place: Node) -> tuple[int, float, str]:
+            index = self.backend.value(place, FOF.placeIndex)
+            return (0, float(index), str(place)) if index is not None else (1, 0.0, str(place))  # type: ignore[arg-type]
+
+        found = [p for p, _, _ in self.backend.triples((None, FOF.placeOf, storage_iri))]
+        return sorted((p for p in found if isinstance(p, URIRef)), key=order)
+
     def free_places(self, storage: str | URIRef) -> list[URIRef]:
         """Places of a storage without an occupation, in place order."""
         rows = self.named_query("free_places", storage=self._require(storage, FOF.StorageDevice))

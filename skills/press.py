@@ -1,0 +1,176 @@
+"""press: press on the top face of a frame with a desired force (thesis Fig. 5.8, Sec. 5.4.2).
+
+P is the pressing point for the TCP: above the target's top face (its design's geometry,
+upright) by ``height_offset``, raised by the distance from the TCP down to the bottom of
+the held artifact (the stamp's rubber face), so that the held artifact meets the face:
+
+=================  ===========================================================
+planned_motion     collision-free to 5 cm above P, tool pointing down
+cartesian_move     down towards 2 cm below P, stop on contact (fails without)
+motion_force_path  hold w_d = [0, 0, -force, 0, 0, 0] (tool on environment) at P for
+                   ``hold_time`` s, with 0.2 s force ramps and a soft vertical stiffness
+cartesian_move     back up to 5 cm above P
+=================  ===========================================================
+
+No world-state effect. Output: ``max_force`` (largest measured ‖f‖ while pressing, N).
+"""
+
+import numpy as np
+
+from fof_framework.geometry import Pose
+from fof_framework.kb import SkillError
+from fof_framework.primitive import PrimitiveCall
+from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
+
+TOOL_DOWN = np.array([1.0, 0.0, 0.0, 0.0])
+"""TCP orientation with its z axis pointing down (180° about world x)."""
+
+CLEARANCE = 0.05
+"""Height above the pressing point of the approach and the retreat, m."""
+
+OVERSHOOT = 0.02
+"""How far below the pressing point the contact search may go, m."""
+
+RAMP_TIME = 0.2
+"""Seconds of the force ramps up and down."""
+
+RATE = 100.0
+"""Sampling rate of the force profile, Hz."""
+
+PRESS_STIFFNESS = (1500.0, 1500.0, 100.0, 60.0, 60.0, 60.0)
+"""Impedance while pressing: soft along world z so that the wrench overlay sets the force."""
+
+SEARCH_SPEED = 0.02
+"""Speed of the contact search, m/s (slow: the contact spike stays near the threshold)."""
+
+
+def half_height(kb, design) -> float:
+    """Half the vertical extent of an upright artifact of ``design`` (0 without geometry)."""
+    if design is None:
+        return 0.0
+    geometry = kb.design(design).geometry
+    if geometry.kind == "box":
+        return 0.5 * float(geometry.size[2])
+    if geometry.kind == "cylinder":
+        return 0.5 * float(geometry.height)
+    return 0.0
+
+
+def top_face(kb, target) -> float:
+    """World z of the top face of ``target`` (its frame height when it has no design)."""
+    frame = kb.world_pose(target)
+    return float(frame.position[2]) + half_height(kb, kb.design_of(target))
+
+
+def tool_reach(kb) -> float:
+    """How far the held artifact reaches below the TCP (0 when nothing is held), m."""
+    gripper = kb.equipped_tool()
+    held = kb.held_artifact(gripper)
+    if held is None:
+        return 0.0
+    tcp = kb.world_pose(gripper) @ kb.tcp_transform(gripper)
+    bottom = float(kb.world_pose(held).position[2]) - half_height(kb, kb.design_of(held))
+    return max(0.0, float(tcp.position[2]) - bottom)
+
+
+def force_profile(force: float, hold_time: float) -> np.ndarray:
+    """(N, 6) wrenches: ramp to [0, 0, -force] in RAMP_TIME, hold, ramp back to zero."""
+    ramp = np.linspace(0.0, 1.0, max(2, round(RAMP_TIME * RATE) + 1))
+    hold = np.ones(max(1, round(hold_time * RATE)))
+    scale = np.concatenate([ramp, hold, ramp[::-1]])
+    wrenches = np.zeros((len(scale), 6))
+    wrenches[:, 2] = -force * scale
+    return wrenches
+
+
+class Press(Skill):
+    """Press on the top face of a target frame with a desired force for a while."""
+
+    declaration = SkillDeclaration(
+        name="press",
+        label="Press",
+        comment=(
+            "Approach the top face of a target from above, move down until contact and "
+            "press with the desired force for the hold time (impedance control with a "
+            "wrench overlay), then retreat; e.g. a stamp onto an ink pad or paper."
+        ),
+        kb_class="fof:PressSkill",
+        kind="fof:ContactSkill",
+        parameters=(
+            ParameterSpec(
+                "target", "fof:SpatialThing", "Target", "Frame to press on (its top face)."
+            ),
+            ParameterSpec(
+                "force", "float", "Force", "Pressing force, N.", required=False, default=10.0
+            ),
+            ParameterSpec(
+                "hold_time",
+                "float",
+                "Hold time",
+                "How long the force is held, s.",
+                required=False,
+                default=0.5,
+            ),
+            ParameterSpec(
+                "height_offset",
+                "float",
+                "Height offset",
+                "Pressing point above the target's top face, m.",
+                required=False,
+                default=0.0,
+            ),
+        ),
+        outputs=(OutputSpec("max_force", "float", "Maximum force", "Largest ‖f‖ reached, N."),),
+    )
+
+    def expand(self, params, kb):
+        force, hold_time = float(params["force"]), float(params["hold_time"])
+        if force <= 0.0 or hold_time < 0.0:
+            raise SkillError(
+                f"press: force must be positive and hold_time non-negative "
+                f"(got {force} N, {hold_time} s)"
+            )
+        target = params["target"]
+        frame = kb.world_pose(target)
+        z = top_face(kb, target) + params["height_offset"] + tool_reach(kb)
+        press = np.array([frame.position[0], frame.position[1], z])
+        above = press + np.array([0.0, 0.0, CLEARANCE])
+        wrenches = force_profile(force, hold_time)
+        name = kb.qname(target)
+        self.press_point = press
+        return [
+            PrimitiveCall(
+                "planned_motion",
+                {"target": Pose(above, TOOL_DOWN), "target_name": f"above {name}"},
+                "approach",
+            ),
+            PrimitiveCall(
+                "cartesian_move",
+                {
+                    "target": Pose(press - np.array([0.0, 0.0, OVERSHOOT]), TOOL_DOWN),
+                    "target_name": name,
+                    "speed": SEARCH_SPEED,
+                    "stop_on_contact": True,
+                    "force_threshold": min(5.0, 0.5 * force),
+                },
+                "contact",
+            ),
+            PrimitiveCall(
+                "motion_force_path",
+                {
+                    "poses": [Pose(press, TOOL_DOWN)] * len(wrenches),
+                    "wrenches": wrenches,
+                    "rate": RATE,
+                    "stiffness": PRESS_STIFFNESS,
+                },
+                "press",
+            ),
+            PrimitiveCall(
+                "cartesian_move",
+                {"target": Pose(above, TOOL_DOWN), "target_name": f"above {name}"},
+                "retreat",
+            ),
+        ]
+
+    def effects(self, params, kb, outputs):
+        return {"max_force": float(outputs["press"]["max_force"])}

@@ -1,0 +1,214 @@
+"""touch: locate the next artifact of a storage by a linear exploration motion (thesis 8.2.1).
+
+The exploration line is the best fit (SVD) through the positions of all places of the
+storage, oriented from the first place (lowest place index) to the last, raised to the
+height of the object's centre (design placement) plus ``approach_height``. The TCP, with
+the fingers closed and pointing down, explores along it from before the first place to
+past the last one and stops at the first contact:
+
+=================  ===========================================================
+close_gripper      fingers closed (nothing expected between them)
+planned_motion     collision-free to 6 cm above the start of the line
+cartesian_move     down to the start of the line
+cartesian_move     along the line, stop on contact (fails without contact)
+cartesian_move     retreat: back towards the start and 5 cm up
+=================  ===========================================================
+
+Effect (thesis 8.2.1, "updating the inferred object position"): the touched place is the
+place nearest to the contact point shifted by the finger half-thickness and half the
+object's width along the line. If the KB has an artifact of the design there, its belief
+is confirmed; otherwise the artifact the KB believed on the first occupied place is put
+there (kb.place_on). Artifacts the KB believed on places the fingers swept through
+without contact are not there: they are removed from the KB (their location is unknown).
+Outputs: ``touched_artifact``, ``contact_point`` ("x y z" of the TCP at contact, m).
+"""
+
+import numpy as np
+
+from fof_framework.geometry import Pose
+from fof_framework.kb import SkillError
+from fof_framework.primitive import PrimitiveCall
+from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
+
+TOOL_DOWN = np.array([1.0, 0.0, 0.0, 0.0])
+"""TCP orientation with its z axis pointing down (180° about world x)."""
+
+APPROACH_CLEARANCE = 0.06
+"""Height above the start of the line the planned motion goes to, m."""
+
+RETREAT_HEIGHT = 0.05
+"""Height of the retreat above the exploration line, m."""
+
+FINGER_HALF_THICKNESS = 0.011
+"""Distance from the TCP to the front face of the closed Panda fingers, m (measured)."""
+
+START_CLEARANCE = 0.03
+"""Minimum gap between the first object's face and the TCP at the start of the line, m."""
+
+
+def exploration_line(kb, storage) -> tuple[np.ndarray, np.ndarray, list, np.ndarray]:
+    """``(centroid, unit direction, places, positions (N, 3))`` of the storage's places.
+
+    The direction is the principal right-singular vector of the centred place positions,
+    signed to point from the first place to the last.
+    """
+    places = kb.places(storage)
+    if len(places) < 2:
+        raise SkillError(
+            f"touch: {kb.qname(storage)} needs at least two places for an exploration line"
+        )
+    positions = np.array([kb.world_pose(p).position for p in places])
+    centroid = positions.mean(axis=0)
+    _, _, vt = np.linalg.svd(positions - centroid)
+    direction = vt[0] / np.linalg.norm(vt[0])
+    if float(direction @ (positions[-1] - positions[0])) < 0.0:
+        direction = -direction
+    return centroid, direction, places, positions
+
+
+def half_extent_along(kb, design, place, direction: np.ndarray) -> float:
+    """Half the width of an artifact of ``design`` on ``place`` along ``direction``."""
+    geometry = kb.design(design).geometry
+    if geometry.kind == "cylinder":
+        return float(geometry.radius)
+    if geometry.kind == "box":
+        pose = kb.world_pose(place) @ kb.placement(design, place)
+        axes = pose.rotation_matrix
+        return 0.5 * float(sum(abs(direction @ axes[:, i]) * geometry.size[i] for i in range(3)))
+    return 0.0
+
+
+class Touch(Skill):
+    """Explore along the storage's places until contact; correct the KB's belief."""
+
+    declaration = SkillDeclaration(
+        name="touch",
+        label="Touch",
+        comment=(
+            "Locate the next artifact of a design in a storage by touch: a linear "
+            "exploration motion along the best-fit line through the storage's places "
+            "(SVD), at the height of the object's centre, that stops at the first contact; "
+            "the KB's belief of where the artifact is gets corrected (thesis 8.2.1)."
+        ),
+        kb_class="fof:TouchSkill",
+        kind="fof:ContactSkill",
+        parameters=(
+            ParameterSpec("storage", "fof:StorageDevice", "Storage", "Storage to explore."),
+            ParameterSpec("object", "fof:Design", "Object", "Design of the artifact to locate."),
+            ParameterSpec(
+                "approach_height",
+                "float",
+                "Approach height",
+                "Height of the exploration line above the object's centre, m.",
+                required=False,
+                default=0.0,
+            ),
+            ParameterSpec(
+                "speed",
+                "float",
+                "Speed",
+                "Exploration speed, m/s.",
+                required=False,
+                default=0.03,
+            ),
+            ParameterSpec(
+                "force_threshold",
+                "float",
+                "Force threshold",
+                "Contact force that ends the exploration, N. A touch is a slight, brief "
+                "contact (thesis 4.1.3): a free-standing 0.15 kg housing starts to slide "
+                "below 1 N, so the default stays well under the 5 N contact threshold that "
+                "segments demonstrations (4.2.2).",
+                required=False,
+                default=0.3,
+            ),
+        ),
+        outputs=(
+            OutputSpec("touched_artifact", "fof:Artifact", "Touched artifact"),
+            OutputSpec("contact_point", "str", "Contact point", "TCP at contact, 'x y z' in m."),
+        ),
+    )
+
+    def expand(self, params, kb):
+        storage, design = params["storage"], params["object"]
+        centroid, direction, places, positions = exploration_line(kb, storage)
+        centre = kb.world_pose(places[0]) @ kb.placement(design, places[0])
+        height = float(centre.position[2]) + params["approach_height"]
+        s = (positions - centroid) @ direction
+        pitch = float(s[-1] - s[0]) / (len(places) - 1)
+        half = half_extent_along(kb, design, places[0], direction)
+        lead = max(pitch / 2, half + FINGER_HALF_THICKNESS + START_CLEARANCE)
+
+        def point(at: float) -> np.ndarray:
+            p = centroid + at * direction
+            return p + np.array([0.0, 0.0, height - float(p[2])])
+
+        start, end = point(s[0] - lead), point(s[-1] + pitch / 2)
+        up = np.array([0.0, 0.0, APPROACH_CLEARANCE])
+        self.line = (centroid, direction, height)
+        self.places, self.s, self.half = places, s, half
+        self.start, self.end = start, end
+        name = kb.qname(storage)
+        return [
+            PrimitiveCall("close_gripper", {"expect_object": False}, "close"),
+            PrimitiveCall(
+                "planned_motion",
+                {"target": Pose(start + up, TOOL_DOWN), "target_name": f"{name} exploration"},
+                "approach",
+            ),
+            PrimitiveCall(
+                "cartesian_move",
+                {"target": Pose(start, TOOL_DOWN), "target_name": f"{name} exploration start"},
+                "descend",
+            ),
+            PrimitiveCall(
+                "cartesian_move",
+                {
+                    "target": Pose(end, TOOL_DOWN),
+                    "target_name": f"the end of {name}",
+                    "speed": params["speed"],
+                    "stop_on_contact": True,
+                    "force_threshold": params["force_threshold"],
+                },
+                "explore",
+            ),
+            PrimitiveCall(
+                "cartesian_move",
+                {
+                    "target": Pose(start + np.array([0.0, 0.0, RETREAT_HEIGHT]), TOOL_DOWN),
+                    "target_name": f"{name} retreat",
+                },
+                "retreat",
+            ),
+        ]
+
+    def touched_place(self, contact: np.ndarray):
+        """The place nearest to the object centre implied by a TCP contact position."""
+        centroid, direction, _ = self.line
+        at = float((contact - centroid) @ direction) + FINGER_HALF_THICKNESS + self.half
+        index = int(np.argmin(np.abs(self.s - at)))
+        return index, self.places[index]
+
+    def effects(self, params, kb, outputs):
+        contact = outputs["explore"]["contact_pose"].position
+        index, place = self.touched_place(contact)
+        stored = kb.artifacts_of_design(params["object"], params["storage"])
+        order = {p: i for i, p in enumerate(self.places)}
+        occupant = next((a.artifact for a in stored if a.place == place), None)
+        passed = [a.artifact for a in stored if a.place in order and order[a.place] < index]
+        if occupant is not None:
+            touched = occupant
+        elif stored:
+            touched = stored[0].artifact
+            kb.place_on(touched, place)
+        else:
+            raise SkillError(
+                f"touch: contact at {kb.qname(place)}, but the KB has no artifact of "
+                f"{kb.qname(params['object'])} in {kb.qname(params['storage'])}"
+            )
+        for artifact in passed:
+            if artifact != touched:
+                kb.remove_artifact(artifact)
+        self.removed = [a for a in passed if a != touched]
+        x, y, z = (float(v) for v in contact)
+        return {"touched_artifact": touched, "contact_point": f"{x:.4f} {y:.4f} {z:.4f}"}
