@@ -1,10 +1,12 @@
 """Motion-planning benchmarks: IK, collision check, RRTConnect pick approach.
 
-Run:  python benchmarks/bench_planning.py [--repeat 20] [--check]
+Run:  python benchmarks/bench_planning.py [--repeat 20] [--samples 500] [--check]
 
-Prints a table of median / best times and the targets (2-core machine): collision check
-(self + 10 boxes) <= 50 µs, IK <= 2 ms median, RRTConnect pick approach around an
-obstacle in the example workcell <= 20 ms median (of 20 seeds).
+Prints a table of median / best times and the targets (2-core machine, constants
+``TARGET_*`` below): collision check (self + 10 boxes) <= 50 µs, IK <= 2 ms median,
+RRTConnect pick approach around an obstacle in the example workcell <= 20 ms median (of
+20 seeds). ``--check`` exits 1 when a target is missed. The rows "is_valid_exact" time the check
+without the AABB pre-filter (every pair to coal) for comparison.
 """
 
 from __future__ import annotations
@@ -24,6 +26,12 @@ from fof_framework.planning import Q_HOME, CollisionScene, MotionPlanner, RobotM
 from fof_framework.resources import example_workcell
 
 DOWN = (1.0, 0.0, 0.0, 0.0)
+TARGET_IK = 2e-3
+"""IK of a random reachable pose, median, s."""
+TARGET_CHECK = 50e-6
+"""Collision check of the arm + 10 boxes, median, s."""
+TARGET_PLAN = 20e-3
+"""RRTConnect pick approach around an obstacle (incl. dense re-check), median, s."""
 
 
 def stats(times: list[float]) -> tuple[float, float]:
@@ -35,6 +43,7 @@ def main(argv: list[str] | None = None) -> int:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--repeat", type=int, default=20, help="planning queries (seeds)")
+    parser.add_argument("--samples", type=int, default=500, help="random q for the checks")
     parser.add_argument("--check", action="store_true", help="exit 1 when a target is missed")
     args = parser.parse_args(argv)
     console = Console(width=110)
@@ -46,12 +55,12 @@ def main(argv: list[str] | None = None) -> int:
 
     # IK: random reachable TCP poses, from home
     times = []
-    for k in range(200):
+    for k in range(max(1, args.samples // 2)):
         target = model.tcp(model.random_q(rng))
         start = time.perf_counter()
         model.ik(target, rng=k)
         times.append(time.perf_counter() - start)
-    rows.append(("IK, random reachable pose (DLS + restarts)", *stats(times), 2e-3))
+    rows.append(("IK, random reachable pose (DLS + restarts)", *stats(times), TARGET_IK))
 
     # collision check: self + 10 boxes
     base = model.base_pose.position
@@ -66,15 +75,19 @@ def main(argv: list[str] | None = None) -> int:
         for k in range(10)
     ]
     scene10 = CollisionScene(model, boxes)
-    qs = [model.random_q(rng) for _ in range(500)]
-    valid_qs = [q for q in qs if scene10.is_valid(q)]
+    qs = [model.random_q(rng) for _ in range(max(2, args.samples))]
+    valid_qs = [q for q in qs if scene10.is_valid(q)] or qs
     for label, sample in (("random q", qs), ("valid q only (all pairs)", valid_qs)):
-        times = []
-        for q in sample:
-            start = time.perf_counter()
-            scene10.is_valid(q)
-            times.append(time.perf_counter() - start)
-        rows.append((f"is_valid, self + 10 boxes, {label}", *stats(times), 50e-6))
+        for check, suffix, target in (
+            (scene10.is_valid, "", TARGET_CHECK),
+            (scene10.is_valid_exact, "_exact", None),
+        ):
+            times = []
+            for q in sample:
+                start = time.perf_counter()
+                check(q)
+                times.append(time.perf_counter() - start)
+            rows.append((f"is_valid{suffix}, self + 10 boxes, {label}", *stats(times), target))
     times = []
     for q in valid_qs[:200]:
         start = time.perf_counter()
@@ -84,12 +97,15 @@ def main(argv: list[str] | None = None) -> int:
 
     # planning: home -> pre-grasp above vw:housing_3 around an obstacle, example workcell
     scene = CollisionScene.from_kb(kb, model)
-    times = []
-    for q in valid_qs[:200]:
-        start = time.perf_counter()
-        scene.is_valid(q)
-        times.append(time.perf_counter() - start)
-    rows.append((f"is_valid, example workcell ({len(scene.pairs)} pairs)", *stats(times), None))
+    for check, suffix in ((scene.is_valid, ""), (scene.is_valid_exact, "_exact")):
+        times = []
+        for q in valid_qs[:200]:
+            start = time.perf_counter()
+            check(q)
+            times.append(time.perf_counter() - start)
+        rows.append(
+            (f"is_valid{suffix}, example workcell ({len(scene.pairs)} pairs)", *stats(times), None)
+        )
     housing = scene.object_pose("vw:housing_3").position
     pre = Pose.from_xyz_quat(housing + np.array([0.0, 0.0, 0.12]), DOWN)
     goal = model.ik(pre, Q_HOME, name="vw:housing_3 pre-grasp")
@@ -103,7 +119,11 @@ def main(argv: list[str] | None = None) -> int:
         times.append(time.perf_counter() - start)
         checks.append(planner.last_stats["checks"])
     rows.append(
-        (f"RRTConnect pick approach, obstacle (median of {args.repeat})", *stats(times), 20e-3)
+        (
+            f"RRTConnect pick approach, obstacle (median of {args.repeat})",
+            *stats(times),
+            TARGET_PLAN,
+        )
     )
     console.print(f"median validity checks per query: {statistics.median(checks):.0f}")
 

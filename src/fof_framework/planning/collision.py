@@ -10,7 +10,7 @@ box → ``coal.Box(full extents)``, cylinder → ``coal.Cylinder(radius, height)
 mesh → convex hull of the mesh vertices. Objects are named by their KB qname
 (``"vw:table"``), links by their URDF link name (``"panda_link3"``).
 
-Checked pairs (precomputed once per change of the scene, no broadphase; the loop runs in
+Checked pairs (precomputed once per change of the scene; the loop runs in
 C++ in ``pinocchio.computeCollisions`` / ``computeDistances``):
 
 * self: every link pair except a link and its parent link (nearest ancestor link with
@@ -29,6 +29,8 @@ All distances are in metres; the internal frame is the robot base frame.
 
 from __future__ import annotations
 
+import functools
+import weakref
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,6 +43,9 @@ from numpy.typing import ArrayLike
 
 from ..geometry import Pose
 from .model import Q_HOME, RobotModel, se3_from_pose
+
+_LINK_GEOMETRY: weakref.WeakKeyDictionary[RobotModel, Any] = weakref.WeakKeyDictionary()
+"""Link hulls per robot model (see :meth:`CollisionScene._robot_geometry`)."""
 
 GRIPPER_LINKS = ("panda_hand", "panda_leftfinger", "panda_rightfinger")
 """Links that may touch a grasp target / held object."""
@@ -58,11 +63,21 @@ def convex_hull(points: ArrayLike) -> coal.ConvexBase:
 
 
 def mesh_hull(path: str | Path, scale: float = 1.0) -> coal.ConvexBase:
-    """Convex hull of the vertices of a mesh file (any format assimp reads)."""
+    """Convex hull of the vertices of a mesh file (any format assimp reads).
+
+    Cached per (file, scale, modification time, size): scenes rebuilt from the KB share
+    the hull instead of reloading the mesh.
+    """
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"mesh file not found: {path}")
-    bvh = coal.MeshLoader().load(str(path), np.full(3, float(scale)))
+    stat = path.stat()
+    return _mesh_hull(str(path.resolve()), float(scale), stat.st_mtime_ns, stat.st_size)
+
+
+@functools.lru_cache(maxsize=128)
+def _mesh_hull(path: str, scale: float, _mtime_ns: int, _size: int) -> coal.ConvexBase:
+    bvh = coal.MeshLoader().load(path, np.full(3, scale))
     return convex_hull(np.asarray(bvh.vertices()))
 
 
@@ -175,7 +190,18 @@ class CollisionScene:
         return scene
 
     def _robot_geometry(self) -> list[tuple[str, int, int, pin.SE3, coal.ConvexBase]]:
-        """(link name, parent joint, parent frame, placement, hull) per URDF collision geometry."""
+        """(link name, parent joint, parent frame, placement, hull) per URDF collision geometry.
+
+        The hulls depend on the robot model only: they are computed once per
+        :class:`RobotModel` and shared by its scenes (the executor rebuilds the scene
+        after every skill).
+        """
+        cached = _LINK_GEOMETRY.get(self.model)
+        if cached is None:
+            cached = _LINK_GEOMETRY[self.model] = self._link_hulls()
+        return [(n, j, f, placement.copy(), hull) for n, j, f, placement, hull in cached]
+
+    def _link_hulls(self) -> list[tuple[str, int, int, pin.SE3, coal.ConvexBase]]:
         model = self.model.model
         out = []
         for go in self.model.collision_model.geometryObjects:
@@ -385,14 +411,17 @@ class CollisionScene:
                 pairs.append((attached_idx, k))
         for i, j in pairs:
             gm.addCollisionPair(pin.CollisionPair(i, j))
+        self._broadphase = None  # drop the manager before the models it points to
+        gd = pin.GeometryData(gm)
+        for req in gd.distanceRequests:
+            if hasattr(req, "enable_signed_distance"):
+                req.enable_signed_distance = True
         self._gm = gm
-        self._gd = pin.GeometryData(gm)
+        self._gd = gd
         self._names = names
         self._pairs = pairs
         self._margin = np.nan
-        for req in self._gd.distanceRequests:
-            if hasattr(req, "enable_signed_distance"):
-                req.enable_signed_distance = True
+        self._broadphase = _broadphase(model.model, gm, gd)
 
     @property
     def pairs(self) -> list[tuple[str, str]]:
@@ -410,7 +439,21 @@ class CollisionScene:
         """True if no checked pair is closer than ``margin`` (m) at ``q`` (7,) rad.
 
         Joint limits are not checked here (the planner's state space enforces them).
+        Pairs whose world AABBs, each inflated by half the margin, do not overlap are
+        skipped (conservative: same answer as :meth:`is_valid_exact`, several times faster).
         """
+        if self._margin != margin:
+            self._set_margin(margin)
+        if self._broadphase is None:
+            return not pin.computeCollisions(
+                self.model.model, self.model.data, self._gm, self._gd, np.asarray(q, float), True
+            )
+        return not pin.computeCollisions(
+            self.model.model, self.model.data, self._broadphase, np.asarray(q, float), True
+        )
+
+    def is_valid_exact(self, q: ArrayLike, margin: float = 0.01) -> bool:
+        """:meth:`is_valid` without the AABB pre-filter: every checked pair goes to coal."""
         if self._margin != margin:
             self._set_margin(margin)
         return not pin.computeCollisions(
@@ -462,6 +505,25 @@ class CollisionScene:
             name: pose_from_se3(self.model.base * self._gd.oMg[k])
             for k, name in enumerate(self._names)
         }
+
+
+def _broadphase(model: pin.Model, gm: pin.GeometryModel, gd: pin.GeometryData) -> Any:
+    """pinocchio's naive broadphase over ``gm``'s collision pairs, or ``None``.
+
+    Each object's world AABB (the exact world box of its rotated local AABB) is inflated
+    by ``(security_margin + break_distance) / 2`` of its pairs on every update, so a pair
+    is skipped only when its objects are farther apart than the margin: conservative.
+    The manager treats a geometry with an empty local AABB as inactive (it would never be
+    checked), so such a scene keeps the exact all-pairs check (``None``).
+    """
+    if not gm.collisionPairs:
+        return None
+    for go in gm.geometryObjects:
+        geom = go.geometry
+        geom.computeLocalAABB()
+        if not geom.aabb_local.volume() > 0.0 or not np.isfinite(geom.aabb_radius):
+            return None
+    return pin.BroadPhaseManager_NaiveCollisionManager(model, gm, gd)
 
 
 def _below(kb: Any, entity: Any, ancestor: Any) -> bool:

@@ -15,6 +15,7 @@ Conventions:
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Sequence
 from pathlib import Path
@@ -22,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg.lapack import dposv as _dposv
 
 from ..geometry import Pose
 
@@ -252,27 +254,35 @@ class RobotModel:
         max_iter: int,
         damping: float,
     ) -> tuple[bool, NDArray, float, float]:
+        # Python overhead dominates at 7 DoF: LAPACK Cholesky solve of the SPD system
+        # (J Jᵀ + λI) x = e, and |R v| computed as |v| (rotations keep lengths).
         model, data = self.model, self.data
         lower, upper = self.lower, self.upper
-        eye6 = np.eye(6)
+        damp = damping * np.eye(6)
+        goal_t = goal.translation
         pos_err = rot_err = np.inf
         for _ in range(max_iter):
             pin.framesForwardKinematics(model, data, q)
-            err = pin.log6(data.oMf[fid].actInv(goal)).vector  # local frame, [v; ω]
-            pos_err = float(np.linalg.norm(data.oMf[fid].rotation @ err[:3]))
-            rot_err = float(np.linalg.norm(err[3:]))
+            cur = data.oMf[fid]
+            err = pin.log6(cur.actInv(goal)).vector  # local frame, [v; ω]
+            v, w = err[:3], err[3:]
+            pos_err = math.sqrt(float(v @ v))
+            rot_err = math.sqrt(float(w @ w))
             if pos_err < tol and rot_err < rot_tol:
                 # recompute the true residual (log6 linear part is not the position error)
-                cur = data.oMf[fid]
-                pos_true = float(np.linalg.norm(cur.translation - goal.translation))
+                d = cur.translation - goal_t
+                pos_true = math.sqrt(float(d @ d))
                 if pos_true < tol:
                     return True, q, pos_true, rot_err
             j = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
-            dq = j.T @ np.linalg.solve(j @ j.T + damping * eye6, err)
-            norm = float(np.linalg.norm(dq))
+            _, x, info = _dposv(j @ j.T + damp, err)
+            if info != 0:  # not positive definite (damping 0 at a singularity)
+                x = np.linalg.solve(j @ j.T + damp, err)
+            dq = j.T @ x
+            norm = math.sqrt(float(dq @ dq))
             if norm > 0.5:
                 dq *= 0.5 / norm
-            q = np.clip(q + dq, lower, upper)
+            q = np.minimum(np.maximum(q + dq, lower), upper)
         return False, q, pos_err, rot_err
 
 
