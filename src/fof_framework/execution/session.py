@@ -13,9 +13,10 @@ from .executor import ExecutionReport, Executor, StepRecord
 from .services import MotionServices
 
 EXECUTION_TIME_STEP = 1.0 / 240.0
-"""Physics step for task execution, s. Demonstrations use 1 kHz with sub-sample
-averaging (the sensor's anti-alias filter); executing planned motions and grasps needs
-neither, and 480 Hz keeps contacts stable while running many times faster than real time."""
+"""Physics step for task execution, s (pybullet's default rate). Demonstrations use 1 kHz
+with sub-sample averaging (the sensor's anti-alias filter); executing planned motions,
+grasps and the contact skills is stable at 240 Hz and runs > 10× faster than real time
+(benchmarks/bench_execution.py)."""
 
 EXECUTION_SUBSTEPS = 1
 """Physics steps per control period (control at 240 Hz)."""

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -11,7 +13,7 @@ PANDA_MAX_JOINT_VELOCITY = np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.6
 """Franka Panda joint velocity limits, rad/s."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class JointTrajectory:
     """Piecewise-linear joint trajectory through ``waypoints`` (N, n) at ``times`` (N,).
 
@@ -49,6 +51,11 @@ class JointTrajectory:
         times = np.concatenate([[0.0], np.cumsum(durations)])
         return cls(waypoints, times)
 
+    @cached_property
+    def times_list(self) -> list[float]:
+        """The knot times as a Python list (bisect on it is cheaper than numpy per sample)."""
+        return self.times.tolist()
+
     @property
     def duration(self) -> float:
         """Total time in seconds."""
@@ -60,7 +67,7 @@ class JointTrajectory:
             return self.waypoints[0].copy()
         if t >= self.times[-1]:
             return self.waypoints[-1].copy()
-        i = int(np.searchsorted(self.times, t, side="right")) - 1
+        i = bisect.bisect_right(self.times_list, t) - 1
         span = self.times[i + 1] - self.times[i]
         s = (t - self.times[i]) / span
         blend = 0.5 - 0.5 * np.cos(np.pi * s)

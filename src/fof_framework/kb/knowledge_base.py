@@ -638,8 +638,16 @@ class KnowledgeBase:
 
     def artifacts(self) -> list[URIRef]:
         """All artifacts (instances of fof:Artifact or a subclass), sorted by IRI."""
-        rows = self.query("SELECT DISTINCT ?a WHERE { ?a a/rdfs:subClassOf* fof:Artifact }")
-        return sorted((r for r in rows.column("a") if isinstance(r, URIRef)), key=str)
+        classes = {FOF.Artifact}
+        frontier = [FOF.Artifact]
+        while frontier:  # subclasses of fof:Artifact, transitively
+            cls = frontier.pop()
+            for sub_class, _, _ in self.backend.triples((None, RDFS.subClassOf, cls)):
+                if sub_class not in classes:
+                    classes.add(sub_class)  # type: ignore[arg-type]
+                    frontier.append(sub_class)  # type: ignore[arg-type]
+        found = {s for cls in classes for s, _, _ in self.backend.triples((None, RDF.type, cls))}
+        return sorted((a for a in found if isinstance(a, URIRef)), key=str)
 
     def _require(self, entity: str | URIRef, cls: URIRef) -> URIRef:
         iri = self.iri(entity)
