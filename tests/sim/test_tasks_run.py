@@ -187,3 +187,19 @@ def test_stop_between_skills_and_resume() -> None:
         assert rest.success, rest.reason
         assert [s.skill for s in rest.steps] == ["place", "move"]
         assert session.kb.validate().conforms
+
+
+def test_planning_timeout_is_a_clean_skill_failure(tmp_path: Path, validated) -> None:
+    # With a 1 µs budget no planner can find a path.
+    task = _task(tmp_path, "  - skill: move\n    params: {target: vw:paper, height_offset: 0.1}\n")
+    with open_session(task) as session:
+        session.services.timeout = 1e-6
+        session.services.refresh(session.kb)
+        before = session.robot.state().joint_positions.copy()
+        report = session.run()
+        assert not report.success
+        assert "no exact solution within" in report.steps[0].reason
+        assert "above vw:paper" in report.steps[0].reason
+        # A planning failure is never a partial motion.
+        assert np.abs(session.robot.state().joint_positions - before).max() < 1e-3
+        validated(session.kb, "world after a planning timeout")
