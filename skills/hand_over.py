@@ -1,0 +1,89 @@
+"""hand_over: hand the held object to a person who pulls it (thesis Sec. 4.1.3).
+
+The robot holds the object where it is; the person takes it by pulling or touching it:
+
+=================  ===========================================================
+wait_for_pull      hold the TCP pose (impedance) until the external force exceeds
+                   ``pull_threshold`` (fails after ``timeout`` s: nobody pulled)
+open_gripper       release the object
+cartesian_move     back 5 cm along the tool's −z axis (away from the object)
+=================  ===========================================================
+
+Effect: the object has left the workcell with the person, so it is removed from the KB
+(kb.remove_artifact: its pose, its parent link to the gripper, its occupation). The KB
+has no person to attach it to, and it cannot know where the person puts it. Output:
+``pull_force`` (the detected external force, N).
+"""
+
+import numpy as np
+
+from fof_framework.geometry import Pose
+from fof_framework.kb import SkillError
+from fof_framework.primitive import PrimitiveCall
+from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
+
+RETREAT = 0.05
+"""Retreat along the tool's −z axis after the release, m."""
+
+
+class HandOver(Skill):
+    """Hold the grasped object until a person pulls it, then release it and back off."""
+
+    declaration = SkillDeclaration(
+        name="hand_over",
+        label="Hand over",
+        comment=(
+            "Hand the held object to a person: hold it until a pull or touch above the "
+            "threshold is felt, open the gripper and back off; the object leaves the "
+            "workcell (it is removed from the KB)."
+        ),
+        kb_class="fof:HandOverSkill",
+        kind="fof:ContactSkill",
+        parameters=(
+            ParameterSpec(
+                "pull_threshold",
+                "float",
+                "Pull threshold",
+                "External force that counts as the person taking the object, N.",
+                required=False,
+                default=5.0,
+            ),
+            ParameterSpec(
+                "timeout",
+                "float",
+                "Timeout",
+                "How long to wait for the person, s.",
+                required=False,
+                default=30.0,
+            ),
+        ),
+        outputs=(OutputSpec("pull_force", "float", "Pull force", "Detected force, N."),),
+    )
+
+    def expand(self, params, kb):
+        gripper = kb.equipped_tool()
+        held = kb.held_artifact(gripper)
+        if held is None:
+            raise SkillError(f"hand_over: {kb.qname(gripper)} holds nothing to hand over")
+        threshold, timeout = float(params["pull_threshold"]), float(params["timeout"])
+        if threshold <= 0.0 or timeout <= 0.0:
+            raise SkillError(
+                f"hand_over: pull_threshold and timeout must be positive "
+                f"(got {threshold} N, {timeout} s)"
+            )
+        tcp = kb.world_pose(gripper) @ kb.tcp_transform(gripper)
+        back = tcp @ Pose(np.array([0.0, 0.0, -RETREAT]), np.array([0.0, 0.0, 0.0, 1.0]))
+        self.artifact = held
+        return [
+            PrimitiveCall("wait_for_pull", {"threshold": threshold, "timeout": timeout}, "wait"),
+            PrimitiveCall("open_gripper", {}, "release"),
+            PrimitiveCall(
+                "cartesian_move",
+                {"target": back, "target_name": f"back from {kb.qname(held)}"},
+                "retreat",
+            ),
+        ]
+
+    def effects(self, params, kb, outputs):
+        kb.remove_artifact(self.artifact)
+        return {"pull_force": float(outputs["wait"]["pull_force"])}

@@ -1,0 +1,234 @@
+"""press_and_slide: keep a normal force while sliding along a surface (thesis Sec. 4.1.3).
+
+The slide is a straight line of ``length`` on the top face of ``target`` (its design's
+geometry, upright), centred on the target's frame, in the direction ``direction_deg``
+measured in the target's x-y plane from its x axis. S and E are its start and end for the
+TCP, raised by the distance from the TCP down to the bottom of a held artifact (as press)
+or, with nothing held, by the reach of the closed fingertips below the TCP (1 cm):
+
+=================  ===========================================================
+close_gripper      fingers closed (only when nothing is held; they slide on their tips)
+planned_motion     collision-free to 5 cm above S, tool pointing down
+cartesian_move     down towards 2 cm below S, stop on contact (fails without)
+motion_force_path  w_d = [0, 0, -force, 0, 0, 0] (tool on environment): 0.2 s force ramp
+                   at S, slide S → E at ``speed``, 0.2 s ramp down at E; soft along z
+cartesian_move     probe: down towards 1 cm below E, stop on contact — checks that the
+                   tool is still on the surface and measures where the slide ended
+cartesian_move     back up to 5 cm above E
+=================  ===========================================================
+
+No world-state effect. Outputs: ``max_force`` (largest ‖f‖ while sliding, N) and
+``slide_length`` (TCP travel along the slide direction from the first contact at S to the
+contact at the end probe, m; the probe fails when the tool lost the surface at E).
+"""
+
+import numpy as np
+
+from fof_framework.geometry import Pose
+from fof_framework.kb import SkillError
+from fof_framework.primitive import PrimitiveCall
+from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
+
+TOOL_DOWN = np.array([1.0, 0.0, 0.0, 0.0])
+"""TCP orientation with its z axis pointing down (180° about world x)."""
+
+CLEARANCE = 0.05
+"""Height above the slide of the approach and the retreat, m."""
+
+OVERSHOOT = 0.02
+"""How far below the surface the contact search may go, m."""
+
+PROBE_DEPTH = 0.01
+"""How far below the surface the end probe may go, m."""
+
+PROBE_THRESHOLD = 0.3
+"""Contact force of the end probe, N (the force was ramped down; a light touch)."""
+
+RAMP_TIME = 0.2
+"""Seconds of the force ramps up and down."""
+
+RATE = 100.0
+"""Sampling rate of the pose and force profile, Hz."""
+
+SLIDE_STIFFNESS = (1500.0, 1500.0, 100.0, 150.0, 150.0, 150.0)
+"""Impedance while sliding: soft along world z so that the wrench overlay sets the force;
+stiffer in rotation than the default (60 Nm/rad), which lets the fingers stick-slip."""
+
+FINGERTIP_REACH = 0.01
+"""How far the closed fingertips reach below the TCP, m (measured on the table)."""
+
+SEARCH_SPEED = 0.02
+"""Speed of the contact search, m/s."""
+
+
+def half_height(kb, design) -> float:
+    """Half the vertical extent of an upright artifact of ``design`` (0 without geometry)."""
+    if design is None:
+        return 0.0
+    geometry = kb.design(design).geometry
+    if geometry.kind == "box":
+        return 0.5 * float(geometry.size[2])
+    if geometry.kind == "cylinder":
+        return 0.5 * float(geometry.height)
+    return 0.0
+
+
+def tool_reach(kb) -> float:
+    """How far the held artifact reaches below the TCP (0 when nothing is held), m."""
+    gripper = kb.equipped_tool()
+    held = kb.held_artifact(gripper)
+    if held is None:
+        return 0.0
+    tcp = kb.world_pose(gripper) @ kb.tcp_transform(gripper)
+    bottom = float(kb.world_pose(held).position[2]) - half_height(kb, kb.design_of(held))
+    return max(0.0, float(tcp.position[2]) - bottom)
+
+
+def slide_profile(
+    start: np.ndarray, end: np.ndarray, force: float, speed: float
+) -> tuple[list[Pose], np.ndarray, slice]:
+    """Set points, (N, 6) wrenches and the slice of the samples that slide.
+
+    Ramp the force up at ``start`` over RAMP_TIME, slide to ``end`` at ``speed`` with the
+    full force, ramp it down at ``end``.
+    """
+    ramp = np.linspace(0.0, 1.0, max(2, round(RAMP_TIME * RATE) + 1))
+    slide_n = max(2, round(float(np.linalg.norm(end - start)) / speed * RATE) + 1)
+    s = np.linspace(0.0, 1.0, slide_n)
+    scale = np.concatenate([ramp, np.ones(slide_n), ramp[::-1]])
+    along = np.concatenate([np.zeros(len(ramp)), s, np.ones(len(ramp))])
+    poses = [Pose(start + a * (end - start), TOOL_DOWN) for a in along]
+    wrenches = np.zeros((len(scale), 6))
+    wrenches[:, 2] = -force * scale
+    return poses, wrenches, slice(len(ramp), len(ramp) + slide_n)
+
+
+class PressAndSlide(Skill):
+    """Press on a surface with a normal force and slide along a straight line on it."""
+
+    declaration = SkillDeclaration(
+        name="press_and_slide",
+        label="Press and slide",
+        comment=(
+            "Move down onto the top face of a target until contact, then keep the desired "
+            "normal force while sliding along a straight line on the face (impedance "
+            "control with a wrench overlay), then retreat; e.g. wiping or drawing a line."
+        ),
+        kb_class="fof:PressAndSlideSkill",
+        kind="fof:ContactSkill",
+        parameters=(
+            ParameterSpec(
+                "target", "fof:SpatialThing", "Target", "Surface to slide on (its top face)."
+            ),
+            ParameterSpec(
+                "length",
+                "float",
+                "Length",
+                "Length of the slide, centred on the target's frame, m.",
+                required=False,
+                default=0.1,
+            ),
+            ParameterSpec(
+                "direction_deg",
+                "float",
+                "Direction",
+                "Slide direction in the target's x-y plane from its x axis, degrees.",
+                required=False,
+                default=0.0,
+            ),
+            ParameterSpec(
+                "force", "float", "Force", "Normal force, N.", required=False, default=10.0
+            ),
+            ParameterSpec(
+                "speed", "float", "Speed", "Sliding speed, m/s.", required=False, default=0.03
+            ),
+        ),
+        outputs=(
+            OutputSpec("max_force", "float", "Maximum force", "Largest ‖f‖ while sliding, N."),
+            OutputSpec(
+                "slide_length", "float", "Slide length", "Measured TCP travel in contact, m."
+            ),
+        ),
+    )
+
+    def expand(self, params, kb):
+        force, speed, length = (float(params[k]) for k in ("force", "speed", "length"))
+        if force <= 0.0 or speed <= 0.0 or length <= 0.0:
+            raise SkillError(
+                f"press_and_slide: force, speed and length must be positive "
+                f"(got {force} N, {speed} m/s, {length} m)"
+            )
+        target = params["target"]
+        frame = kb.world_pose(target)
+        angle = np.radians(float(params["direction_deg"]))
+        direction = frame.rotation_matrix @ np.array([np.cos(angle), np.sin(angle), 0.0])
+        direction[2] = 0.0
+        if np.linalg.norm(direction) < 1e-6:
+            raise SkillError(f"press_and_slide: {kb.qname(target)}'s top face is not level")
+        direction /= np.linalg.norm(direction)
+        held = kb.held_artifact(kb.equipped_tool())
+        reach = tool_reach(kb) if held is not None else FINGERTIP_REACH
+        z = float(frame.position[2]) + half_height(kb, kb.design_of(target)) + reach
+        centre = np.array([frame.position[0], frame.position[1], z])
+        start, end = centre - 0.5 * length * direction, centre + 0.5 * length * direction
+        up = np.array([0.0, 0.0, CLEARANCE])
+        poses, wrenches, sliding = slide_profile(start, end, force, speed)
+        self.start, self.end, self.direction, self.sliding = start, end, direction, sliding
+        name = kb.qname(target)
+        calls = []
+        if held is None:
+            calls.append(PrimitiveCall("close_gripper", {"expect_object": False}, "close"))
+        return [
+            *calls,
+            PrimitiveCall(
+                "planned_motion",
+                {"target": Pose(start + up, TOOL_DOWN), "target_name": f"above {name}"},
+                "approach",
+            ),
+            PrimitiveCall(
+                "cartesian_move",
+                {
+                    "target": Pose(start - np.array([0.0, 0.0, OVERSHOOT]), TOOL_DOWN),
+                    "target_name": name,
+                    "speed": SEARCH_SPEED,
+                    "stop_on_contact": True,
+                    "force_threshold": min(5.0, 0.5 * force),
+                },
+                "contact",
+            ),
+            PrimitiveCall(
+                "motion_force_path",
+                {
+                    "poses": poses,
+                    "wrenches": wrenches,
+                    "rate": RATE,
+                    "stiffness": SLIDE_STIFFNESS,
+                },
+                "slide",
+            ),
+            PrimitiveCall(
+                "cartesian_move",
+                {
+                    "target": Pose(end - np.array([0.0, 0.0, PROBE_DEPTH]), TOOL_DOWN),
+                    "target_name": f"{name} at the end of the slide",
+                    "speed": SEARCH_SPEED,
+                    "stop_on_contact": True,
+                    "force_threshold": PROBE_THRESHOLD,
+                },
+                "probe",
+            ),
+            PrimitiveCall(
+                "cartesian_move",
+                {"target": Pose(end + up, TOOL_DOWN), "target_name": f"above {name}"},
+                "retreat",
+            ),
+        ]
+
+    def effects(self, params, kb, outputs):
+        first = outputs["contact"]["contact_pose"].position
+        last = outputs["probe"]["contact_pose"].position
+        travel = float((last - first)[:2] @ self.direction[:2])
+        return {
+            "max_force": float(outputs["slide"]["max_force"]),
+            "slide_length": max(0.0, travel),
+        }

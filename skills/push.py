@@ -1,0 +1,189 @@
+"""push: shift an object lying on the table over the table by its side (thesis Sec. 4.1.3).
+
+d = (cos θ, sin θ, 0) is the push direction (θ = ``direction_deg``, a rotation about world
+z). The TCP points down with the closed fingers' front face (the tool x axis) towards d,
+at a third of the object's height above its bottom (at least 1.5 cm, so that the
+fingertips stay clear of the table). C is the expected contact: the TCP when the finger
+front touches the object's side (half the object's extent along d plus the finger
+front offset before its centre):
+
+=================  ===========================================================
+close_gripper      fingers closed (nothing expected between them)
+planned_motion     collision-free to 6 cm above the pre-push pose C − 3 cm · d
+cartesian_move     down to the pre-push pose
+cartesian_move     along d towards C + 2 cm · d, stop on contact (fails without)
+cartesian_move     push on along d to C + ``distance`` · d (the object slides along)
+cartesian_move     retreat: 3 cm back along −d and 5 cm up
+=================  ===========================================================
+
+Effect: the skill has no vision; the sim (the world) is the truth and the KB follows the
+measurement. The pushed distance is the TCP travel along d from the contact to the end of
+the push; the object's KB pose is translated by it along d, its spatial parent kept
+(kb.set_pose). Output: ``pushed_distance`` (m).
+"""
+
+import numpy as np
+
+from fof_framework.geometry import Pose, quaternion_multiply
+from fof_framework.kb import SkillError
+from fof_framework.primitive import PrimitiveCall
+from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
+
+TOOL_DOWN = np.array([1.0, 0.0, 0.0, 0.0])
+"""TCP orientation with its z axis pointing down (180° about world x)."""
+
+FINGER_FRONT = 0.019
+"""Distance from the TCP to the front of the closed Panda fingers where they meet a side
+2 cm above the table, m (measured in the sim; touch uses 0.011 nearer the fingertips)."""
+
+START_CLEARANCE = 0.03
+"""Gap between the finger front and the object's side at the pre-push pose, m."""
+
+SEARCH_OVERSHOOT = 0.02
+"""How far past the expected contact the contact search may go, m."""
+
+APPROACH_CLEARANCE = 0.06
+"""Height above the pre-push pose of the planned approach, m."""
+
+RETREAT = (0.03, 0.05)
+"""Retreat back along −d and up, m."""
+
+MIN_TCP_HEIGHT = 0.015
+"""Lowest TCP height above the object's bottom (the fingertips reach 1 cm below it), m."""
+
+
+def tool_towards(angle: float) -> np.ndarray:
+    """TCP orientation pointing down with its x axis along (cos angle, sin angle, 0)."""
+    yaw = np.array([0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
+    return quaternion_multiply(yaw, TOOL_DOWN)
+
+
+def extent(kb, artifact, direction: np.ndarray) -> tuple[float, float]:
+    """``(half extent along direction, height)`` of an upright artifact from its design."""
+    design = kb.design_of(artifact)
+    if design is None:
+        raise SkillError(f"push: {kb.qname(artifact)} has no design (unknown size)")
+    geometry = kb.design(design).geometry
+    if geometry.kind == "cylinder":
+        return float(geometry.radius), float(geometry.height)
+    if geometry.kind == "box":
+        axes = kb.world_pose(artifact).rotation_matrix
+        size = [float(v) for v in geometry.size]
+        half = 0.5 * sum(abs(float(direction @ axes[:, i])) * size[i] for i in range(3))
+        height = sum(abs(float(axes[2, i])) * size[i] for i in range(3))
+        return half, height
+    raise SkillError(f"push: {kb.qname(artifact)} needs box or cylinder geometry")
+
+
+class Push(Skill):
+    """Shift an object over the table by pushing its side with the closed fingers."""
+
+    declaration = SkillDeclaration(
+        name="push",
+        label="Push",
+        comment=(
+            "Shift an object lying on the table by its side: approach beside it, move "
+            "towards it until a light contact, push on by the distance, retreat; the "
+            "object's KB pose follows the measured push."
+        ),
+        kb_class="fof:PushSkill",
+        kind="fof:ContactSkill",
+        parameters=(
+            ParameterSpec("object", "fof:Artifact", "Object", "The object to push."),
+            ParameterSpec(
+                "distance",
+                "float",
+                "Distance",
+                "How far to push the object, m.",
+                required=False,
+                default=0.05,
+            ),
+            ParameterSpec(
+                "direction_deg",
+                "float",
+                "Direction",
+                "Push direction, rotation about world z from world x, degrees.",
+                required=False,
+                default=0.0,
+            ),
+            ParameterSpec(
+                "speed", "float", "Speed", "Pushing speed, m/s.", required=False, default=0.03
+            ),
+            ParameterSpec(
+                "force_threshold",
+                "float",
+                "Force threshold",
+                "Contact force that ends the approach, N (a light object slides below 1 N).",
+                required=False,
+                default=0.3,
+            ),
+        ),
+        outputs=(OutputSpec("pushed_distance", "float", "Pushed distance", "Measured push, m."),),
+    )
+
+    def expand(self, params, kb):
+        distance, speed = float(params["distance"]), float(params["speed"])
+        if distance <= 0.0 or speed <= 0.0:
+            raise SkillError(
+                f"push: distance and speed must be positive (got {distance} m, {speed} m/s)"
+            )
+        artifact = params["object"]
+        name = kb.qname(artifact)
+        if kb.held_artifact(kb.equipped_tool()) is not None:
+            raise SkillError(f"push: the gripper holds an object; it cannot push {name}")
+        angle = np.radians(float(params["direction_deg"]))
+        d = np.array([np.cos(angle), np.sin(angle), 0.0])
+        centre = kb.world_pose(artifact).position
+        half, height = extent(kb, artifact, d)
+        bottom = float(centre[2]) - 0.5 * height
+        z = bottom + max(height / 3.0, MIN_TCP_HEIGHT)
+        contact = np.array([centre[0], centre[1], z]) - (half + FINGER_FRONT) * d
+        pre = contact - START_CLEARANCE * d
+        q = tool_towards(angle)
+        up = np.array([0.0, 0.0, APPROACH_CLEARANCE])
+        end = contact + distance * d
+        back = end - RETREAT[0] * d + np.array([0.0, 0.0, RETREAT[1]])
+        self.direction, self.expected_contact = d, contact
+        return [
+            PrimitiveCall("close_gripper", {"expect_object": False}, "close"),
+            PrimitiveCall(
+                "planned_motion",
+                {"target": Pose(pre + up, q), "target_name": f"above the side of {name}"},
+                "approach",
+            ),
+            PrimitiveCall(
+                "cartesian_move",
+                {"target": Pose(pre, q), "target_name": f"beside {name}"},
+                "descend",
+            ),
+            PrimitiveCall(
+                "cartesian_move",
+                {
+                    "target": Pose(contact + SEARCH_OVERSHOOT * d, q),
+                    "target_name": f"the side of {name}",
+                    "speed": min(speed, 0.03),
+                    "stop_on_contact": True,
+                    "force_threshold": params["force_threshold"],
+                },
+                "contact",
+            ),
+            PrimitiveCall(
+                "cartesian_move",
+                {"target": Pose(end, q), "target_name": f"{name} pushed", "speed": speed},
+                "push",
+            ),
+            PrimitiveCall(
+                "cartesian_move", {"target": Pose(back, q), "target_name": "retreat"}, "retreat"
+            ),
+        ]
+
+    def effects(self, params, kb, outputs):
+        artifact = params["object"]
+        first = outputs["contact"]["contact_pose"].position
+        last = outputs["push"]["final_pose"].position
+        pushed = max(0.0, float((last - first) @ self.direction))
+        parent, _ = kb.local_pose(artifact)
+        world = kb.world_pose(artifact)
+        moved = Pose(world.position + pushed * self.direction, world.quaternion)
+        kb.set_pose(artifact, parent, kb.world_pose(parent).inverse() @ moved)
+        return {"pushed_distance": pushed}
