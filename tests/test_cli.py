@@ -71,9 +71,9 @@ def test_validate_task_with_missing_parameter_exits_1(tmp_path: Path) -> None:
 def test_query_formats() -> None:
     sparql = "SELECT ?a WHERE { ?a fof:idealizedByDesign vw:HousingDesign } ORDER BY ?a"
     table = run_fof("query", sparql)
-    assert table.returncode == 0 and "vw:housing_1" in table.stdout and "4 row(s)" in table.stdout
+    assert table.returncode == 0 and "vw:housing_1" in table.stdout and "3 row(s)" in table.stdout
     csv_out = run_fof("query", sparql, "--kb", WORKCELL, "--format", "csv").stdout.splitlines()
-    assert csv_out[0] == "a" and len(csv_out) == 5
+    assert csv_out[0] == "a" and len(csv_out) == 4
     data = json.loads(run_fof("query", sparql, "--format", "json").stdout)
     assert data["head"]["vars"] == ["a"]
     assert data["results"]["bindings"][0]["a"]["type"] == "uri"

@@ -18,6 +18,7 @@ from fof_framework.kb import (
     KnowledgeBase,
     UnknownEntityError,
     UnknownPrefixError,
+    WorldStateError,
     available_backends,
     create_backend,
 )
@@ -82,7 +83,6 @@ def test_query_binds_variables_and_never_pastes_them(kb: KnowledgeBase) -> None:
         "vw:housing_1",
         "vw:housing_2",
         "vw:housing_3",
-        "vw:target_housing",
     ]
     hostile = '" } ; DROP ALL ; SELECT * { ?s ?p "'
     result = kb.query("SELECT ?s WHERE { ?s rdfs:label ?name }", name=hostile)
@@ -122,7 +122,7 @@ def test_named_queries(kb: KnowledgeBase) -> None:
     assert anywhere is not None and kb.qname(anywhere.storage) == "vw:housing_storage"
     assert kb.next_artifact("vw:HousingDesign", "vw:box_staple") is None
     all_housings = kb.artifacts_of_design("vw:HousingDesign")
-    assert len(all_housings) == 4
+    assert len(all_housings) == 3
 
 
 def test_grasp_set_has_paths_relative_to_object(kb: KnowledgeBase) -> None:
@@ -206,3 +206,19 @@ def test_places_in_index_order(kb: KnowledgeBase) -> None:
         "vw:p22",
         "vw:p21",
     ]
+
+
+def test_mechanism_joint(tmp_path) -> None:
+    from pathlib import Path
+
+    fixture = Path(__file__).parent / "fixtures" / "shacl" / "pass_mechanism.ttl"
+    kb = KnowledgeBase(skills=False)
+    kb.load(fixture)
+    info = kb.mechanism("ex:valve")
+    assert info.axis == (0.0, 0.0, 1.0) and info.position == 0.5 and info.upper == 1.5
+    kb.set_joint_position("ex:valve", 1.2)
+    assert kb.mechanism("ex:valve").position == 1.2
+    with pytest.raises(WorldStateError, match="outside its limits"):
+        kb.set_joint_position("ex:valve", 3.0)
+    with pytest.raises(UnknownEntityError, match="not a fof:RevoluteMechanism"):
+        kb.mechanism("ex:table")

@@ -406,4 +406,20 @@ def task_to_yaml(spec: TaskSpec) -> str:
             entry["params"] = {k: _yaml_value(v, prefixes) for k, v in sorted(step.params.items())}
         steps.append(entry)
     data["steps"] = steps
-    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=100)
+    return yaml.dump(data, Dumper=_TaskDumper, sort_keys=False, allow_unicode=True, width=100)
+
+
+class _TaskDumper(yaml.SafeDumper):
+    """SafeDumper that double-quotes strings YAML would otherwise read back differently."""
+
+
+def _represent_str(dumper: yaml.SafeDumper, text: str) -> yaml.ScalarNode:
+    # YAML folds NEL, LS, PS and CR into line feeds (and plain scalars into spaces):
+    # double quotes escape them, so every string survives the round trip.
+    if any(c in text for c in "\x85\u2028\u2029\r") or text != text.strip():
+        return dumper.represent_scalar("tag:yaml.org,2002:str", text, style='"')
+    return dumper.represent_str(text)
+
+
+_TaskDumper.add_representer(str, _represent_str)
+_TaskDumper.add_representer(Ref, _represent_str)

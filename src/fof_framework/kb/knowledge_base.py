@@ -18,6 +18,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.query import Result
 from rdflib.term import Node
@@ -136,6 +137,24 @@ class DesignInfo:
 
 
 @dataclass(frozen=True)
+class MechanismInfo:
+    """A revolute mechanism (knob, lever, screw): its handle turns about ``axis``.
+
+    ``axis`` is a unit vector in the artifact frame; the handle frame sits ``handle_offset``
+    m along it from the artifact frame, turned by ``position`` rad about it.
+    """
+
+    iri: URIRef
+    handle_design: URIRef
+    axis: tuple[float, float, float]
+    handle_offset: float
+    position: float
+    lower: float
+    upper: float
+    friction: float
+
+
+@dataclass(frozen=True)
 class FrameNode:
     """An entity of the frame tree with its local pose and children."""
 
@@ -194,6 +213,9 @@ class KnowledgeBase:
         self._world_cache: dict[URIRef, Pose] = {}
         self._local_cache: dict[URIRef, tuple[URIRef, Pose]] = {}
         self.sources: list[str] = []
+        # Directory of the file each mesh geometry came from: relative fof:meshFile
+        # paths are relative to it.
+        self._file_base: dict[Node, Path] = {}
         self._skill_registry: Any = None
         if ontology:
             self._load_builtin(ontology_file())
@@ -255,6 +277,9 @@ class KnowledgeBase:
         graph = self._parse(source, format)
         self._merge(graph)
         self.sources.append(str(source))
+        base = Path(source).resolve().parent
+        for geometry, _, _ in graph.triples((None, FOF.meshFile, None)):
+            self._file_base[geometry] = base
 
     def load_data(self, data: str, *, format: str = "turtle", name: str = "<string>") -> None:
         """Parse RDF text and merge it (see :meth:`load`)."""
@@ -550,8 +575,13 @@ class KnowledgeBase:
             mesh = self.backend.value(geometry_node, FOF.meshFile)
             if mesh is None:
                 raise KBError(f"{self.qname(iri)}: mesh geometry lacks fof:meshFile")
+            mesh_path = Path(str(mesh))
+            if not mesh_path.is_absolute() and geometry_node in self._file_base:
+                mesh_path = self._file_base[geometry_node] / mesh_path
             geometry = Geometry(
-                "mesh", mesh_file=str(mesh), mesh_scale=number(geometry_node, FOF.meshScale, 1.0)
+                "mesh",
+                mesh_file=str(mesh_path),
+                mesh_scale=number(geometry_node, FOF.meshScale, 1.0),
             )
         else:
             raise KBError(
@@ -629,6 +659,60 @@ class KnowledgeBase:
     def rollback(self, token: Any) -> None:
         """Undo the writes of the transaction ``token`` (a failed skill leaves no trace)."""
         self.backend.rollback(token)
+        self._invalidate()
+
+    def mechanism(self, artifact: str | URIRef) -> MechanismInfo:
+        """The joint of a revolute mechanism.
+
+        Raises:
+            UnknownEntityError: not a fof:RevoluteMechanism.
+            KBError: a missing or malformed joint property.
+        """
+        iri = self._require(artifact, FOF.RevoluteMechanism)
+
+        def number(prop: URIRef, default: float | None = None) -> float:
+            value = self.backend.value(iri, prop)
+            if value is None:
+                if default is None:
+                    raise KBError(f"{self.qname(iri)} lacks {self.qname(prop)}")
+                return default
+            try:
+                return float(value)  # type: ignore[arg-type]
+            except (TypeError, ValueError):
+                raise KBError(
+                    f"{self.qname(iri)}: {self.qname(prop)} = {value!r} is not a number"
+                ) from None
+
+        handle = self.backend.value(iri, FOF.handleDesign)
+        if not isinstance(handle, URIRef):
+            raise KBError(f"{self.qname(iri)} lacks fof:handleDesign")
+        axis = np.array([number(FOF.axisX), number(FOF.axisY), number(FOF.axisZ)])
+        norm = float(np.linalg.norm(axis))
+        if not np.isfinite(norm) or abs(norm - 1.0) > 1e-6:
+            raise KBError(f"{self.qname(iri)}: joint axis {axis.tolist()} is not a unit vector")
+        return MechanismInfo(
+            iri=iri,
+            handle_design=handle,
+            axis=(float(axis[0]), float(axis[1]), float(axis[2])),
+            handle_offset=number(FOF.handleOffset, 0.0),
+            position=number(FOF.jointPosition, 0.0),
+            lower=number(FOF.jointLowerLimit),
+            upper=number(FOF.jointUpperLimit),
+            friction=number(FOF.jointFriction, 0.0),
+        )
+
+    def set_joint_position(self, artifact: str | URIRef, position: float) -> None:
+        """Record a mechanism's new angle (rad); it must lie within the joint limits."""
+        info = self.mechanism(artifact)
+        if not info.lower - 1e-9 <= position <= info.upper + 1e-9:
+            raise WorldStateError(
+                f"{self.qname(info.iri)}: angle {position:.4f} rad outside its limits "
+                f"[{info.lower:.4f}, {info.upper:.4f}]"
+            )
+        self.backend.apply(
+            remove=[(info.iri, FOF.jointPosition, None)],
+            add=[(info.iri, FOF.jointPosition, Literal(float(position)))],
+        )
         self._invalidate()
 
     def design_of(self, artifact: str | URIRef) -> URIRef | None:

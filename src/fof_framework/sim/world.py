@@ -225,13 +225,17 @@ class SimWorld:
             )
         elif geom.kind == "mesh":
             assert geom.mesh_file is not None
+            mesh_file = self.mesh_path(geom.mesh_file)
             scale = [geom.mesh_scale] * 3
+            # A static mesh keeps its concave triangles (a bore stays open, thesis 8.2.2);
+            # a movable one is a convex hull (Bullet cannot simulate moving trimeshes).
+            concave = {"flags": pb.GEOM_FORCE_CONCAVE_TRIMESH} if design.mass <= 0.0 else {}
             col = pb.createCollisionShape(
-                pb.GEOM_MESH, fileName=geom.mesh_file, meshScale=scale, physicsClientId=c
+                pb.GEOM_MESH, fileName=mesh_file, meshScale=scale, physicsClientId=c, **concave
             )
             vis = pb.createVisualShape(
                 pb.GEOM_MESH,
-                fileName=geom.mesh_file,
+                fileName=mesh_file,
                 meshScale=scale,
                 rgbaColor=rgba,
                 physicsClientId=c,
@@ -252,10 +256,32 @@ class SimWorld:
         kwargs: dict[str, Any] = {"spinningFriction": 0.0, "rollingFriction": 0.0}
         if design.friction is not None:
             kwargs["lateralFriction"] = design.friction
+        if geom.kind == "mesh" and design.mass <= 0.0:
+            # Bullet's default 1 mm margin would close sub-millimetre clearances
+            kwargs["collisionMargin"] = 0.0
         pb.changeDynamics(body, -1, physicsClientId=c, **kwargs)
         self._register(artifact, body)
         self._mass[body] = design.mass
         return body
+
+    def mesh_path(self, mesh_file: str) -> str:
+        """Resolve a ``fof:meshFile``: absolute as is; relative against the KB's sources.
+
+        A relative path is relative to the directory of the TTL that defines the mesh;
+        the first source file whose directory holds the file wins (then the working
+        directory). Raises ``FileNotFoundError`` naming the path and the places searched.
+        """
+        path = Path(mesh_file)
+        if path.is_absolute():
+            candidates = [path]
+        else:
+            candidates = [Path(source).parent / path for source in self.kb.sources]
+            candidates.append(path)
+        for candidate in candidates:
+            if candidate.is_file():
+                return str(candidate)
+        searched = ", ".join(str(c) for c in candidates)
+        raise FileNotFoundError(f"mesh file {mesh_file!r} not found (looked at {searched})")
 
     def _register(self, artifact: URIRef, body: int) -> None:
         self._body_of[artifact] = body
