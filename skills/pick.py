@@ -1,7 +1,9 @@
-"""pick: grasp an artifact of a design with its grasp set and lift it (thesis 8.2.1).
+"""pick: grasp an artifact with its design's grasp set and lift it (thesis 8.2.1).
 
-Expansion (θ_p = f_p(θ), thesis 8.1.3), with O the pose of the next artifact of the
-design (lowest-index occupied place of the storage) and G its design's first grasp:
+The artifact is either given (``artifact``, e.g. wired from a touch's ``touched_artifact``)
+or the next artifact of a design (``object``: the lowest-index occupied place of the
+storage). Expansion (θ_p = f_p(θ), thesis 8.1.3), with O the artifact's pose and G its
+design's first grasp:
 
 =================  ===========================================================
 open_gripper       open fully
@@ -33,7 +35,20 @@ class Pick(Skill):
         ),
         kb_class="fof:PickSkill",
         parameters=(
-            ParameterSpec("object", "fof:Design", "Object", "Design (object type) to pick."),
+            ParameterSpec(
+                "object",
+                "fof:Design",
+                "Object",
+                "Design (object type) to pick; the next stored artifact of it is taken.",
+                required=False,
+            ),
+            ParameterSpec(
+                "artifact",
+                "fof:Artifact",
+                "Artifact",
+                "A specific artifact to pick (instead of 'object').",
+                required=False,
+            ),
             ParameterSpec(
                 "storage",
                 "fof:StorageDevice",
@@ -47,18 +62,14 @@ class Pick(Skill):
     )
 
     def expand(self, params, kb):
-        design, storage = params["object"], params.get("storage")
-        stored = kb.next_artifact(design, storage)
-        if stored is None:
-            where = f" in {kb.qname(storage)}" if storage is not None else ""
-            raise SkillError(f"pick: no stored artifact of {kb.qname(design)}{where}")
+        artifact, design = _choose(kb, params)
         grasps = kb.grasp_set(design)
         if not grasps:
             raise SkillError(f"pick: design {kb.qname(design)} has no grasp")
         grasp = grasps[0]
-        self.artifact, self.grasp = stored.artifact, grasp
-        obj = kb.world_pose(stored.artifact)
-        name = kb.qname(stored.artifact)
+        self.artifact, self.grasp = artifact, grasp
+        obj = kb.world_pose(artifact)
+        name = kb.qname(artifact)
         approach = [obj @ w for w in grasp.approach] or [obj @ grasp.pose]
         speed = params["velocity_scale"]
         return [
@@ -84,3 +95,25 @@ class Pick(Skill):
     def effects(self, params, kb, outputs):
         kb.attach_to_gripper(self.artifact, kb.equipped_tool(), self.grasp.pose)
         return {"picked_artifact": self.artifact}
+
+
+def _choose(kb, params):
+    """The artifact to pick and its design, from ``artifact`` or ``object`` (+ ``storage``)."""
+    artifact, design, storage = params.get("artifact"), params.get("object"), params.get("storage")
+    if artifact is not None:
+        if design is not None:
+            raise SkillError("pick: give either 'artifact' or 'object', not both")
+        artifact_design = kb.design_of(artifact)
+        if artifact_design is None:
+            raise SkillError(f"pick: {kb.qname(artifact)} has no design, so no grasp")
+        held = kb.held_artifact(kb.equipped_tool())
+        if held == artifact:
+            raise SkillError(f"pick: {kb.qname(artifact)} is already in the gripper")
+        return artifact, artifact_design
+    if design is None:
+        raise SkillError("pick: needs 'object' (a design) or 'artifact'")
+    stored = kb.next_artifact(design, storage)
+    if stored is None:
+        where = f" in {kb.qname(storage)}" if storage is not None else ""
+        raise SkillError(f"pick: no stored artifact of {kb.qname(design)}{where}")
+    return stored.artifact, design

@@ -18,10 +18,9 @@ steps:
       object: vw:HousingDesign
       force_threshold: 0.3
   - skill: pick
-    label: Take it
+    label: Take what the touch found
     params:
-      object: vw:HousingDesign
-      storage: vw:housing_storage
+      artifact: {from_step: 0, output: touched_artifact}
   - skill: place
     label: Put it on the last place
     params:

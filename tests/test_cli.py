@@ -61,10 +61,10 @@ def test_validate_malformed_input_exits_2_with_line(tmp_path: Path) -> None:
 
 def test_validate_task_with_missing_parameter_exits_1(tmp_path: Path) -> None:
     task = tmp_path / "t.yaml"
-    task.write_text("task: t\nsteps:\n  - skill: pick\n")
+    task.write_text("task: t\nsteps:\n  - skill: place\n")
     result = run_fof("validate", WORKCELL, str(task))
     assert result.returncode == 1
-    assert "missing required parameter(s) object" in result.stderr
+    assert "missing required parameter(s) storage" in result.stderr
     assert f"{task}:3" in result.stderr
 
 

@@ -96,3 +96,13 @@ def test_equip_device(kb: KnowledgeBase) -> None:
         SkillError, match="vw:robotiq cannot be mounted: the robot carries vw:gripper"
     ):
         _expand(kb, "equip_device", tool="vw:robotiq")
+
+
+def test_pick_a_given_artifact(kb: KnowledgeBase) -> None:
+    skill, calls = _expand(kb, "pick", artifact="vw:housing_3")
+    assert kb.qname(skill.artifact) == "vw:housing_3"
+    assert "vw:housing_3" in calls[1].params["target_name"]
+    with pytest.raises(SkillError, match="needs 'object' \\(a design\\) or 'artifact'"):
+        _expand(kb, "pick")
+    with pytest.raises(SkillError, match="either 'artifact' or 'object'"):
+        _expand(kb, "pick", artifact="vw:housing_3", object="vw:HousingDesign")

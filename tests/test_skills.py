@@ -96,7 +96,7 @@ def test_add_skill_instance_validates_against_declaration_and_world(
     validated(kb, "task with two steps")
     cases = [
         ("fly", {}, "unknown skill 'fly'"),
-        ("pick", {}, "missing required parameter\\(s\\) object"),
+        ("place", {}, "missing required parameter\\(s\\) storage"),
         ("pick", {"object": "vw:HousingDesign", "speed": 1.0}, "no parameter 'speed'"),
         ("pick", {"object": "vw:HousingDesign", "velocity_scale": "fast"}, "expects float"),
         ("pick", {"object": "vw:housing_1"}, "is not a fof:Design"),

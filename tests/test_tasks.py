@@ -93,7 +93,7 @@ BAD_TASKS = [
     ("task: 3\nsteps: []\n", "'task' must be a string", 1),
     ("task: t\nsteps:\n  - skill: fly\n", "unknown skill 'fly'", 3),
     ("task: t\nsteps:\n  - skil: pick\n", "unknown key 'skil'", 3),
-    ("task: t\nsteps:\n  - skill: pick\n", "missing required parameter\\(s\\) object", 3),
+    ("task: t\nsteps:\n  - skill: place\n", "missing required parameter\\(s\\) storage", 3),
     (
         "task: t\nsteps:\n  - skill: pick\n    params:\n      object: vw:HousingDesign\n"
         "      speed: 2\n",

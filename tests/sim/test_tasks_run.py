@@ -158,9 +158,9 @@ def test_place_with_nothing_in_hand(tmp_path: Path) -> None:
 
 
 def test_missing_parameter_is_rejected_before_anything_moves(tmp_path: Path) -> None:
-    task = _task(tmp_path, "  - skill: pick\n    params: {storage: vw:housing_storage}\n")
+    task = _task(tmp_path, "  - skill: place\n    params: {place: vw:hs_place_3}\n")
     result = run_fof("run", str(task))
-    assert result.returncode == 1 and "missing required parameter(s) object" in result.stderr
+    assert result.returncode == 1 and "missing required parameter(s) storage" in result.stderr
 
 
 def _far_away():
