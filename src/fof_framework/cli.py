@@ -48,6 +48,9 @@ app = typer.Typer(
 )
 task_app = typer.Typer(help="Show and convert task files (YAML ↔ TTL).", no_args_is_help=True)
 app.add_typer(task_app, name="task")
+from .demo.cli import demo_app  # noqa: E402
+
+app.add_typer(demo_app, name="demo")
 
 out = Console(soft_wrap=True, highlight=False)
 err = Console(stderr=True, soft_wrap=True, highlight=False)

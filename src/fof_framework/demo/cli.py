@@ -1,0 +1,233 @@
+"""``fof demo``: plot and summarise demonstration files (KROCO, sequence, CSV).
+
+Exit codes: 0 success; 2 unreadable or malformed file or bad usage.
+"""
+
+from __future__ import annotations
+
+import json
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.markup import escape
+from rich.table import Table
+
+from .io import KROCO_WRENCH_SIGN, load_demonstrations
+from .kinematics import force_norm, torque_norm
+from .model import Demonstration, DemonstrationError
+
+EXIT_MALFORMED = 2
+FORCE_THRESHOLD = 5.0
+"""Force above which a sample counts as "in contact" in ``fof demo stats``, N."""
+
+demo_app = typer.Typer(
+    help=(
+        "Inspect demonstration files (KROCO HDF5, sequence HDF5, CSV).\n\n"
+        "  fof demo stats recording.h5 --format json\n\n"
+        "  fof demo plot kroco.h5 --index 3 --out demo.png"
+    ),
+    no_args_is_help=True,
+)
+
+out = Console(soft_wrap=True, highlight=False)
+err = Console(stderr=True, soft_wrap=True, highlight=False)
+
+
+class Gripper(StrEnum):
+    kroco = "kroco"
+    fof = "fof"
+
+
+class Format(StrEnum):
+    table = "table"
+    json = "json"
+
+
+GripperOption = Annotated[
+    Gripper,
+    typer.Option(help="KROCO files: gripper column convention (kroco: 0 open … 1 closed)."),
+]
+SignOption = Annotated[
+    int,
+    typer.Option(
+        "--wrench-sign",
+        help="KROCO files: +1 file stores the wrench on the environment, -1 the opposite.",
+    ),
+]
+
+
+def _fail(message: str) -> typer.Exit:
+    err.print(f"[bold red]error:[/] {escape(message)}")
+    return typer.Exit(EXIT_MALFORMED)
+
+
+def _load(path: Path, gripper: Gripper, wrench_sign: int) -> list[Demonstration]:
+    if wrench_sign not in (1, -1):
+        raise _fail(f"--wrench-sign must be 1 or -1, got {wrench_sign}")
+    try:
+        demos = load_demonstrations(path, gripper=gripper.value, wrench_sign=wrench_sign)
+    except DemonstrationError as exc:
+        raise _fail(str(exc)) from None
+    if not demos:
+        raise _fail(f"{path}: contains no demonstrations")
+    return demos
+
+
+def label_stats(demos: list[Demonstration], threshold: float = FORCE_THRESHOLD) -> dict[str, Any]:
+    """Per-label segment counts, samples, durations, peak ‖f‖ / ‖τ‖ and share above
+    ``threshold`` N, over all ``demos`` (unlabelled samples count as ``"(none)"``)."""
+    acc: dict[str, dict[str, Any]] = {}
+    for demo in demos:
+        fn, tn = force_norm(demo.force), torque_norm(demo.torque)
+        segments = list(demo.segments)
+        covered = np.zeros(len(demo), dtype=bool)
+        for seg in segments:
+            covered[seg.start : seg.end] = True
+        rows = [(seg.label, np.arange(seg.start, seg.end)) for seg in segments]
+        if not covered.all():
+            rows.append(("(none)", np.flatnonzero(~covered)))
+        for label, idx in rows:
+            entry = acc.setdefault(
+                label,
+                {
+                    "segments": 0,
+                    "samples": 0,
+                    "duration": 0.0,
+                    "peak_force": 0.0,
+                    "peak_torque": 0.0,
+                    "above": 0,
+                },
+            )
+            entry["segments"] += 1
+            entry["samples"] += len(idx)
+            entry["duration"] += len(idx) / demo.sample_rate
+            entry["peak_force"] = max(entry["peak_force"], float(fn[idx].max()))
+            entry["peak_torque"] = max(entry["peak_torque"], float(tn[idx].max()))
+            entry["above"] += int((fn[idx] > threshold).sum())
+    for entry in acc.values():
+        entry["share_above_threshold"] = entry.pop("above") / entry["samples"]
+    return dict(sorted(acc.items()))
+
+
+@demo_app.command("stats")
+def stats(
+    file: Annotated[Path, typer.Argument(help="KROCO, sequence (.h5) or CSV file.")],
+    index: Annotated[
+        int | None, typer.Option("--index", "-i", help="Only demonstration i (default: all).")
+    ] = None,
+    format: Annotated[Format, typer.Option("--format", "-f", help="Output format.")] = (
+        Format.table
+    ),
+    gripper: GripperOption = Gripper.kroco,
+    wrench_sign: SignOption = KROCO_WRENCH_SIGN,
+) -> None:
+    """Per-label counts, durations, peak ‖f‖ and ‖τ‖, share of samples above 5 N."""
+    demos = _load(file, gripper, wrench_sign)
+    if index is not None:
+        if not 0 <= index < len(demos):
+            raise _fail(f"{file}: --index {index} out of range 0 … {len(demos) - 1}")
+        demos = [demos[index]]
+    result = label_stats(demos)
+    if format is Format.json:
+        payload = {
+            "file": str(file),
+            "demonstrations": len(demos),
+            "samples": sum(len(d) for d in demos),
+            "force_threshold": FORCE_THRESHOLD,
+            "labels": result,
+        }
+        out.print_json(json.dumps(payload))
+        return
+    table = Table(title=f"{file} — {len(demos)} demonstration(s)")
+    for col in (
+        "label",
+        "segments",
+        "samples",
+        "duration [s]",
+        "peak ‖f‖ [N]",
+        "peak ‖τ‖ [Nm]",
+        f"‖f‖ > {FORCE_THRESHOLD:g} N",
+    ):
+        table.add_column(col, justify="left" if col == "label" else "right")
+    for label, e in result.items():
+        table.add_row(
+            escape(label),
+            str(e["segments"]),
+            str(e["samples"]),
+            f"{e['duration']:.2f}",
+            f"{e['peak_force']:.2f}",
+            f"{e['peak_torque']:.3f}",
+            f"{100 * e['share_above_threshold']:.1f} %",
+        )
+    out.print(table)
+
+
+def plot_demonstration(demo: Demonstration, path: Path, title: str | None = None) -> None:
+    """Position, force and torque over time (3 stacked axes), labelled segments shaded."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+
+    t = demo.times
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(10, 7), constrained_layout=True)
+    panels = [
+        (demo.position, ("p_x", "p_y", "p_z"), "position [m]"),
+        (demo.force, ("f_x", "f_y", "f_z"), "force [N]"),
+        (demo.torque, ("τ_x", "τ_y", "τ_z"), "torque [Nm]"),
+    ]
+    labels = list(dict.fromkeys(seg.label for seg in demo.segments))
+    cmap = plt.get_cmap("tab10" if len(labels) <= 10 else "tab20")
+    colours = {label: cmap(i % cmap.N) for i, label in enumerate(labels)}
+    dt = 1.0 / demo.sample_rate
+    for ax, (values, names, ylabel) in zip(axes, panels, strict=True):
+        for seg in demo.segments:
+            ax.axvspan(
+                demo.start_time + seg.start * dt,
+                demo.start_time + (seg.end - 1) * dt + dt,
+                color=colours[seg.label],
+                alpha=0.25,
+                linewidth=0,
+            )
+        for col, name in enumerate(names):
+            ax.plot(t, values[:, col], label=name, linewidth=1.2)
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", fontsize="small", ncols=3)
+    axes[-1].set_xlabel("time [s]")
+    if labels:
+        fig.legend(
+            handles=[Patch(color=colours[x], alpha=0.4, label=x) for x in labels],
+            loc="outside lower center",
+            ncols=min(len(labels), 6),
+            title="labels",
+        )
+    axes[0].set_title(title or demo.name or "demonstration")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+@demo_app.command("plot")
+def plot(
+    file: Annotated[Path, typer.Argument(help="KROCO, sequence (.h5) or CSV file.")],
+    out_path: Annotated[Path, typer.Option("--out", "-o", help="PNG file to write.")],
+    index: Annotated[int, typer.Option("--index", "-i", help="Demonstration index.")] = 0,
+    gripper: GripperOption = Gripper.kroco,
+    wrench_sign: SignOption = KROCO_WRENCH_SIGN,
+) -> None:
+    """Plot position, force and torque of demonstration i with its labelled segments."""
+    demos = _load(file, gripper, wrench_sign)
+    if not 0 <= index < len(demos):
+        raise _fail(f"{file}: --index {index} out of range 0 … {len(demos) - 1}")
+    demo = demos[index]
+    title = f"{file.name} [{index}]" + (f" — {demo.label}" if demo.label else "")
+    plot_demonstration(demo, out_path, title)
+    out.print(f"wrote {escape(str(out_path))}")
+
+
+__all__ = ["demo_app", "label_stats", "plot_demonstration"]

@@ -1,0 +1,517 @@
+"""Demonstration files: KROCO HDF5, sequence HDF5 and CSV (docs/formats.md "Demonstrations").
+
+All writers are atomic (temporary file in the target directory, then ``os.replace``).
+Readers raise :class:`~.model.DemonstrationError` naming the file and the path inside it.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import tempfile
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from .model import COLUMNS, GRIPPER, SAMPLE_RATE, WIDTH, Demonstration, DemonstrationError
+
+KROCO_LABELS: tuple[str, ...] = (
+    "touch",
+    "press",
+    "press_and_slide",
+    "contour",
+    "insert",
+    "hand_over",
+    "turn",
+    "push",
+)
+"""KROCO class names by class id (0 … 7)."""
+
+SEQUENCE_LABELS: tuple[str, ...] = (
+    "move",
+    "pick",
+    "place",
+    "open_gripper",
+    "close_gripper",
+    "press",
+    "slide",
+    "contour",
+    "peg_in_hole",
+    "user",
+)
+"""Per-sample vocabulary of whole-task sequence files."""
+
+EXECUTOR_SKILLS: tuple[str, ...] = (
+    "contour",
+    "equip_device",
+    "hand_over",
+    "insert",
+    "move",
+    "pick",
+    "place",
+    "press",
+    "press_and_slide",
+    "push",
+    "touch",
+    "turn",
+)
+"""Skill names the executor writes into recordings (``fof run --record``)."""
+
+RECORDING_LABELS: tuple[str, ...] = tuple(dict.fromkeys(SEQUENCE_LABELS + EXECUTOR_SKILLS))
+"""Default vocabulary when reading sequence files: sequence labels plus executor skills."""
+
+GripperConvention = Literal["kroco", "fof"]
+
+KROCO_WRENCH_SIGN = 1
+"""Default ``wrench_sign`` for KROCO files: +1, the file stores the wrench the tool exerts
+on the environment (thesis Eq. 3.3, which the thesis uses for all its data including
+KROCO). The KROCO description does not state the sign; pass -1 for files that store the
+sensed wrench (environment on tool)."""
+
+
+# -- helpers -------------------------------------------------------------------------------
+
+
+def _atomic_write(path: str | Path, write: Callable[[str], None]) -> None:
+    target = Path(path)
+    directory = target.parent if str(target.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _h5py():
+    import h5py
+
+    return h5py
+
+
+def _open_h5(path: str | Path):
+    h5py = _h5py()
+    try:
+        return h5py.File(path, "r")
+    except FileNotFoundError:
+        raise DemonstrationError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise DemonstrationError(f"{path}: not a readable HDF5 file ({exc})") from None
+
+
+def _str(value: Any) -> str:
+    if isinstance(value, bytes):
+        return value.decode("utf-8")
+    if isinstance(value, np.ndarray) and value.shape == ():
+        return _str(value.item())
+    return str(value)
+
+
+def _matrix(path: str | Path, where: str, node: Any) -> np.ndarray:
+    h5py = _h5py()
+    if not isinstance(node, h5py.Dataset):
+        raise DemonstrationError(f"{path}:{where}: expected an N × {WIDTH} dataset, found a group")
+    if node.ndim != 2 or node.shape[1] != WIDTH:
+        raise DemonstrationError(
+            f"{path}:{where}: dataset has shape {node.shape}, expected (N, {WIDTH}) with "
+            f"columns {', '.join(COLUMNS)}"
+        )
+    return np.asarray(node[()], dtype=float)
+
+
+def _check_sign(wrench_sign: int) -> None:
+    if wrench_sign not in (1, -1):
+        raise ValueError(f"wrench_sign must be +1 or -1, got {wrench_sign}")
+
+
+def _convert(data: np.ndarray, gripper: GripperConvention, wrench_sign: int) -> np.ndarray:
+    """Between file conventions and Eq. 3.3 (an involution: the same map both ways)."""
+    if gripper not in ("kroco", "fof"):
+        raise ValueError(f"gripper convention must be 'kroco' or 'fof', got {gripper!r}")
+    _check_sign(wrench_sign)
+    out = np.array(data, dtype=float)
+    if wrench_sign == -1:
+        out[:, 7:13] *= -1.0
+    if gripper == "kroco":
+        out[:, GRIPPER] = 1.0 - out[:, GRIPPER]
+    return out
+
+
+def _sort_keys(keys: Iterable[str]) -> list[str]:
+    return sorted(keys, key=lambda k: (0, int(k), k) if k.isdigit() else (1, 0, k))
+
+
+# -- KROCO -----------------------------------------------------------------------------------
+
+
+def read_kroco(
+    path: str | Path,
+    *,
+    gripper: GripperConvention = "kroco",
+    wrench_sign: int = KROCO_WRENCH_SIGN,
+    min_samples: int = 2,
+) -> list[Demonstration]:
+    """Read a KROCO file: datasets ``data/<i>`` (N × 15) with attributes ``label`` (class
+    id), ``label_string``, ``tool``, ``environment``, ``hash``; top-level ``labels``.
+
+    Args:
+        gripper: the file's gripper column: ``"kroco"`` 0 open … 1 closed (KROCO's
+            documented convention, the default), ``"fof"`` 0 closed … 1 open.
+        wrench_sign: +1 if the file stores the wrench the tool exerts on the environment,
+            −1 if it stores the opposite (see :data:`KROCO_WRENCH_SIGN`).
+
+    Returns demonstrations in Eq. 3.3 conventions, labelled with the class name.
+
+    Raises:
+        DemonstrationError: unreadable file, missing ``data`` group, wrong shapes, unknown
+            class ids, or invalid samples.
+    """
+    _check_sign(wrench_sign)
+    with _open_h5(path) as handle:
+        if "data" not in handle or not isinstance(handle["data"], _h5py().Group):
+            raise DemonstrationError(f"{path}: missing group /data (expected a KROCO file)")
+        names = KROCO_LABELS
+        if "labels" in handle:
+            names = tuple(_str(x) for x in np.asarray(handle["labels"][()]).reshape(-1))
+        demos = []
+        for key in _sort_keys(handle["data"].keys()):
+            where = f"/data/{key}"
+            node = handle["data"][key]
+            if isinstance(node, _h5py().Group):
+                if "data" not in node:
+                    raise DemonstrationError(f"{path}:{where}: missing dataset {where}/data")
+                node, where = node["data"], f"{where}/data"
+            raw = _matrix(path, where, node)
+            attrs = dict(node.attrs)
+            label = None
+            if "label" in attrs:
+                cls = int(np.asarray(attrs["label"]).reshape(-1)[0])
+                if not 0 <= cls < len(names):
+                    raise DemonstrationError(
+                        f"{path}:{where}: class id {cls}, expected 0 … {len(names) - 1}"
+                    )
+                label = names[cls]
+            elif "label_string" in attrs:
+                label = _str(attrs["label_string"])
+            extra = {
+                k: (_str(v) if isinstance(v, bytes | str) else np.asarray(v).tolist())
+                for k, v in attrs.items()
+                if k not in ("label", "tool", "environment")
+            }
+            demos.append(
+                Demonstration(
+                    _convert(raw, gripper, wrench_sign),
+                    sample_rate=SAMPLE_RATE,
+                    name=f"{path}:{where}",
+                    source=str(path),
+                    tool=_str(attrs["tool"]) if "tool" in attrs else None,
+                    environment=_str(attrs["environment"]) if "environment" in attrs else None,
+                    attributes=extra,
+                    label=label,
+                    min_samples=min_samples,
+                )
+            )
+    return demos
+
+
+def write_kroco(
+    path: str | Path,
+    demos: Sequence[Demonstration],
+    *,
+    gripper: GripperConvention = "kroco",
+    wrench_sign: int = KROCO_WRENCH_SIGN,
+    labels: Sequence[str] = KROCO_LABELS,
+) -> None:
+    """Write demonstrations (each with a ``label`` in ``labels``) as a KROCO file.
+
+    Demonstrations not at 50 Hz are resampled. ``gripper`` / ``wrench_sign`` as in
+    :func:`read_kroco` (the conventions the file will use).
+
+    Raises:
+        DemonstrationError: a demonstration without a label from ``labels``.
+    """
+    _check_sign(wrench_sign)
+    h5py = _h5py()
+    prepared = []
+    for i, demo in enumerate(demos):
+        if demo.label not in labels:
+            raise DemonstrationError(
+                f"{demo.name or f'demonstration {i}'}: label {demo.label!r} is not a KROCO "
+                f"class (expected one of {', '.join(labels)})"
+            )
+        prepared.append(demo.resample(SAMPLE_RATE))
+
+    def write(tmp: str) -> None:
+        with h5py.File(tmp, "w") as handle:
+            handle.create_dataset(
+                "labels", data=np.array(list(labels), dtype=object), dtype=h5py.string_dtype()
+            )
+            group = handle.create_group("data")
+            for i, demo in enumerate(prepared):
+                ds = group.create_dataset(str(i), data=_convert(demo.data, gripper, wrench_sign))
+                ds.attrs["label"] = labels.index(demo.label)
+                ds.attrs["label_string"] = demo.label
+                ds.attrs["tool"] = demo.tool or ""
+                ds.attrs["environment"] = demo.environment or ""
+                ds.attrs["hash"] = str(demo.attributes.get("hash", ""))
+
+    _atomic_write(path, write)
+
+
+# -- sequence files ------------------------------------------------------------------------
+
+
+def _check_vocabulary(
+    labels: Sequence[str | None], vocabulary: Iterable[str] | None, what: str
+) -> None:
+    if vocabulary is None:
+        return
+    allowed = set(vocabulary)
+    for i, label in enumerate(labels):
+        if label not in allowed:
+            raise DemonstrationError(
+                f"{what}: label {label!r} at sample {i} is not in the vocabulary "
+                f"(expected one of {', '.join(sorted(allowed))})"
+            )
+
+
+def read_sequence(
+    path: str | Path,
+    *,
+    vocabulary: Iterable[str] | None = RECORDING_LABELS,
+    min_samples: int = 2,
+) -> list[Demonstration]:
+    """Read a sequence file (``demos/<k>/data`` N × 15, ``demos/<k>/labels`` N strings,
+    attribute ``task``; file attribute ``sample_rate``), e.g. one from ``fof run --record``.
+
+    Args:
+        vocabulary: allowed labels (default :data:`RECORDING_LABELS`); ``None``: any.
+
+    Raises:
+        DemonstrationError: missing groups or datasets, wrong shapes, labels not matching
+            the samples or outside the vocabulary, invalid samples.
+    """
+    vocab = None if vocabulary is None else tuple(vocabulary)
+    with _open_h5(path) as handle:
+        if "demos" not in handle or not isinstance(handle["demos"], _h5py().Group):
+            raise DemonstrationError(f"{path}: missing group /demos (expected a sequence file)")
+        rate = float(np.asarray(handle.attrs.get("sample_rate", SAMPLE_RATE)))
+        demos = []
+        for key in _sort_keys(handle["demos"].keys()):
+            where = f"/demos/{key}"
+            group = handle["demos"][key]
+            if not isinstance(group, _h5py().Group):
+                raise DemonstrationError(f"{path}:{where}: expected a group, found a dataset")
+            if "data" not in group:
+                raise DemonstrationError(f"{path}:{where}: missing dataset {where}/data")
+            data = _matrix(path, f"{where}/data", group["data"])
+            labels = None
+            if "labels" in group:
+                raw = np.asarray(group["labels"][()]).reshape(-1)
+                labels = [_str(x) for x in raw]
+                if len(labels) != len(data):
+                    raise DemonstrationError(
+                        f"{path}:{where}/labels: {len(labels)} labels for {len(data)} samples "
+                        "(expected one per sample)"
+                    )
+                _check_vocabulary(labels, vocab, f"{path}:{where}/labels")
+            task = _str(group.attrs["task"]) if "task" in group.attrs else None
+            attributes = {"task": task} if task is not None else {}
+            demos.append(
+                Demonstration(
+                    data,
+                    sample_rate=rate,
+                    name=f"{path}:{where}",
+                    source=str(path),
+                    attributes=attributes,
+                    labels=labels,
+                    min_samples=min_samples,
+                )
+            )
+    return demos
+
+
+def write_sequence(
+    path: str | Path,
+    demos: Sequence[Demonstration],
+    *,
+    vocabulary: Iterable[str] | None = SEQUENCE_LABELS,
+    tasks: Sequence[str] | None = None,
+) -> None:
+    """Write demonstrations as ``demos/0`` … of a sequence file at 50 Hz (atomically).
+
+    Every sample needs a label (:attr:`Demonstration.labels`) from ``vocabulary``
+    (``None``: any). The ``task`` attribute is ``tasks[k]``, else the demonstration's
+    ``attributes["task"]``, else its name, else ``""``.
+
+    Raises:
+        DemonstrationError: unlabelled samples or labels outside the vocabulary.
+    """
+    h5py = _h5py()
+    vocab = None if vocabulary is None else tuple(vocabulary)
+    prepared = []
+    for k, demo in enumerate(demos):
+        demo = demo.resample(SAMPLE_RATE)
+        what = demo.name or f"demonstration {k}"
+        labels = demo.labels
+        if labels is None or any(x is None for x in labels):
+            raise DemonstrationError(f"{what}: sequence files need a label for every sample")
+        _check_vocabulary(labels, vocab, what)
+        task = tasks[k] if tasks is not None else str(demo.attributes.get("task", demo.name or ""))
+        prepared.append((demo.data, labels, task))
+
+    def write(tmp: str) -> None:
+        with h5py.File(tmp, "w") as handle:
+            handle.attrs["sample_rate"] = SAMPLE_RATE
+            for k, (data, labels, task) in enumerate(prepared):
+                group = handle.create_group(f"demos/{k}")
+                group.attrs["task"] = task
+                group.create_dataset("data", data=data)
+                group.create_dataset(
+                    "labels", data=np.array(list(labels), dtype=object), dtype=h5py.string_dtype()
+                )
+
+    _atomic_write(path, write)
+
+
+# -- CSV -----------------------------------------------------------------------------------
+
+
+def read_csv(path: str | Path, *, rate: float = SAMPLE_RATE, min_samples: int = 2) -> Demonstration:
+    """Read a CSV with header ``p_x, …, h`` (:data:`~.model.COLUMNS`) and optional ``t``
+    (s; the samples are resampled to ``rate``) and ``label`` (per-sample) columns.
+
+    Without ``t`` the rows are taken to be at ``rate`` Hz. Empty labels are unlabelled.
+
+    Raises:
+        DemonstrationError: missing file or columns, unknown columns, non-numeric cells,
+            invalid samples or timestamps.
+    """
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise DemonstrationError(f"{path}: no such file") from None
+    rows = list(csv.reader(text.splitlines()))
+    if not rows:
+        raise DemonstrationError(f"{path}: empty file, expected a header row {','.join(COLUMNS)}")
+    header = [h.strip() for h in rows[0]]
+    missing = [c for c in COLUMNS if c not in header]
+    if missing:
+        raise DemonstrationError(
+            f"{path}: header lacks column(s) {', '.join(missing)}; expected "
+            f"{','.join(COLUMNS)} plus optional t and label"
+        )
+    unknown = [c for c in header if c not in (*COLUMNS, "t", "label")]
+    if unknown or len(set(header)) != len(header):
+        raise DemonstrationError(
+            f"{path}: unexpected or duplicate column(s) {', '.join(unknown) or header}"
+        )
+    index = {c: i for i, c in enumerate(header)}
+    numeric = [*COLUMNS, *(["t"] if "t" in index else [])]
+    values = np.empty((len(rows) - 1, len(numeric)))
+    labels: list[str | None] = []
+    for r, row in enumerate(rows[1:]):
+        if len(row) != len(header):
+            raise DemonstrationError(
+                f"{path}: line {r + 2} has {len(row)} cells, expected {len(header)}"
+            )
+        for c, name in enumerate(numeric):
+            try:
+                values[r, c] = float(row[index[name]])
+            except ValueError:
+                raise DemonstrationError(
+                    f"{path}: line {r + 2} column {name}: {row[index[name]]!r} is not a number"
+                ) from None
+        if "label" in index:
+            labels.append(row[index["label"]].strip() or None)
+    kwargs: dict[str, Any] = {
+        "name": str(path),
+        "source": str(path),
+        "labels": labels if "label" in index else None,
+        "min_samples": min_samples,
+    }
+    if "t" in index:
+        return Demonstration.from_timestamps(
+            values[:, :WIDTH], values[:, WIDTH], rate=rate, **kwargs
+        )
+    return Demonstration(values, sample_rate=rate, **kwargs)
+
+
+def write_csv(path: str | Path, demo: Demonstration, *, times: bool = True) -> None:
+    """Write one demonstration as CSV (header; ``t`` first if ``times``; ``label`` last
+    when the demonstration has ground truth), atomically."""
+    labels = demo.labels
+    header = [*(["t"] if times else []), *COLUMNS, *(["label"] if labels is not None else [])]
+
+    def write(tmp: str) -> None:
+        with open(tmp, "w", encoding="utf-8", newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(header)
+            for i, row in enumerate(demo.data):
+                cells = [repr(float(t)) for t in ([demo.times[i]] if times else [])]
+                cells += [repr(float(x)) for x in row]
+                if labels is not None:
+                    cells.append(labels[i] or "")
+                writer.writerow(cells)
+
+    _atomic_write(path, write)
+
+
+# -- detection -----------------------------------------------------------------------------
+
+
+def detect_format(path: str | Path) -> Literal["csv", "kroco", "sequence"]:
+    """``"csv"`` by suffix, else ``"sequence"`` (``/demos``) or ``"kroco"`` (``/data``).
+
+    Raises:
+        DemonstrationError: missing file or an HDF5 file with neither layout.
+    """
+    if Path(path).suffix.lower() == ".csv":
+        return "csv"
+    with _open_h5(path) as handle:
+        if "demos" in handle:
+            return "sequence"
+        if "data" in handle:
+            return "kroco"
+    raise DemonstrationError(f"{path}: neither a sequence file (/demos) nor a KROCO file (/data)")
+
+
+def load_demonstrations(
+    path: str | Path,
+    *,
+    gripper: GripperConvention = "kroco",
+    wrench_sign: int = KROCO_WRENCH_SIGN,
+    vocabulary: Iterable[str] | None = RECORDING_LABELS,
+) -> list[Demonstration]:
+    """All demonstrations in a KROCO, sequence or CSV file (detected by layout).
+
+    ``gripper`` and ``wrench_sign`` apply to KROCO files, ``vocabulary`` to sequence files.
+    """
+    kind = detect_format(path)
+    if kind == "csv":
+        return [read_csv(path)]
+    if kind == "sequence":
+        return read_sequence(path, vocabulary=vocabulary)
+    return read_kroco(path, gripper=gripper, wrench_sign=wrench_sign)
+
+
+__all__ = [
+    "EXECUTOR_SKILLS",
+    "KROCO_LABELS",
+    "KROCO_WRENCH_SIGN",
+    "RECORDING_LABELS",
+    "SEQUENCE_LABELS",
+    "detect_format",
+    "load_demonstrations",
+    "read_csv",
+    "read_kroco",
+    "read_sequence",
+    "write_csv",
+    "write_kroco",
+    "write_sequence",
+]

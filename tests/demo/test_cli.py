@@ -1,0 +1,84 @@
+"""``fof demo plot`` and ``fof demo stats`` through the real entry point."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fof_framework.demo import Demonstration
+from fof_framework.demo.io import write_csv, write_kroco, write_sequence
+from tests.conftest import run_fof
+
+from .helpers import samples
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture
+def files(tmp_path: Path) -> dict[str, Path]:
+    labels = ["move"] * 40 + ["press"] * 40 + ["move"] * 20
+    seq = Demonstration(samples(100), labels=labels, attributes={"task": "t"})
+    write_sequence(tmp_path / "seq.h5", [seq, seq.slice(0, 60)])
+    kroco = [
+        Demonstration(samples(50, seed=i), label=lab)
+        for i, lab in enumerate(["touch", "press", "press"])
+    ]
+    write_kroco(tmp_path / "kroco.h5", kroco)
+    write_csv(tmp_path / "demo.csv", seq)
+    return {
+        "sequence": tmp_path / "seq.h5",
+        "kroco": tmp_path / "kroco.h5",
+        "csv": tmp_path / "demo.csv",
+    }
+
+
+@pytest.mark.parametrize("kind", ["sequence", "kroco", "csv"])
+def test_plot_writes_png(files: dict[str, Path], tmp_path: Path, kind: str) -> None:
+    out = tmp_path / f"{kind}.png"
+    result = run_fof("demo", "plot", str(files[kind]), "--index", "0", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    assert out.read_bytes()[:8] == PNG_MAGIC
+    assert out.stat().st_size > 10_000
+
+
+def test_stats_json_sequence(files: dict[str, Path]) -> None:
+    result = run_fof("demo", "stats", str(files["sequence"]), "--format", "json")
+    assert result.returncode == 0, result.stderr
+    stats = json.loads(result.stdout)
+    assert stats["demonstrations"] == 2 and stats["samples"] == 160
+    press, move = stats["labels"]["press"], stats["labels"]["move"]
+    assert move["segments"] == 3 and move["samples"] == 100
+    assert press["segments"] == 2 and press["samples"] == 60
+    np.testing.assert_allclose(press["duration"], 60 / 50)
+    data = samples(100)
+    np.testing.assert_allclose(press["peak_force"], np.linalg.norm(data[40:80, 7:10], axis=1).max())
+    share = (np.linalg.norm(data[40:80, 7:10], axis=1) > 5).mean()
+    share2 = (np.linalg.norm(data[40:60, 7:10], axis=1) > 5).sum()
+    np.testing.assert_allclose(press["share_above_threshold"], (share * 40 + share2) / 60)
+
+
+def test_stats_kroco_and_table(files: dict[str, Path]) -> None:
+    result = run_fof("demo", "stats", str(files["kroco"]), "-f", "json", "--index", "1")
+    assert result.returncode == 0, result.stderr
+    assert list(json.loads(result.stdout)["labels"]) == ["press"]
+    table = run_fof("demo", "stats", str(files["kroco"]))
+    assert table.returncode == 0, table.stderr
+    assert "press" in table.stdout and "touch" in table.stdout and "peak" in table.stdout
+    csv = run_fof("demo", "stats", str(files["csv"]), "-f", "json")
+    assert json.loads(csv.stdout)["samples"] == 100
+
+
+def test_errors_exit_2(files: dict[str, Path], tmp_path: Path) -> None:
+    bad = tmp_path / "bad.h5"
+    bad.write_text("not hdf5")
+    result = run_fof("demo", "stats", str(bad))
+    assert result.returncode == 2 and "not a readable HDF5" in result.stderr
+    result = run_fof(
+        "demo", "plot", str(files["kroco"]), "--index", "7", "--out", str(tmp_path / "x.png")
+    )
+    assert result.returncode == 2 and "out of range" in result.stderr
+    result = run_fof("demo", "stats", str(files["kroco"]), "--wrench-sign", "3")
+    assert result.returncode == 2

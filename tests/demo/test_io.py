@@ -1,0 +1,295 @@
+"""Demonstration files: KROCO, sequence and CSV round trips and malformed files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from fof_framework.demo import Demonstration, DemonstrationError
+from fof_framework.demo.io import (
+    KROCO_LABELS,
+    SEQUENCE_LABELS,
+    detect_format,
+    load_demonstrations,
+    read_csv,
+    read_kroco,
+    read_sequence,
+    write_csv,
+    write_kroco,
+    write_sequence,
+)
+from fof_framework.execution.recording import write_sequence_file
+
+from .helpers import samples
+
+
+@st.composite
+def demonstrations(draw) -> np.ndarray:
+    n = draw(st.integers(2, 40))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    data = np.empty((n, 15))
+    data[:, 0:3] = rng.uniform(-1, 1, (n, 3))
+    q = rng.normal(size=(n, 4))
+    data[:, 3:7] = q / np.linalg.norm(q, axis=1, keepdims=True)
+    data[:, 7:13] = rng.normal(scale=10, size=(n, 6))
+    data[:, 13] = rng.uniform(0, 1, n)
+    data[:, 14] = rng.choice([-1.0, 0.0, 1.0], n)
+    return data
+
+
+def _same(a: Demonstration, b: Demonstration) -> None:
+    assert len(a) == len(b)
+    np.testing.assert_allclose(a.data, b.data, rtol=1e-12, atol=1e-12)
+
+
+SETTINGS = settings(
+    max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+
+
+@SETTINGS
+@given(
+    data=demonstrations(),
+    cls=st.integers(0, 7),
+    gripper=st.sampled_from(["kroco", "fof"]),
+    sign=st.sampled_from([1, -1]),
+)
+def test_kroco_round_trip(tmp_path: Path, data, cls, gripper, sign) -> None:
+    demo = Demonstration(
+        data, label=KROCO_LABELS[cls], tool="bar", environment="box", attributes={"hash": "abc"}
+    )
+    path = tmp_path / "k.h5"
+    write_kroco(path, [demo, demo], gripper=gripper, wrench_sign=sign)
+    back = read_kroco(path, gripper=gripper, wrench_sign=sign)
+    assert len(back) == 2
+    _same(back[1], demo)
+    assert back[0].label == KROCO_LABELS[cls]
+    assert back[0].tool == "bar" and back[0].environment == "box"
+    assert back[0].attributes["hash"] == "abc"
+    assert back[0].name.endswith(":/data/0")
+
+
+@SETTINGS
+@given(data=demonstrations(), seed=st.integers(0, 1000))
+def test_sequence_round_trip(tmp_path: Path, data, seed) -> None:
+    rng = np.random.default_rng(seed)
+    labels = [SEQUENCE_LABELS[i] for i in rng.integers(0, len(SEQUENCE_LABELS), len(data))]
+    demo = Demonstration(data, labels=labels, attributes={"task": "demo_task"})
+    path = tmp_path / "s.h5"
+    write_sequence(path, [demo])
+    (back,) = read_sequence(path, vocabulary=SEQUENCE_LABELS)
+    _same(back, demo)
+    assert back.labels == tuple(labels)
+    assert back.attributes["task"] == "demo_task"
+
+
+@SETTINGS
+@given(data=demonstrations(), labelled=st.booleans(), times=st.booleans())
+def test_csv_round_trip(tmp_path: Path, data, labelled, times) -> None:
+    labels = ["press"] * len(data) if labelled else None
+    demo = Demonstration(data, labels=labels)
+    path = tmp_path / "d.csv"
+    write_csv(path, demo, times=times)
+    back = read_csv(path)
+    _same(back, demo)
+    assert back.labels == demo.labels
+
+
+def test_kroco_raw_layout_and_gripper_conventions(tmp_path: Path) -> None:
+    """A KROCO file as published: gripper 0 open … 1 closed; reading it either way."""
+    data = samples(30)  # fof convention: g from 1 (open) to 0 (closed)
+    raw = data.copy()
+    raw[:, 13] = 1.0 - raw[:, 13]
+    path = tmp_path / "kroco.h5"
+    with h5py.File(path, "w") as f:
+        f.create_dataset(
+            "labels", data=np.array(KROCO_LABELS, dtype=object), dtype=h5py.string_dtype()
+        )
+        ds = f.create_dataset("data/0", data=raw)
+        ds.attrs.update(
+            {
+                "label": 3,
+                "label_string": "contour",
+                "tool": "cone",
+                "environment": "wood form",
+                "hash": "f00",
+            }
+        )
+    (demo,) = read_kroco(path)  # default: KROCO gripper convention
+    np.testing.assert_allclose(demo.gripper, data[:, 13])
+    assert demo.label == "contour" and demo.tool == "cone"
+    (as_fof,) = read_kroco(path, gripper="fof")
+    np.testing.assert_allclose(as_fof.gripper, raw[:, 13])
+    (flipped,) = read_kroco(path, wrench_sign=-1)
+    np.testing.assert_allclose(flipped.force, -data[:, 7:10])
+    np.testing.assert_allclose(flipped.torque, -data[:, 10:13])
+    # written with the fof convention, read back with the kroco one: gripper mirrored
+    other = tmp_path / "fof.h5"
+    write_kroco(other, [demo], gripper="fof")
+    (mirrored,) = read_kroco(other, gripper="kroco")
+    np.testing.assert_allclose(mirrored.gripper, 1.0 - demo.gripper)
+    (right,) = read_kroco(other, gripper="fof")
+    np.testing.assert_allclose(right.gripper, demo.gripper)
+    with pytest.raises(ValueError, match="gripper convention"):
+        read_kroco(path, gripper="open")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="wrench_sign"):
+        read_kroco(path, wrench_sign=0)
+
+
+def test_reads_fof_run_recording(tmp_path: Path) -> None:
+    data = samples(40)
+    labels = ["pick"] * 20 + ["press_and_slide"] * 20
+    path = tmp_path / "rec.h5"
+    write_sequence_file(path, list(data), labels, "vw:task")
+    assert detect_format(path) == "sequence"
+    (demo,) = load_demonstrations(path)
+    np.testing.assert_allclose(demo.data, data)
+    assert demo.attributes["task"] == "vw:task"
+    assert [s.label for s in demo.segments] == ["pick", "press_and_slide"]
+    with pytest.raises(DemonstrationError, match=r"press_and_slide.*not in the vocabulary"):
+        read_sequence(path, vocabulary=SEQUENCE_LABELS)
+    assert read_sequence(path, vocabulary=None)[0].labels == tuple(labels)
+
+
+def test_writers_reject_bad_labels(tmp_path: Path) -> None:
+    with pytest.raises(DemonstrationError, match="not a KROCO class"):
+        write_kroco(tmp_path / "k.h5", [Demonstration(samples(5), label="dance")])
+    with pytest.raises(DemonstrationError, match="label for every sample"):
+        write_sequence(tmp_path / "s.h5", [Demonstration(samples(5))])
+    with pytest.raises(DemonstrationError, match="not in the vocabulary"):
+        write_sequence(tmp_path / "s.h5", [Demonstration(samples(5), label="dance")])
+    assert not list(tmp_path.iterdir())
+
+
+def test_atomic_write_leaves_old_file(tmp_path: Path, monkeypatch) -> None:
+    path = tmp_path / "s.h5"
+    write_sequence(path, [Demonstration(samples(5), label="move")])
+    before = path.read_bytes()
+
+    def boom(*args, **kwargs):
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(h5py.Group, "create_dataset", boom)
+    with pytest.raises(RuntimeError):
+        write_sequence(path, [Demonstration(samples(7), label="move")])
+    assert path.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["s.h5"]
+
+
+def test_resampled_on_write(tmp_path: Path) -> None:
+    demo = Demonstration(samples(100, rate=100.0), sample_rate=100.0, label="press")
+    write_kroco(tmp_path / "k.h5", [demo])
+    assert len(read_kroco(tmp_path / "k.h5")[0]) == 50
+
+
+def _h5(path: Path, build) -> Path:
+    with h5py.File(path, "w") as f:
+        build(f)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("build", "reader", "match"),
+    [
+        (lambda f: f.create_group("other"), read_kroco, "missing group /data"),
+        (
+            lambda f: f.create_dataset("data/0", data=np.zeros((4, 14))),
+            read_kroco,
+            r"/data/0: dataset has shape \(4, 14\)",
+        ),
+        (lambda f: f.create_group("data/0"), read_kroco, "missing dataset /data/0/data"),
+        (
+            lambda f: f.create_dataset("data/0", data=samples(4)).attrs.update({"label": 9}),
+            read_kroco,
+            "class id 9",
+        ),
+        (lambda f: f.create_group("data"), read_sequence, "missing group /demos"),
+        (lambda f: f.create_group("demos/0"), read_sequence, "missing dataset /demos/0/data"),
+        (lambda f: f.create_dataset("demos/0", data=samples(4)), read_sequence, "expected a group"),
+        (
+            lambda f: f.create_dataset("demos/0/data", data=np.zeros(15)),
+            read_sequence,
+            r"/demos/0/data: dataset has shape \(15,\)",
+        ),
+        (
+            lambda f: (
+                f.create_dataset("demos/0/data", data=samples(4)),
+                f.create_dataset("demos/0/labels", data=["move"] * 3),
+            ),
+            read_sequence,
+            "/demos/0/labels: 3 labels for 4 samples",
+        ),
+    ],
+)
+def test_malformed_hdf5(tmp_path: Path, build, reader, match) -> None:
+    path = _h5(tmp_path / "bad.h5", build)
+    with pytest.raises(DemonstrationError, match=match) as info:
+        reader(path)
+    assert str(path) in str(info.value)
+
+
+def test_invalid_samples_in_file_name_the_path(tmp_path: Path) -> None:
+    bad = samples(4)
+    bad[2, 14] = 3.0
+    path = _h5(tmp_path / "bad.h5", lambda f: f.create_dataset("data/5", data=bad))
+    with pytest.raises(DemonstrationError, match=r"bad.h5:/data/5.*grasp status"):
+        read_kroco(path)
+
+
+def test_not_hdf5_and_missing(tmp_path: Path) -> None:
+    (tmp_path / "x.h5").write_text("hello")
+    with pytest.raises(DemonstrationError, match="not a readable HDF5"):
+        load_demonstrations(tmp_path / "x.h5")
+    with pytest.raises(DemonstrationError, match="no such file"):
+        load_demonstrations(tmp_path / "missing.h5")
+    with pytest.raises(DemonstrationError, match="no such file"):
+        read_csv(tmp_path / "missing.csv")
+    _h5(tmp_path / "e.h5", lambda f: f.create_group("nothing"))
+    with pytest.raises(DemonstrationError, match="neither a sequence file"):
+        detect_format(tmp_path / "e.h5")
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("", "empty file"),
+        ("p_x,p_y\n1,2\n", "lacks column"),
+        ("p_x,p_y,p_z,q_x,q_y,q_z,q_w,f_x,f_y,f_z,tau_x,tau_y,tau_z,g,h,zzz\n", "zzz"),
+        (
+            "p_x,p_y,p_z,q_x,q_y,q_z,q_w,f_x,f_y,f_z,tau_x,tau_y,tau_z,g,h\n"
+            "0,0,0,0,0,0,1,0,0,0,0,0,0,1,-1\n0,0,0,0,0,0,1,0,0,0,0,0,0,1\n",
+            "line 3 has 14",
+        ),
+        (
+            "p_x,p_y,p_z,q_x,q_y,q_z,q_w,f_x,f_y,f_z,tau_x,tau_y,tau_z,g,h\n"
+            "0,0,0,0,0,0,1,0,0,0,0,0,0,1,-1\n0,0,0,0,0,0,1,x,0,0,0,0,0,1,-1\n",
+            "line 3 column f_x",
+        ),
+        (
+            "t,p_x,p_y,p_z,q_x,q_y,q_z,q_w,f_x,f_y,f_z,tau_x,tau_y,tau_z,g,h\n"
+            "0.1,0,0,0,0,0,0,1,0,0,0,0,0,0,1,-1\n0.0,0,0,0,0,0,0,1,0,0,0,0,0,0,1,-1\n",
+            "not strictly increasing",
+        ),
+    ],
+)
+def test_malformed_csv(tmp_path: Path, text: str, match: str) -> None:
+    path = tmp_path / "bad.csv"
+    path.write_text(text)
+    with pytest.raises(DemonstrationError, match=match) as info:
+        read_csv(path)
+    assert "bad.csv" in str(info.value)
+
+
+def test_csv_with_other_rate_timestamps(tmp_path: Path) -> None:
+    demo = Demonstration(samples(200, rate=100.0), sample_rate=100.0, label="press")
+    path = tmp_path / "d.csv"
+    write_csv(path, demo)
+    back = read_csv(path)
+    assert len(back) == 100 and back.sample_rate == 50.0
+    assert back.labels == ("press",) * 100
