@@ -148,12 +148,18 @@ def test_skill_library_is_in_the_kb(kb: KnowledgeBase) -> None:
     library = {s["name"]: s for s in kb.skill_library()}
     assert {"move", "pick", "place", "touch", "insert", "haptic_exploration"} <= set(library)
     pick = library["pick"]["parameters"]
-    assert pick["object"]["type"] == FOF.Design and pick["object"]["required"]
+    assert pick["object"]["type"] == FOF.Design and not pick["object"]["required"]
+    assert library["place"]["parameters"]["storage"]["required"]
     assert pick["velocity_scale"]["default"] == 0.5
     rows = kb.query(
         "SELECT ?name WHERE { fof:PickSkill fof:declaresParameter ?p . ?p fof:parameterName ?name }"
     )
-    assert {str(n) for n in rows.column("name")} == {"object", "storage", "velocity_scale"}
+    assert {str(n) for n in rows.column("name")} == {
+        "object",
+        "artifact",
+        "storage",
+        "velocity_scale",
+    }
 
 
 def test_backend_registry() -> None:

@@ -146,6 +146,7 @@ class CollisionScene:
         self.support = support
         self._kb: Any = None
         self._objects: dict[str, _Object] = {}
+        self._parts: set[str] = set()  # mechanism handles "<qname>/handle" (from_kb)
         for name, geometry, pose in objects:
             self.add_object(name, geometry, pose, rebuild=False)
         self._allowed: set[frozenset[str]] = {frozenset(p) for p in allowed}
@@ -197,6 +198,11 @@ class CollisionScene:
                 held.append((name, geometry, to_tcp @ in_flange))
                 continue
             scene.add_object(name, geometry, kb.world_pose(a), rebuild=False)
+            if kb.is_instance(a, "fof:RevoluteMechanism"):  # the handle at its current angle
+                info = kb.mechanism(a)
+                handle = coal_geometry(_kb_mesh_path(kb, kb.design(info.handle_design).geometry))
+                scene.add_object(f"{name}/handle", handle, handle_pose(kb, a), rebuild=False)
+                scene._parts.add(f"{name}/handle")
         scene._rebuild()
         for name, geometry, pose in held[:1]:
             scene.attach(name, geometry, pose)
@@ -260,12 +266,18 @@ class CollisionScene:
         if name not in self._objects:
             raise KeyError(f"no world object {name!r}; have {sorted(self._objects)}")
         del self._objects[name]
+        self._parts.discard(name)
         self._rebuild()
 
     @property
     def object_names(self) -> list[str]:
-        """Names of the world objects, sorted."""
-        return sorted(self._objects)
+        """Names of the world objects, sorted (mechanism handles: :attr:`part_names`)."""
+        return sorted(n for n in self._objects if n not in self._parts)
+
+    @property
+    def part_names(self) -> list[str]:
+        """Names of the mechanism handles ``"<qname>/handle"`` (also checked), sorted."""
+        return sorted(n for n in self._objects if n in self._parts)
 
     @property
     def link_names(self) -> list[str]:
@@ -539,6 +551,19 @@ def _broadphase(model: pin.Model, gm: pin.GeometryModel, gd: pin.GeometryData) -
     return pin.BroadPhaseManager_NaiveCollisionManager(model, gm, gd)
 
 
+def handle_pose(kb: Any, mechanism: Any, angle: float | None = None) -> Pose:
+    """World pose of a revolute mechanism's handle frame.
+
+    base ∘ (offset along the axis) ∘ (rotation by ``angle`` about the axis); ``angle`` is
+    the KB's ``fof:jointPosition`` when omitted.
+    """
+    info = kb.mechanism(mechanism)
+    axis = np.asarray(info.axis, dtype=float)
+    theta = info.position if angle is None else float(angle)
+    quaternion = np.array([*(np.sin(theta / 2) * axis), np.cos(theta / 2)])
+    return kb.world_pose(mechanism) @ Pose(axis * info.handle_offset, quaternion)
+
+
 def _below(kb: Any, entity: Any, ancestor: Any) -> bool:
     """True if ``ancestor`` is in the spatial-parent chain of ``entity``."""
     node = entity
@@ -555,4 +580,11 @@ def _below(kb: Any, entity: Any, ancestor: Any) -> bool:
     return False
 
 
-__all__ = ["GRIPPER_LINKS", "CollisionScene", "coal_geometry", "convex_hull", "mesh_hull"]
+__all__ = [
+    "GRIPPER_LINKS",
+    "CollisionScene",
+    "coal_geometry",
+    "convex_hull",
+    "handle_pose",
+    "mesh_hull",
+]

@@ -112,6 +112,7 @@ class PybulletRobot(RobotInterface):
         self._finger_force = 20.0
         self._finger_speed = 0.1
         self._constraint: int | None = None
+        self._held_link: int | None = None
         self._held: int | None = None
         self._held_mass = 0.0
         self._wrench = np.zeros(6)
@@ -371,22 +372,28 @@ class PybulletRobot(RobotInterface):
         return np.array([s[0] for s in states])
 
     def _grasp_candidate(self) -> int | None:
-        """A body (not the robot) that both fingers press on from the inside, or ``None``.
+        """A body (not the robot) that both fingers press on from the inside, or ``None``."""
+        target = self._grasp_target()
+        return None if target is None else target[0]
+
+    def _grasp_target(self) -> tuple[int, int] | None:
+        """(body, link) that both fingers press on from the inside, or ``None``.
 
         Only contacts whose normal is within 60° of the closing axis (flange y) count,
-        so fingertips resting on a surface are not mistaken for a grasp.
+        so fingertips resting on a surface are not mistaken for a grasp. The link is −1
+        for a body's base, else e.g. the handle link of a revolute mechanism.
         """
         c = self.client
         _, orn = self._flange()
         axis = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 1]
         touched = []
         for f in self.fingers:
-            bodies = {
-                cp[2]
+            links = {
+                (cp[2], cp[4])
                 for cp in pb.getContactPoints(bodyA=self.body, linkIndexA=f, physicsClientId=c)
                 if cp[2] != self.body and abs(float(np.dot(cp[7], axis))) > 0.5
             }
-            touched.append(bodies)
+            touched.append(links)
         common = touched[0] & touched[1]
         return min(common) if common else None
 
@@ -409,22 +416,32 @@ class PybulletRobot(RobotInterface):
             return
         if self._finger_target > min(s[0] for s in states) - 1e-4:
             return  # not blocked while closing
-        body = self._grasp_candidate()
-        if body is None or self.world.is_static(body):
+        target = self._grasp_target()
+        if target is None:
             return
-        self._attach(body)
+        body, link = target
+        if link < 0 and self.world.is_static(body):
+            return
+        if link >= 0 and self.world.link_mass(body, link) <= 0.0:
+            return  # a static link: fixing the hand to it would freeze the arm
+        self._attach(body, link)
 
-    def _attach(self, body: int) -> None:
+    def _attach(self, body: int, link: int = -1) -> None:
+        """Fix ``body`` (its base, or its movable ``link``, e.g. a mechanism's handle)."""
         c = self.client
         ls = pb.getLinkState(self.body, self.hand, computeForwardKinematics=1, physicsClientId=c)
         inv_pos, inv_orn = pb.invertTransform(ls[0], ls[1])
-        pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+        if link < 0:
+            pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+        else:  # the link's inertial frame (the child frame of a constraint on a link)
+            link_state = pb.getLinkState(body, link, computeForwardKinematics=1, physicsClientId=c)
+            pos, orn = link_state[0], link_state[1]
         rel_pos, rel_orn = pb.multiplyTransforms(inv_pos, inv_orn, pos, orn)
         self._constraint = pb.createConstraint(
             self.body,
             self.hand,
             body,
-            -1,
+            link,
             pb.JOINT_FIXED,
             [0.0, 0.0, 0.0],
             rel_pos,
@@ -435,11 +452,27 @@ class PybulletRobot(RobotInterface):
         )
         pb.changeConstraint(self._constraint, maxForce=500.0, physicsClientId=c)
         self._held = body
-        self._held_mass = self.world.mass_of(body)
+        # a mechanism carries its own handle: no payload gravity compensation for a link
+        self._held_mass = self.world.mass_of(body) if link < 0 else 0.0
+        if link >= 0:
+            # The constraint now carries the link; the squeezing fingers' contacts on a
+            # jointed link would add spurious torque about its joint (measured: a 90° turn
+            # of a frictionless knob overshot by 40°), so they are off until release.
+            self._held_link = link
+            self._set_finger_collision(body, link, False)
+
+    def _set_finger_collision(self, body: int, link: int, enabled: bool) -> None:
+        for finger in self.fingers:
+            pb.setCollisionFilterPair(
+                self.body, body, finger, link, int(enabled), physicsClientId=self.client
+            )
 
     def _release(self) -> None:
         if self._constraint is not None:
             pb.removeConstraint(self._constraint, physicsClientId=self.client)
+        if self._held is not None and self._held_link is not None:
+            self._set_finger_collision(self._held, self._held_link, True)
+        self._held_link = None
         self._constraint = None
         self._held = None
         self._held_mass = 0.0

@@ -198,11 +198,9 @@ class SimWorld:
 
     # ------------------------------------------------------------------ building
 
-    def _create_body(self, artifact: URIRef) -> int:
+    def _shapes(self, design: Any) -> tuple[int, int]:
+        """(collision shape, visual shape) of a design's geometry."""
         c = self.client
-        design_iri = self.kb.design_of(artifact)
-        assert design_iri is not None
-        design = self.kb.design(design_iri)
         geom = design.geometry
         rgba = list(design.rgba) if design.rgba is not None else [0.7, 0.7, 0.7, 1.0]
         if geom.kind == "box":
@@ -242,6 +240,17 @@ class SimWorld:
             )
         else:  # pragma: no cover - KnowledgeBase.design only returns the three kinds
             raise ValueError(f"unsupported geometry kind {geom.kind!r}")
+        return col, vis
+
+    def _create_body(self, artifact: URIRef) -> int:
+        c = self.client
+        design_iri = self.kb.design_of(artifact)
+        assert design_iri is not None
+        design = self.kb.design(design_iri)
+        geom = design.geometry
+        if self.kb.is_instance(artifact, FOF.RevoluteMechanism):
+            return self._create_mechanism(artifact, design)
+        col, vis = self._shapes(design)
         if col < 0:
             raise RuntimeError(f"pybullet could not create the shape of {self.kb.qname(artifact)}")
         pose = self.kb.world_pose(artifact)
@@ -263,6 +272,79 @@ class SimWorld:
         self._register(artifact, body)
         self._mass[body] = design.mass
         return body
+
+    def _create_mechanism(self, artifact: URIRef, design: Any) -> int:
+        """A fof:RevoluteMechanism as one multibody: static base + revolute handle link.
+
+        The base is the artifact's design (mass 0); link 0 is the handle design's geometry
+        and mass, jointed about the unit axis at ``handle_offset`` along it, starting at
+        ``jointPosition`` within the joint limits. Joint friction is emulated by a
+        velocity motor with target velocity 0 and maximum force ``jointFriction`` (Nm).
+        """
+        c = self.client
+        info = self.kb.mechanism(artifact)
+        handle = self.kb.design(info.handle_design)
+        base_col, base_vis = self._shapes(design)
+        handle_col, handle_vis = self._shapes(handle)
+        if base_col < 0 or handle_col < 0:
+            raise RuntimeError(f"pybullet could not create the shape of {self.kb.qname(artifact)}")
+        axis = [float(a) for a in info.axis]
+        pose = self.kb.world_pose(artifact)
+        body = pb.createMultiBody(
+            baseMass=0.0,
+            baseCollisionShapeIndex=base_col,
+            baseVisualShapeIndex=base_vis,
+            basePosition=pose.position.tolist(),
+            baseOrientation=pose.quaternion.tolist(),
+            linkMasses=[max(float(handle.mass), 1e-3)],
+            linkCollisionShapeIndices=[handle_col],
+            linkVisualShapeIndices=[handle_vis],
+            linkPositions=[[a * info.handle_offset for a in axis]],
+            linkOrientations=[[0.0, 0.0, 0.0, 1.0]],
+            linkInertialFramePositions=[[0.0, 0.0, 0.0]],
+            linkInertialFrameOrientations=[[0.0, 0.0, 0.0, 1.0]],
+            linkParentIndices=[0],
+            linkJointTypes=[pb.JOINT_REVOLUTE],
+            linkJointAxis=[axis],
+            physicsClientId=c,
+        )
+        for link, d in ((-1, design), (0, handle)):
+            kwargs: dict[str, Any] = {"spinningFriction": 0.0, "rollingFriction": 0.0}
+            if d.friction is not None:
+                kwargs["lateralFriction"] = d.friction
+            pb.changeDynamics(body, link, physicsClientId=c, **kwargs)
+        pb.changeDynamics(
+            body,
+            0,
+            jointLowerLimit=info.lower,
+            jointUpperLimit=info.upper,
+            linearDamping=0.0,
+            angularDamping=0.0,
+            physicsClientId=c,
+        )
+        pb.resetJointState(body, 0, info.position, 0.0, physicsClientId=c)
+        pb.setJointMotorControl2(
+            body,
+            0,
+            pb.VELOCITY_CONTROL,
+            targetVelocity=0.0,
+            force=max(0.0, info.friction),
+            physicsClientId=c,
+        )
+        self._register(artifact, body)
+        self._mass[body] = 0.0
+        return body
+
+    def joint_angle(self, iri: str | URIRef) -> float:
+        """Current angle of a revolute mechanism's handle in the simulation, rad."""
+        body = self.body_of(iri)
+        if pb.getNumJoints(body, physicsClientId=self.client) < 1:
+            raise KeyError(f"{self.kb.qname(self.kb.iri(iri))} is not a mechanism")
+        return float(pb.getJointState(body, 0, physicsClientId=self.client)[0])
+
+    def link_mass(self, body: int, link: int) -> float:
+        """Mass of a link of a body (link −1 = base), kg."""
+        return float(pb.getDynamicsInfo(body, link, physicsClientId=self.client)[0])
 
     def mesh_path(self, mesh_file: str) -> str:
         """Resolve a ``fof:meshFile``: absolute as is; relative against the KB's sources.
