@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fof_framework.geometry import Pose
+from fof_framework.geometry import Pose, slerp
 from fof_framework.primitive import Primitive, Status
 
 SETTLE_TIME = 1.5
@@ -24,19 +24,6 @@ TOLERANCE = 0.004
 
 RAMP_TIME = 0.15
 """Seconds of acceleration and deceleration of the set point (smooth start and stop)."""
-
-
-def slerp(qa: np.ndarray, qb: np.ndarray, s: float) -> np.ndarray:
-    """Spherical interpolation between unit quaternions (x, y, z, w)."""
-    if float(qa @ qb) < 0.0:
-        qb = -qb
-    dot = float(np.clip(qa @ qb, -1.0, 1.0))
-    if dot > 0.9995:
-        q = qa + s * (qb - qa)
-        return q / np.linalg.norm(q)
-    theta = np.arccos(dot)
-    q = (np.sin((1 - s) * theta) * qa + np.sin(s * theta) * qb) / np.sin(theta)
-    return q / np.linalg.norm(q)
 
 
 class CartesianMove(Primitive):
@@ -173,4 +160,4 @@ class CartesianMove(Primitive):
             self.robot.command_impedance(self.robot.state().tcp_pose)
 
 
-__all__ = ["CartesianMove", "slerp"]
+__all__ = ["CartesianMove"]

@@ -8,7 +8,7 @@ import numpy as np
 
 from fof_framework.execution.follow import JointFollower
 from fof_framework.execution.trajectory import JointTrajectory
-from fof_framework.geometry import Pose
+from fof_framework.geometry import Pose, slerp
 from fof_framework.primitive import Primitive, Status
 
 
@@ -23,19 +23,9 @@ def interpolate(a: Pose, b: Pose, step: float) -> list[Pose]:
     poses = []
     for i in range(1, n + 1):
         s = i / n
-        q = _slerp(qa, qb, s)
+        q = slerp(qa, qb, s)
         poses.append(Pose(a.position + s * (b.position - a.position), q))
     return poses
-
-
-def _slerp(qa: np.ndarray, qb: np.ndarray, s: float) -> np.ndarray:
-    dot = float(np.clip(qa @ qb, -1.0, 1.0))
-    if dot > 0.9995:
-        q = qa + s * (qb - qa)
-        return q / np.linalg.norm(q)
-    theta = np.arccos(dot)
-    q = (np.sin((1 - s) * theta) * qa + np.sin(s * theta) * qb) / np.sin(theta)
-    return q / np.linalg.norm(q)
 
 
 class CartesianPath(Primitive):

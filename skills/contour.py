@@ -25,13 +25,10 @@ effect. Output: ``max_force`` (largest ‖f‖ while following, N).
 
 import numpy as np
 
-from fof_framework.geometry import Pose, quaternion_multiply
+from fof_framework.geometry import TOOL_DOWN, Pose, quaternion_multiply
 from fof_framework.kb import SkillError
 from fof_framework.primitive import PrimitiveCall
 from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
-
-TOOL_DOWN = np.array([1.0, 0.0, 0.0, 0.0])
-"""TCP orientation with its z axis pointing down (180° about world x)."""
 
 FINGER_FRONT = 0.019
 """Distance from the TCP to the front of the closed fingers at a side face, m (as push)."""

@@ -6,12 +6,9 @@ Expansion: one ``planned_motion`` to the target frame's position raised by
 
 import numpy as np
 
-from fof_framework.geometry import Pose
+from fof_framework.geometry import TOOL_DOWN, Pose
 from fof_framework.primitive import PrimitiveCall
 from fof_framework.skill import VELOCITY_SCALE, ParameterSpec, Skill, SkillDeclaration
-
-TOOL_DOWN = np.array([1.0, 0.0, 0.0, 0.0])
-"""TCP orientation with its z axis pointing down (180° about world x)."""
 
 
 class Move(Skill):

@@ -24,13 +24,10 @@ contact at the end probe, m; the probe fails when the tool lost the surface at E
 
 import numpy as np
 
-from fof_framework.geometry import Pose
+from fof_framework.geometry import TOOL_DOWN, Pose
 from fof_framework.kb import SkillError
 from fof_framework.primitive import PrimitiveCall
 from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
-
-TOOL_DOWN = np.array([1.0, 0.0, 0.0, 0.0])
-"""TCP orientation with its z axis pointing down (180° about world x)."""
 
 CLEARANCE = 0.05
 """Height above the slide of the approach and the retreat, m."""
@@ -62,15 +59,8 @@ SEARCH_SPEED = 0.02
 
 
 def half_height(kb, design) -> float:
-    """Half the vertical extent of an upright artifact of ``design`` (0 without geometry)."""
-    if design is None:
-        return 0.0
-    geometry = kb.design(design).geometry
-    if geometry.kind == "box":
-        return 0.5 * float(geometry.size[2])
-    if geometry.kind == "cylinder":
-        return 0.5 * float(geometry.height)
-    return 0.0
+    """Half the vertical extent of an upright artifact of ``design`` (0 without a design)."""
+    return 0.0 if design is None else kb.design(design).geometry.half_height()
 
 
 def tool_reach(kb) -> float:

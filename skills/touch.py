@@ -25,13 +25,10 @@ Outputs: ``touched_artifact``, ``contact_point`` ("x y z" of the TCP at contact,
 
 import numpy as np
 
-from fof_framework.geometry import Pose
+from fof_framework.geometry import TOOL_DOWN, Pose
 from fof_framework.kb import SkillError
 from fof_framework.primitive import PrimitiveCall
 from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
-
-TOOL_DOWN = np.array([1.0, 0.0, 0.0, 0.0])
-"""TCP orientation with its z axis pointing down (180° about world x)."""
 
 APPROACH_CLEARANCE = 0.06
 """Height above the start of the line the planned motion goes to, m."""

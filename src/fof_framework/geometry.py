@@ -137,6 +137,27 @@ def rotate_vector(q: NDArray, v: NDArray) -> NDArray:
     return v + w * t + np.cross(u, t)
 
 
+TOOL_DOWN = np.array([1.0, 0.0, 0.0, 0.0])
+"""Quaternion (x, y, z, w) of a TCP whose z axis points down: 180° about world x."""
+TOOL_DOWN.setflags(write=False)
+
+
+def slerp(qa: NDArray, qb: NDArray, s: float) -> NDArray:
+    """Spherical linear interpolation between unit quaternions (x, y, z, w), ``s`` in [0, 1].
+
+    Takes the shorter arc (q and −q are the same rotation).
+    """
+    if float(qa @ qb) < 0.0:
+        qb = -qb
+    dot = float(np.clip(qa @ qb, -1.0, 1.0))
+    if dot > 0.9995:  # nearly parallel: normalised lerp avoids dividing by sin(θ) ≈ 0
+        q = qa + s * (qb - qa)
+        return q / np.linalg.norm(q)
+    theta = math.acos(dot)
+    q = (math.sin((1 - s) * theta) * qa + math.sin(s * theta) * qb) / math.sin(theta)
+    return q / np.linalg.norm(q)
+
+
 def _readonly(arr: NDArray) -> NDArray:
     arr.setflags(write=False)
     return arr

@@ -124,6 +124,14 @@ class Geometry:
     mesh_file: str | None = None
     mesh_scale: float = 1.0
 
+    def half_height(self) -> float:
+        """Half the extent along the frame's z axis (0 for meshes: not known here)."""
+        if self.kind == "box" and self.size is not None:
+            return 0.5 * float(self.size[2])
+        if self.kind == "cylinder" and self.height is not None:
+            return 0.5 * float(self.height)
+        return 0.0
+
 
 @dataclass(frozen=True)
 class DesignInfo:
@@ -543,17 +551,7 @@ class KnowledgeBase:
             raise KBError(f"{self.qname(iri)} has no fof:hasGeometry")
 
         def number(node: Node, prop: URIRef, default: float | None = None) -> float:
-            value = self.backend.value(node, prop)
-            if value is None:
-                if default is None:
-                    raise KBError(f"{self.qname(iri)}: geometry lacks {self.qname(prop)}")
-                return default
-            try:
-                return float(value)  # type: ignore[arg-type]
-            except (TypeError, ValueError):
-                raise KBError(
-                    f"{self.qname(iri)}: {self.qname(prop)} = {value!r} is not a number"
-                ) from None
+            return self._number(node, prop, owner=iri, default=default)
 
         kinds = set(self.types(geometry_node))
         if FOF.Box in kinds:
@@ -671,17 +669,7 @@ class KnowledgeBase:
         iri = self._require(artifact, FOF.RevoluteMechanism)
 
         def number(prop: URIRef, default: float | None = None) -> float:
-            value = self.backend.value(iri, prop)
-            if value is None:
-                if default is None:
-                    raise KBError(f"{self.qname(iri)} lacks {self.qname(prop)}")
-                return default
-            try:
-                return float(value)  # type: ignore[arg-type]
-            except (TypeError, ValueError):
-                raise KBError(
-                    f"{self.qname(iri)}: {self.qname(prop)} = {value!r} is not a number"
-                ) from None
+            return self._number(iri, prop, owner=iri, default=default)
 
         handle = self.backend.value(iri, FOF.handleDesign)
         if not isinstance(handle, URIRef):
@@ -732,6 +720,22 @@ class KnowledgeBase:
                     frontier.append(sub_class)  # type: ignore[arg-type]
         found = {s for cls in classes for s, _, _ in self.backend.triples((None, RDF.type, cls))}
         return sorted((a for a in found if isinstance(a, URIRef)), key=str)
+
+    def _number(
+        self, node: Node, prop: URIRef, *, owner: Node, default: float | None = None
+    ) -> float:
+        """A numeric property; a missing one is ``default`` or an error naming ``owner``."""
+        value = self.backend.value(node, prop)
+        if value is None:
+            if default is None:
+                raise KBError(f"{self.qname(owner)} lacks {self.qname(prop)}")
+            return default
+        try:
+            return float(value)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            raise KBError(
+                f"{self.qname(owner)}: {self.qname(prop)} = {value!r} is not a number"
+            ) from None
 
     def _require(self, entity: str | URIRef, cls: URIRef) -> URIRef:
         iri = self.iri(entity)
