@@ -123,3 +123,17 @@ def test_nested_transactions(kb: KnowledgeBase) -> None:
         first = kb.begin()
         kb.begin()
         kb.commit(first)
+
+
+def test_every_stored_artifact_sits_at_its_placement(kb: KnowledgeBase) -> None:
+    # The example world is consistent: each artifact on a place has that place's
+    # placement transform for its design.
+    for artifact in kb.artifacts():
+        occupation = kb.query(
+            "SELECT ?place WHERE { ?a fof:causes ?o . ?o fof:ofPlace ?place }", a=artifact
+        ).column("place")
+        if not occupation:
+            continue
+        (place,) = occupation
+        expected = kb.placement(kb.design_of(artifact), place)
+        assert kb.local_pose(artifact)[1].is_close(expected, atol=1e-9), kb.qname(artifact)
