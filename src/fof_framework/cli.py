@@ -22,7 +22,7 @@ from rich.tree import Tree
 
 from . import __version__
 from .geometry import Pose
-from .kb import FOF, KBError, KBParseError, KBQueryError, KnowledgeBase, atomic_write_text
+from .kb import KBError, KBParseError, KBQueryError, KnowledgeBase, atomic_write_text
 from .kb.taskfiles import check_task, is_yaml, load_task, rebase_workcell, save_task
 from .plugins import PluginError
 from .resources import example_workcell, shipped_dir
@@ -628,4 +628,4 @@ if __name__ == "__main__":
     main()
 
 
-__all__ = ["FOF", "app", "main"]
+__all__ = ["app", "main"]
