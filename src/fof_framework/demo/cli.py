@@ -231,3 +231,30 @@ def plot(
 
 
 __all__ = ["demo_app", "label_stats", "plot_demonstration"]
+
+
+@demo_app.command("synth")
+def synth(
+    skill: Annotated[str, typer.Option("--skill", help="touch, press, press_and_slide or push.")],
+    n: Annotated[int, typer.Option("--n", min=1, help="Number of demonstrations.")] = 10,
+    seed: Annotated[int, typer.Option("--seed", help="Random seed (same seed, same data).")] = 0,
+    out: Annotated[Path, typer.Option("--out", help="KROCO HDF5 file to write.")] = Path(
+        "demos.h5"
+    ),
+) -> None:
+    """Synthesise single-skill kinesthetic demonstrations with the teaching simulator.
+
+    A scripted, human-like teacher guides the simulated compliant robot through real
+    pybullet contacts; the robot records its state at 50 Hz (thesis Eq. 3.3).
+
+    Example:
+
+      fof demo synth --skill press --n 20 --seed 1 --out press.h5
+    """
+    from .teaching.cli_hooks import synth_command
+    from .teaching.skills import SKILLS
+
+    if skill not in SKILLS:
+        raise _fail(f"unknown teaching skill {skill!r}; available: {', '.join(sorted(SKILLS))}")
+    synth_command(skill, n, seed, out)
+    typer.echo(f"wrote {out} ({n} demonstrations of {skill})")
