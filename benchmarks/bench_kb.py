@@ -17,10 +17,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 from rich.console import Console
-from rich.table import Table
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from _report import print_table
 from fof_framework.kb import KnowledgeBase
 from fof_framework.resources import example_workcell
 from fof_framework.tasks import Ref, StepSpec, TaskSpec
@@ -106,26 +106,8 @@ def main(argv: list[str] | None = None) -> int:
         target = None if "1000 rows" in name else 5e-3
         rows.append((f"{name} @ {storages * 100}", *measure(fn, max(5, args.repeat // 10)), target))
 
-    table = Table(
-        "benchmark", "median", "best", "target", "ok", title="fof_framework KB benchmarks"
-    )
-    failed = 0
-    for name, median, best, target in rows:
-        ok = "" if target is None else ("yes" if median <= target else "NO")
-        failed += ok == "NO"
-        table.add_row(
-            name, _fmt(median), _fmt(best), "" if target is None else f"≤ {_fmt(target)}", ok
-        )
-    console.print(table)
+    failed = print_table(console, "fof_framework KB benchmarks", rows)
     return 1 if failed and args.check else 0
-
-
-def _fmt(seconds: float) -> str:
-    if seconds < 1e-3:
-        return f"{seconds * 1e6:.1f} µs"
-    if seconds < 1.0:
-        return f"{seconds * 1e3:.2f} ms"
-    return f"{seconds:.2f} s"
 
 
 if __name__ == "__main__":

@@ -13,17 +13,21 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import sys
 import time
+from pathlib import Path
 
 import coal
 import numpy as np
 from rich.console import Console
-from rich.table import Table
 
 from fof_framework.geometry import Pose
 from fof_framework.kb import KnowledgeBase
 from fof_framework.planning import Q_HOME, CollisionScene, MotionPlanner, RobotModel
 from fof_framework.resources import example_workcell
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _report import print_table
 
 DOWN = (1.0, 0.0, 0.0, 0.0)
 TARGET_IK = 2e-3
@@ -127,26 +131,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     console.print(f"median validity checks per query: {statistics.median(checks):.0f}")
 
-    table = Table(
-        "benchmark", "median", "best", "target", "ok", title="fof_framework planning benchmarks"
-    )
-    failed = 0
-    for name, median, best, target in rows:
-        ok = "" if target is None else ("yes" if median <= target else "NO")
-        failed += ok == "NO"
-        table.add_row(
-            name, _fmt(median), _fmt(best), "" if target is None else f"≤ {_fmt(target)}", ok
-        )
-    console.print(table)
+    failed = print_table(console, "fof_framework planning benchmarks", rows)
     return 1 if failed and args.check else 0
-
-
-def _fmt(seconds: float) -> str:
-    if seconds < 1e-3:
-        return f"{seconds * 1e6:.1f} µs"
-    if seconds < 1.0:
-        return f"{seconds * 1e3:.2f} ms"
-    return f"{seconds:.2f} s"
 
 
 if __name__ == "__main__":

@@ -17,6 +17,11 @@ No world-state effect. Output: ``max_force`` (largest measured ‖f‖ while pre
 
 import numpy as np
 
+from fof_framework.execution.contact import (
+    approach_and_touch_down,
+    half_height,
+    tool_reach,
+)
 from fof_framework.geometry import TOOL_DOWN, Pose
 from fof_framework.kb import SkillError
 from fof_framework.primitive import PrimitiveCall
@@ -24,9 +29,6 @@ from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclarati
 
 CLEARANCE = 0.05
 """Height above the pressing point of the approach and the retreat, m."""
-
-OVERSHOOT = 0.02
-"""How far below the pressing point the contact search may go, m."""
 
 RAMP_TIME = 0.2
 """Seconds of the force ramps up and down."""
@@ -37,30 +39,11 @@ RATE = 100.0
 PRESS_STIFFNESS = (1500.0, 1500.0, 100.0, 60.0, 60.0, 60.0)
 """Impedance while pressing: soft along world z so that the wrench overlay sets the force."""
 
-SEARCH_SPEED = 0.02
-"""Speed of the contact search, m/s (slow: the contact spike stays near the threshold)."""
-
-
-def half_height(kb, design) -> float:
-    """Half the vertical extent of an upright artifact of ``design`` (0 without a design)."""
-    return 0.0 if design is None else kb.design(design).geometry.half_height()
-
 
 def top_face(kb, target) -> float:
     """World z of the top face of ``target`` (its frame height when it has no design)."""
     frame = kb.world_pose(target)
     return float(frame.position[2]) + half_height(kb, kb.design_of(target))
-
-
-def tool_reach(kb) -> float:
-    """How far the held artifact reaches below the TCP (0 when nothing is held), m."""
-    gripper = kb.equipped_tool()
-    held = kb.held_artifact(gripper)
-    if held is None:
-        return 0.0
-    tcp = kb.world_pose(gripper) @ kb.tcp_transform(gripper)
-    bottom = float(kb.world_pose(held).position[2]) - half_height(kb, kb.design_of(held))
-    return max(0.0, float(tcp.position[2]) - bottom)
 
 
 def force_profile(force: float, hold_time: float) -> np.ndarray:
@@ -129,22 +112,7 @@ class Press(Skill):
         name = kb.qname(target)
         self.press_point = press
         return [
-            PrimitiveCall(
-                "planned_motion",
-                {"target": Pose(above, TOOL_DOWN), "target_name": f"above {name}"},
-                "approach",
-            ),
-            PrimitiveCall(
-                "cartesian_move",
-                {
-                    "target": Pose(press - np.array([0.0, 0.0, OVERSHOOT]), TOOL_DOWN),
-                    "target_name": name,
-                    "speed": SEARCH_SPEED,
-                    "stop_on_contact": True,
-                    "force_threshold": min(5.0, 0.5 * force),
-                },
-                "contact",
-            ),
+            *approach_and_touch_down(press, name, force, CLEARANCE),
             PrimitiveCall(
                 "motion_force_path",
                 {

@@ -24,6 +24,12 @@ contact at the end probe, m; the probe fails when the tool lost the surface at E
 
 import numpy as np
 
+from fof_framework.execution.contact import (
+    SEARCH_SPEED,
+    approach_and_touch_down,
+    half_height,
+    tool_reach,
+)
 from fof_framework.geometry import TOOL_DOWN, Pose
 from fof_framework.kb import SkillError
 from fof_framework.primitive import PrimitiveCall
@@ -31,9 +37,6 @@ from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclarati
 
 CLEARANCE = 0.05
 """Height above the slide of the approach and the retreat, m."""
-
-OVERSHOOT = 0.02
-"""How far below the surface the contact search may go, m."""
 
 PROBE_DEPTH = 0.01
 """How far below the surface the end probe may go, m."""
@@ -53,25 +56,6 @@ stiffer in rotation than the default (60 Nm/rad), which lets the fingers stick-s
 
 FINGERTIP_REACH = 0.01
 """How far the closed fingertips reach below the TCP, m (measured on the table)."""
-
-SEARCH_SPEED = 0.02
-"""Speed of the contact search, m/s."""
-
-
-def half_height(kb, design) -> float:
-    """Half the vertical extent of an upright artifact of ``design`` (0 without a design)."""
-    return 0.0 if design is None else kb.design(design).geometry.half_height()
-
-
-def tool_reach(kb) -> float:
-    """How far the held artifact reaches below the TCP (0 when nothing is held), m."""
-    gripper = kb.equipped_tool()
-    held = kb.held_artifact(gripper)
-    if held is None:
-        return 0.0
-    tcp = kb.world_pose(gripper) @ kb.tcp_transform(gripper)
-    bottom = float(kb.world_pose(held).position[2]) - half_height(kb, kb.design_of(held))
-    return max(0.0, float(tcp.position[2]) - bottom)
 
 
 def slide_profile(
@@ -170,22 +154,7 @@ class PressAndSlide(Skill):
             calls.append(PrimitiveCall("close_gripper", {"expect_object": False}, "close"))
         return [
             *calls,
-            PrimitiveCall(
-                "planned_motion",
-                {"target": Pose(start + up, TOOL_DOWN), "target_name": f"above {name}"},
-                "approach",
-            ),
-            PrimitiveCall(
-                "cartesian_move",
-                {
-                    "target": Pose(start - np.array([0.0, 0.0, OVERSHOOT]), TOOL_DOWN),
-                    "target_name": name,
-                    "speed": SEARCH_SPEED,
-                    "stop_on_contact": True,
-                    "force_threshold": min(5.0, 0.5 * force),
-                },
-                "contact",
-            ),
+            *approach_and_touch_down(start, name, force, CLEARANCE),
             PrimitiveCall(
                 "motion_force_path",
                 {
