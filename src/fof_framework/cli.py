@@ -48,9 +48,13 @@ app = typer.Typer(
 )
 task_app = typer.Typer(help="Show and convert task files (YAML ↔ TTL).", no_args_is_help=True)
 app.add_typer(task_app, name="task")
-from .demo.cli import demo_app  # noqa: E402
+from .demo.cli import dataset_app, demo_app  # noqa: E402
 
 app.add_typer(demo_app, name="demo")
+app.add_typer(dataset_app, name="dataset")
+from .recognition.cli import register as _register_recognition  # noqa: E402
+
+_register_recognition(app)
 
 out = Console(soft_wrap=True, highlight=False)
 err = Console(stderr=True, soft_wrap=True, highlight=False)

@@ -7,9 +7,15 @@ import pytest
 
 from fof_framework.demo.io import read_kroco, write_kroco
 from fof_framework.demo.model import FORCE, Demonstration
-from fof_framework.demo.teaching import make_scene, minimum_jerk, synthesize
+from fof_framework.demo.teaching import TOOLS, demonstration, make_scene, minimum_jerk, synthesize
 from fof_framework.demo.teaching.cli_hooks import synth_command
-from fof_framework.demo.teaching.skills import press
+from fof_framework.demo.teaching.skills import (
+    PUSH_OBJECTS,
+    SLIDE_SURFACES,
+    SURFACES,
+    press,
+    surface_frame,
+)
 
 pytestmark = pytest.mark.sim
 
@@ -22,13 +28,29 @@ def test_minimum_jerk_profile():
 
 
 @pytest.fixture(scope="module")
-def demos():
-    return {
-        "touch": synthesize("touch", 3, 3),
-        "press": synthesize("press", 3, 3),
-        "press_and_slide": synthesize("press_and_slide", 3, 3),
-        "push": synthesize("push", 2, 3),
-    }
+def scene():
+    with make_scene() as sc:
+        yield sc
+
+
+@pytest.fixture(scope="module")
+def demos(scene):
+    """Every surface script, every tool and surface at least once."""
+    out: dict[str, list[Demonstration]] = {"touch": [], "press": [], "press_and_slide": []}
+    for i, tool in enumerate(TOOLS):
+        out["touch"].append(demonstration(scene, "touch", 3, i, tool=tool, environment=SURFACES[i]))
+        out["press"].append(
+            demonstration(scene, "press", 3, i, tool=tool, environment=SURFACES[-1 - i])
+        )
+        env = SLIDE_SURFACES[i % len(SLIDE_SURFACES)]
+        out["press_and_slide"].append(
+            demonstration(scene, "press_and_slide", 3, i, tool=tool, environment=env)
+        )
+    out["push"] = [
+        demonstration(scene, "push", 3, i, tool=tool, environment=PUSH_OBJECTS[i % 2])
+        for i, tool in enumerate(TOOLS)
+    ]
+    return out
 
 
 def _contact(demo: Demonstration, label: str) -> slice:
@@ -36,23 +58,51 @@ def _contact(demo: Demonstration, label: str) -> slice:
     return slice(segs[0].start, segs[-1].end)
 
 
+def _normal_force(d: Demonstration) -> np.ndarray:
+    """Force the tool exerts into the surface, along the task frame's normal."""
+    n = np.array([d.attributes[f"normal_{a}"] for a in "xyz"])
+    return -d.data[:, FORCE] @ n
+
+
 def test_press_peak_within_20_percent(demos):
     for d in demos["press"]:
-        peak = -d.data[_contact(d, "press"), 9].min()
-        assert abs(peak - d.attributes["force"]) <= 0.2 * d.attributes["force"], peak
+        peak = _normal_force(d)[_contact(d, "press")].max()
+        assert abs(peak - d.attributes["force"]) <= 0.2 * d.attributes["force"], (d.tool, peak)
+
+
+def test_tools_are_held_and_named(demos):
+    for ds in demos.values():
+        for d in ds:
+            held = d.data[:, 14]
+            if d.tool == "fingers":
+                assert np.all(held == -1)
+            else:
+                assert np.all(held == 1) and np.all(d.data[:, 13] > 0.1), d.tool
+    assert {d.tool for d in demos["press"]} == set(TOOLS)
+    assert {d.environment for d in demos["press"]} == set(SURFACES)
+
+
+def test_ramp_inclination_is_random_and_bounded(scene):
+    normals = []
+    for seed in range(5):
+        frame = surface_frame(scene, np.random.default_rng(seed), "ramp")
+        normals.append(frame.normal)
+        angle = np.degrees(np.arccos(frame.normal[2]))
+        assert 10.0 <= angle <= 35.0
+    assert np.ptp(np.array(normals)[:, :2], axis=0).max() > 0.1
 
 
 def test_touch_light_and_brief(demos):
     for d in demos["touch"]:
         norm = np.linalg.norm(d.data[:, FORCE], axis=1)
-        assert norm.max() < 10.0
-        assert (norm > 1.0).sum() / d.sample_rate < 0.5
+        assert 5.0 < norm.max() < 20.0, norm.max()  # over the contact threshold, still light
+        assert (norm > 5.0).sum() / d.sample_rate < 0.4
 
 
 def test_press_and_slide_keeps_contact(demos):
     for d in demos["press_and_slide"]:
         segs = [s for s in d.segments if s.label == "press_and_slide"]
-        fz = -d.data[segs[0].start + 15 : segs[0].end - 12, 9]  # slide phase
+        fz = _normal_force(d)[segs[0].start + 15 : segs[0].end - 12]  # slide phase
         lifted = fz < 1.0
         run = max(
             (len(r) for r in "".join("1" if x else "0" for x in lifted).split("0")), default=0
@@ -61,9 +111,11 @@ def test_press_and_slide_keeps_contact(demos):
         assert np.median(fz) == pytest.approx(d.attributes["force"], rel=0.25)
 
 
-def test_push_moves_box(demos):
+def test_push_moves_the_object_with_a_firm_hand(demos):
     for d in demos["push"]:
-        assert d.attributes["box_displacement"] >= 0.02
+        assert d.attributes["object_displacement"] >= 0.015, d.attributes
+        pushing = _contact(d, "push")
+        assert np.linalg.norm(d.data[pushing, FORCE], axis=1).max() > 5.0
 
 
 def test_no_force_spikes(demos):
@@ -72,25 +124,34 @@ def test_no_force_spikes(demos):
             assert np.linalg.norm(d.data[:, FORCE], axis=1).max() < 100.0
 
 
-def test_static_press_matches_contact_forces():
+@pytest.mark.parametrize("tool", ["fingers", "cylinder"])
+def test_static_press_matches_contact_forces(scene, tool):
     contact_sum = {}
-    with make_scene() as scene:
-        robot = scene.robot
+    robot = scene.robot
 
-        def log(i, state):
+    def log(i, state):
+        held = robot.held_body()
+        if held is None:
             cps = [
                 c
                 for link in robot.fingers
                 for c in scene.world.contacts(robot.body, link_a=link)
                 if c.body_b != robot.body
             ]
-            if cps and np.linalg.norm(state.joint_velocities) < 0.01:
-                # tool on environment = minus the environment's force on the fingers
-                contact_sum[i] = -np.sum([c.force_on_a for c in cps], axis=0)
+        else:
+            cps = [c for c in scene.world.contacts(held) if c.body_b != robot.body]
+        if cps and np.linalg.norm(state.joint_velocities) < 0.01:
+            # tool on environment = minus the environment's force on the tool
+            contact_sum[i] = -np.sum([c.force_on_a for c in cps], axis=0)
 
-        demo = press(
-            scene, np.random.default_rng(0), environment="paper", force=15.0, on_sample=log
-        )
+    demo = press(
+        scene,
+        np.random.default_rng(0),
+        tool=tool,
+        environment="paper",
+        force=15.0,
+        on_sample=log,
+    )
     static = [i for i, f in contact_sum.items() if f[2] < -10.0]
     assert len(static) > 10
     errors = [np.abs(demo.data[i, FORCE] - contact_sum[i]).max() for i in static]
@@ -101,23 +162,30 @@ def test_synth_command_writes_kroco(tmp_path):
     out = tmp_path / "touch.h5"
     synth_command("touch", 1, 5, out)
     (demo,) = read_kroco(out)
-    assert demo.label == "touch" and demo.tool == "fingers"
+    assert demo.label == "touch" and demo.tool in TOOLS
 
 
-def test_unknown_skill_and_tool():
+def test_unknown_skill_tool_and_environment():
     with pytest.raises(ValueError, match="no teaching script"):
-        synthesize("insert", 1, 0)
+        synthesize("juggle", 1, 0)
     with pytest.raises(ValueError, match="not supported"):
         synthesize("press", 1, 0, tool="stamp")
+    with pytest.raises(ValueError, match="environment 'ink_pad' is not supported"):
+        synthesize("press_and_slide", 1, 0, environment="ink_pad")
 
 
 def test_seed_determinism_and_roundtrip(demos, tmp_path):
-    again = synthesize("press", 3, 3)
-    for a, b in zip(demos["press"], again, strict=True):
+    once, again = synthesize("press", 2, 3), synthesize("press", 2, 3)
+    for a, b in zip(once, again, strict=True):
         np.testing.assert_array_equal(a.data, b.data)
+    assert once[0].tool != once[1].tool or once[0].environment != once[1].environment
+    # the random choices of a demonstration do not depend on the ones before it
+    alone = demonstration(make_scene(), "press", 3, 1)
+    assert alone.attributes == {**once[1].attributes}
+    assert (alone.tool, alone.environment) == (once[1].tool, once[1].environment)
     everything = [d for ds in demos.values() for d in ds]
     for d in everything:
-        assert d.source == "teaching-sim" and d.tool == "fingers" and d.environment
+        assert d.source == "teaching-sim" and d.tool in TOOLS and d.environment
         assert d.sample_rate == 50.0 and len(d.segments) == 3
         Demonstration(d.data, label=d.label, segments=d.segments)
     path = tmp_path / "teach.h5"

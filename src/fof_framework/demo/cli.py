@@ -235,26 +235,102 @@ __all__ = ["demo_app", "label_stats", "plot_demonstration"]
 
 @demo_app.command("synth")
 def synth(
-    skill: Annotated[str, typer.Option("--skill", help="touch, press, press_and_slide or push.")],
+    skill: Annotated[str, typer.Option("--skill", help="A KROCO class, e.g. press, turn.")],
     n: Annotated[int, typer.Option("--n", min=1, help="Number of demonstrations.")] = 10,
     seed: Annotated[int, typer.Option("--seed", help="Random seed (same seed, same data).")] = 0,
     out: Annotated[Path, typer.Option("--out", help="KROCO HDF5 file to write.")] = Path(
         "demos.h5"
     ),
+    tool: Annotated[
+        str | None, typer.Option("--tool", help="Fix the tool (default: random per demo).")
+    ] = None,
+    environment: Annotated[
+        str | None,
+        typer.Option("--environment", help="Fix the environment (default: random per demo)."),
+    ] = None,
 ) -> None:
     """Synthesise single-skill kinesthetic demonstrations with the teaching simulator.
 
     A scripted, human-like teacher guides the simulated compliant robot through real
-    pybullet contacts; the robot records its state at 50 Hz (thesis Eq. 3.3).
+    pybullet contacts; the robot records its state at 50 Hz (thesis Eq. 3.3). Skills:
+    touch, press, press_and_slide, contour, insert, hand_over, turn, push.
+
+    Examples:
+
+      fof demo synth --skill press --n 20 --seed 1 --out press.h5
+
+      fof demo synth --skill insert --tool short_cylinder --environment shallow_block --out i.h5
+    """
+    from .teaching.cli_hooks import synth_command
+    from .teaching.synthesis import SCRIPTS
+
+    if skill not in SCRIPTS:
+        raise _fail(f"unknown teaching skill {skill!r}; available: {', '.join(SCRIPTS)}")
+    spec = SCRIPTS[skill]
+    if tool is not None and tool not in spec.tools:
+        raise _fail(f"{skill}: unknown tool {tool!r}; available: {', '.join(spec.tools)}")
+    if environment is not None and environment not in spec.environments:
+        raise _fail(
+            f"{skill}: unknown environment {environment!r}; "
+            f"available: {', '.join(spec.environments)}"
+        )
+    synth_command(skill, n, seed, out, tool=tool, environment=environment)
+    typer.echo(f"wrote {out} ({n} demonstrations of {skill})")
+
+
+@demo_app.command("synth-task")
+def synth_task(
+    task: Annotated[str, typer.Option("--task", help="stamping or assembly.")],
+    n: Annotated[int, typer.Option("--n", min=1, help="Number of demonstrations.")] = 5,
+    seed: Annotated[int, typer.Option("--seed", help="Random seed (same seed, same data).")] = 0,
+    out: Annotated[Path, typer.Option("--out", help="Sequence HDF5 file to write.")] = Path(
+        "tasks.h5"
+    ),
+) -> None:
+    """Synthesise whole-task demonstrations with per-sample ground-truth labels.
+
+    Stamping and assembly as in thesis 5.4.2 (Figs. 5.8, 5.10), each demonstration with
+    a random user variation of Table 5.3 (e.g. an extra press), built from the example
+    workcell of the KB; written as a sequence file (docs/formats.md).
 
     Example:
 
-      fof demo synth --skill press --n 20 --seed 1 --out press.h5
+      fof demo synth-task --task stamping --n 5 --seed 0 --out stamping.h5
     """
-    from .teaching.cli_hooks import synth_command
-    from .teaching.skills import SKILLS
+    from .teaching.tasks import TASKS, synth_task_command
 
-    if skill not in SKILLS:
-        raise _fail(f"unknown teaching skill {skill!r}; available: {', '.join(sorted(SKILLS))}")
-    synth_command(skill, n, seed, out)
-    typer.echo(f"wrote {out} ({n} demonstrations of {skill})")
+    if task not in TASKS:
+        raise _fail(f"unknown task {task!r}; available: {', '.join(TASKS)}")
+    synth_task_command(task, n, seed, out)
+    typer.echo(f"wrote {out} ({n} demonstrations of {task})")
+
+
+dataset_app = typer.Typer(help="Training sets from the teaching simulator.", no_args_is_help=True)
+
+
+@dataset_app.command("build")
+def dataset_build(
+    per_class: Annotated[
+        int, typer.Option("--per-class", min=1, help="Demonstrations per contact skill.")
+    ] = 50,
+    seed: Annotated[int, typer.Option("--seed", help="Random seed (same seed, same data).")] = 0,
+    out: Annotated[Path, typer.Option("--out", help="KROCO HDF5 file to write.")] = Path(
+        "dataset.h5"
+    ),
+    processes: Annotated[
+        int | None, typer.Option("--processes", "-j", min=1, help="Worker processes (CPUs).")
+    ] = None,
+) -> None:
+    """Build a KROCO-layout training set: --per-class demonstrations of each of the 8
+    contact skills (thesis 4.3.1), in parallel, with a progress bar.
+
+    The file is the same for any number of processes.
+
+    Example:
+
+      fof dataset build --per-class 50 --seed 0 --out kroco_sim.h5
+    """
+    from .teaching.dataset import build_command
+
+    count, seconds = build_command(per_class, seed, out, processes=processes)
+    typer.echo(f"wrote {out} ({count} demonstrations in {seconds:.0f} s)")

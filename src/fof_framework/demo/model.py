@@ -373,7 +373,17 @@ class Demonstration:
 
     def replace(self, **changes: Any) -> Demonstration:
         """A copy with some constructor arguments changed (labels/segments kept if fitting)."""
-        kwargs: dict[str, Any] = {
+        kwargs = self._constructor_arguments()
+        if "data" in changes and "labels" not in changes and "segments" not in changes:
+            kwargs["labels"] = None
+            kwargs["segments"] = None
+        kwargs.update(changes)
+        if kwargs.get("labels") is not None and "segments" not in changes:
+            kwargs["segments"] = None
+        return Demonstration(kwargs.pop("data"), **kwargs)
+
+    def _constructor_arguments(self) -> dict[str, Any]:
+        return {
             "data": self._data,
             "sample_rate": self.sample_rate,
             "name": self.name,
@@ -387,13 +397,11 @@ class Demonstration:
             "start_time": self.start_time,
             "min_samples": 1,
         }
-        if "data" in changes and "labels" not in changes and "segments" not in changes:
-            kwargs["labels"] = None
-            kwargs["segments"] = None
-        kwargs.update(changes)
-        if kwargs.get("labels") is not None and "segments" not in changes:
-            kwargs["segments"] = None
-        return Demonstration(kwargs.pop("data"), **kwargs)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle through the constructor (worker processes return demonstrations)."""
+        kwargs = self._constructor_arguments()
+        return (_rebuild, (kwargs.pop("data"), kwargs))
 
     # -- access ---------------------------------------------------------------------------
 
@@ -510,3 +518,7 @@ class Demonstration:
         """The samples of ``segment`` as a demonstration labelled ``segment.label``."""
         part = self.slice(segment.start, segment.end)
         return part.replace(label=segment.label)
+
+
+def _rebuild(data: NDArray, kwargs: dict[str, Any]) -> Demonstration:
+    return Demonstration(data, **kwargs)

@@ -35,10 +35,11 @@ from .knowledge_base import (
     atomic_write_text,
     guess_format,
 )
-from .namespaces import CORA, FOF, PREFIXES, VW
+from .namespaces import CORA, DEMO, FOF, PREFIXES, VW
 
 __all__ = [
     "CORA",
+    "DEMO",
     "FOF",
     "PREFIXES",
     "VW",

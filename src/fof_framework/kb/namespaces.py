@@ -16,8 +16,12 @@ VW = Namespace("https://w3id.org/fof_framework/workcells/variable_workstation#")
 TASK = Namespace("https://w3id.org/fof_framework/tasks/")
 """Base for task individuals: ``TASK[f"{task_name}#{local}"]``."""
 
+DEMO = Namespace("https://w3id.org/fof_framework/demonstrations/")
+"""Base for recorded demonstrations: ``DEMO[f"{file_stem}/{index}"]``."""
+
 PREFIXES: dict[str, Namespace] = {
     "fof": FOF,
+    "demo": DEMO,
     "cora": CORA,
     "vw": VW,
     "task": TASK,
@@ -29,4 +33,4 @@ PREFIXES: dict[str, Namespace] = {
 }
 """Prefixes accepted for prefixed names on the CLI and bound in every KB graph."""
 
-__all__ = ["CORA", "FOF", "OWL", "PREFIXES", "RDF", "RDFS", "SH", "TASK", "VW", "XSD"]
+__all__ = ["CORA", "DEMO", "FOF", "OWL", "PREFIXES", "RDF", "RDFS", "SH", "TASK", "VW", "XSD"]

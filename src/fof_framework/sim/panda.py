@@ -20,7 +20,7 @@ sub-steps of one control period (an anti-alias filter).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import pybullet as pb
@@ -118,6 +118,12 @@ class PybulletRobot(RobotInterface):
         self._wrench = np.zeros(6)
         self._state: RobotState | None = None
         self._state_step = -1
+        self.substep_hooks: list[Callable[[], None]] = []
+        """Called before every physics sub-step."""
+        self.fix_grasped_links = True
+        """Fix a grasped mechanism handle to the hand (a constraint, finger contacts off)
+        or, when ``False``, hold it by the fingers' friction alone (the wrist then feels
+        the turning torque through the finger contacts)."""
         self._steps = 0
         self.reset(HOME)
 
@@ -194,8 +200,11 @@ class PybulletRobot(RobotInterface):
             target: x_d, desired TCP pose in the world.
             wrench: w_d (6,), tool-on-environment wrench in world axes about the TCP;
                 zero when ``None``.
-            stiffness: diagonal K (6,); :data:`DEFAULT_STIFFNESS` when ``None``.
-            damping: diagonal D (6,); :data:`DEFAULT_DAMPING` when ``None``.
+            stiffness: K, diagonal (6,) in world axes or a full (6, 6) matrix (e.g. a
+                diagonal one expressed in a tilted task frame, R K Rᵀ);
+                :data:`DEFAULT_STIFFNESS` when ``None``.
+            damping: D, (6,) or (6, 6) like ``stiffness``; :data:`DEFAULT_DAMPING` when
+                ``None``.
         """
         self._imp_target = target
         self._imp_wrench = np.zeros(6) if wrench is None else np.asarray(wrench, dtype=float)
@@ -203,13 +212,11 @@ class PybulletRobot(RobotInterface):
             DEFAULT_STIFFNESS.copy() if stiffness is None else np.asarray(stiffness, float)
         )
         self._imp_d = DEFAULT_DAMPING.copy() if damping is None else np.asarray(damping, float)
-        for name, arr in (
-            ("wrench", self._imp_wrench),
-            ("stiffness", self._imp_k),
-            ("damping", self._imp_d),
-        ):
-            if arr.shape != (6,):
-                raise ValueError(f"{name} must have 6 components, got shape {arr.shape}")
+        if self._imp_wrench.shape != (6,):
+            raise ValueError(f"wrench must have 6 components, got shape {self._imp_wrench.shape}")
+        for name, arr in (("stiffness", self._imp_k), ("damping", self._imp_d)):
+            if arr.shape not in ((6,), (6, 6)):
+                raise ValueError(f"{name} must have shape (6,) or (6, 6), got {arr.shape}")
         if self._mode != _IMPEDANCE:
             # switch the arm's velocity motors off before torque control
             pb.setJointMotorControlArray(
@@ -263,6 +270,8 @@ class PybulletRobot(RobotInterface):
             for _ in range(self.substeps):
                 if self._mode == _IMPEDANCE:
                     self._apply_impedance()
+                for hook in self.substep_hooks:
+                    hook()
                 pb.stepSimulation(physicsClientId=c)
                 acc += self._instant_wrench()
             self.world.steps += self.substeps
@@ -307,7 +316,10 @@ class PybulletRobot(RobotInterface):
             qe = -qe
         e_rot = 2.0 * qe[:3]  # small-angle rotation vector of x_d relative to x
         e = np.concatenate([e_pos, e_rot])
-        force = self._imp_k * e + self._imp_wrench - self._imp_d * xdot
+        k, d = self._imp_k, self._imp_d
+        spring = k @ e if k.ndim == 2 else k * e
+        damper = d @ xdot if d.ndim == 2 else d * xdot
+        force = spring + self._imp_wrench - damper
         tau_g = np.asarray(pb.calculateInverseDynamics(self.body, q, dq, zeros, physicsClientId=c))
         tau = jac.T @ force + tau_g[:7] - JOINT_DAMPING * dq7
         if self._held is not None and self._held_mass > 0.0:
@@ -345,11 +357,47 @@ class PybulletRobot(RobotInterface):
                 out.append(cp)
         return out
 
+    def _held_link_wrench(self) -> NDArray:
+        """Tool-on-handle wrench (6,) of a held mechanism link, world axes, about the flange.
+
+        The handle is fixed to the hand by a JOINT_FIXED constraint (finger collisions off),
+        so no contact sees the interaction; it is read from the constraint's applied
+        forces instead (``getConstraintState``, option (a); one call per sub-step).
+        Measured against known overlay wrenches on a held, locked valve knob: the first
+        three numbers are the force on the hand in world axes, the last three the moment
+        on the hand in the handle link's frame axes; the linear rows act at the handle's
+        inertial origin shifted by the hand's inertial offset (in hand axes), which
+        reproduced the commanded moment to < 0.01 Nm. The handle's weight is carried by
+        its joint and does not appear. Accuracy (straight top grasp): holding still < 0.01
+        N/Nm, a 10 N push reads 10.0 N. Known gap: while turning a knob held this way the
+        joint's friction motor (and the constraint's axial moment) stay ~0 (0.04 Nm read
+        for a 1 Nm friction), i.e. pybullet does not resist the turn; not yet resolved.
+        """
+        c = self.client
+        assert self._constraint is not None and self._held is not None
+        cs = pb.getConstraintState(self._constraint, physicsClientId=c)
+        hand = pb.getLinkState(self.body, self.hand, computeForwardKinematics=1, physicsClientId=c)
+        link = pb.getLinkState(
+            self._held, self._held_link, computeForwardKinematics=1, physicsClientId=c
+        )
+        r_hand = np.array(pb.getMatrixFromQuaternion(hand[5])).reshape(3, 3)
+        r_link = np.array(pb.getMatrixFromQuaternion(link[1])).reshape(3, 3)
+        force = np.asarray(cs[:3])  # environment (handle) on tool, world axes
+        moment = r_link @ np.asarray(cs[3:])
+        point = np.asarray(link[0]) + r_hand @ np.asarray(self._hand_com_local[0])
+        moment = moment + np.cross(point - np.asarray(hand[4]), force)
+        return -np.concatenate([force, moment])
+
     def _instant_wrench(self) -> NDArray:
-        """Tool-on-environment wrench now (6,), world axes, moment about the flange."""
+        """Tool-on-environment wrench now (6,), world axes, moment about the flange.
+
+        Contacts of the tool with the environment, plus, while a mechanism handle is
+        held (:meth:`_held_link_wrench`), the wrench the hand exerts on it.
+        """
         contacts = self._tool_contacts()
+        held = self._held_link_wrench() if self._held_link is not None else None
         if not contacts:
-            return np.zeros(6)
+            return np.zeros(6) if held is None else held
         origin, _ = self._flange()
         forces, points = contact_forces(contacts)  # environment on tool
         r = points - origin
@@ -359,7 +407,8 @@ class PybulletRobot(RobotInterface):
         m_sum = np.array(
             [(ry * fz - rz * fy).sum(), (rz * fx - rx * fz).sum(), (rx * fy - ry * fx).sum()]
         )
-        return -np.concatenate([f_sum, m_sum])
+        wrench = -np.concatenate([f_sum, m_sum])
+        return wrench if held is None else wrench + held
 
     def measure_wrench(self) -> NDArray:
         """The instantaneous (unfiltered) tool-on-environment wrench (6,), see the module doc."""
@@ -400,12 +449,20 @@ class PybulletRobot(RobotInterface):
     def _grasp_status(self, finger_velocities: Sequence[float] | None = None) -> int:
         if self._held is not None:
             return HOLDING
+        if not self.fix_grasped_links and self._closing_on_target():
+            return HOLDING  # a handle held by friction: the squeezing fingers jitter
         if finger_velocities is None:
             states = pb.getJointStates(self.body, list(self.fingers), physicsClientId=self.client)
             finger_velocities = [s[1] for s in states]
         if max(abs(v) for v in finger_velocities) > _FINGER_SPEED_EPS:
             return MOVING
         return HOLDING if self._grasp_candidate() is not None else NO_OBJECT
+
+    def _closing_on_target(self) -> bool:
+        """Whether the fingers are commanded closed and both press on the same body."""
+        if self._finger_target > self._finger_positions().min() - 1e-4:
+            return False
+        return self._grasp_target() is not None
 
     def _update_grasp(self) -> None:
         """Fix a grasped dynamic body to the hand once the closing fingers stop on it."""
@@ -424,6 +481,8 @@ class PybulletRobot(RobotInterface):
             return
         if link >= 0 and self.world.link_mass(body, link) <= 0.0:
             return  # a static link: fixing the hand to it would freeze the arm
+        if link >= 0 and not self.fix_grasped_links:
+            return
         self._attach(body, link)
 
     def _attach(self, body: int, link: int = -1) -> None:
@@ -460,6 +519,24 @@ class PybulletRobot(RobotInterface):
             # of a frictionless knob overshot by 40°), so they are off until release.
             self._held_link = link
             self._set_finger_collision(body, link, False)
+
+    def hold(self, body: int, width: float, force: float = 40.0) -> None:
+        """Put ``body`` into the closed hand at once (a person handing the robot a tool).
+
+        The fingers are reset to ``width`` (normalised opening, where they touch the
+        body), keep squeezing with ``force`` per finger, and the body is fixed to the hand
+        at its current pose relative to the flange; its weight is compensated like any
+        grasped payload. Place the body between the fingers first.
+        """
+        self._release()
+        half = float(np.clip(width, 0.0, 1.0)) * MAX_OPENING / 2
+        for f in self.fingers:
+            pb.resetJointState(self.body, f, half, 0.0, physicsClientId=self.client)
+        self._finger_target = max(half - 0.002, 0.0)
+        self._finger_force = float(force)
+        self._apply_fingers()
+        self._attach(body)
+        self._state = None
 
     def _set_finger_collision(self, body: int, link: int, enabled: bool) -> None:
         for finger in self.fingers:

@@ -1,16 +1,21 @@
 """Simulated kinesthetic teaching (issue 4): a scripted, human-like teacher guides the
 simulated robot through real pybullet contacts and records 50 Hz demonstrations."""
 
-from .skills import SKILLS, Scene, make_scene, synthesize
+from .scene import TOOLS, Scene, Tool, make_scene
+from .synthesis import SCRIPTS, Script, demonstration, synthesize
 from .teacher import SOURCE, HumanMotion, Move, Teacher, minimum_jerk
 
 __all__ = [
-    "SKILLS",
+    "SCRIPTS",
     "SOURCE",
+    "TOOLS",
     "HumanMotion",
     "Move",
     "Scene",
+    "Script",
     "Teacher",
+    "Tool",
+    "demonstration",
     "make_scene",
     "minimum_jerk",
     "synthesize",

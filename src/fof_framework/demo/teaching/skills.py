@@ -1,269 +1,204 @@
-"""Single-skill teaching scripts: approach → one contact phase → retreat (KROCO classes).
+"""Single-skill teaching scripts on surfaces: touch, press, press and slide, push.
 
-Each script randomises the task frame on its surface, the force level, the teacher's speed
-(:class:`~.teacher.HumanMotion`), the contact duration, the tremor, the surface friction
-(``pybullet.changeDynamics``) and the sensor noise, and names ``tool`` and
-``environment`` in the metadata. The robot starts each demonstration a few centimetres
-above the task frame (an inverse-kinematics reset: the teacher has already brought it
-there); everything recorded afterwards is physics.
+Each script makes one KROCO-style demonstration (thesis 4.3.1): approach → one labelled
+contact phase → retreat. Per demonstration it randomises the tool (bare fingers or a
+grasped bar / cylinder, :data:`~.scene.TOOLS`), the surface and the task frame on it
+(position, the tool's yaw and a small tilt, and for the ramp an inclination of 10–35°
+about a random horizontal axis), the force, the teacher's speed and imperfections
+(:class:`~.teacher.HumanMotion`), the contact duration, the friction and the sensor
+noise; ``tool`` and ``environment`` are named in the metadata.
 
-Surfaces of the shipped workcell (``ontology/workcells/variable_workstation.ttl``): the
-table top (z 0.75, in the free strip right of the paper), the paper (z 0.751) and the ink
-pad (z 0.765, approached with the hand turned 90° so that it clears the stamp); ``push``
-adds a light box (``vw:BoxDesign``, 0.06 m, 0.1 kg) to the KB. Task regions avoid the
-hand (0.2 m long along its y axis) hitting neighbouring objects (e.g. the target housing).
+Surfaces: the table top (in the free strip right of the paper), the paper, the ink pad
+(with the hand turned 90° so that it clears the stamp) and the ramp
+(``ontology/workcells/teaching/surfaces.ttl``). ``push`` shifts a light box or a housing
+(``vw:BoxDesign`` / ``vw:HousingDesign``) over the table by its side.
 
-Contact is made the way a careful person does: a free move to 5 mm above the surface, a
-brief stop, then a slow descent with a soft vertical stiffness; the force is then ramped
-in through the wrench overlay and regulated by feel (:class:`~.teacher.Teacher`).
-Only the bare closed fingers (``tool="fingers"``) are supported so far.
+Contact is made the way a careful person does (:func:`~.scene.descent`): a free move to
+5 mm off the surface, a brief stop, a slow descent with a soft normal stiffness; the force
+is then ramped in through the wrench overlay and regulated by feel.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
-import pybullet as pb
 from numpy.typing import NDArray
 
-from ...geometry import Pose
-from ...kb import KnowledgeBase
-from ...resources import example_workcell
-from ...sim.panda import HOME, PybulletRobot
-from ...sim.world import SimWorld
-from ..io import KROCO_LABELS
+from ...geometry import Pose, matrix_from_quaternion, quaternion_from_matrix
 from ..model import Demonstration
-from .teacher import FREE_DAMPING, FREE_STIFFNESS, HumanMotion, Move, Teacher
+from .scene import (
+    CONTACT_DAMPING,
+    CONTACT_STIFFNESS,
+    DESCENT_DAMPING,
+    DESCENT_STIFFNESS,
+    Scene,
+    Tool,
+    choose,
+    descent,
+    get_tool,
+    in_frame,
+    make_teacher,
+    rotation_about,
+    set_friction,
+    start,
+    tool_orientation,
+)
+from .scene import TOOLS as ALL_TOOLS
+from .teacher import Move, Teacher
 
-TIME_STEP = 1e-3
-"""Physics step, s (1 kHz)."""
-CONTROL_PERIOD = 0.02
-"""Control / recording period, s (50 Hz; the wrench is averaged over 20 sub-steps)."""
+SURFACE_TOOLS = tuple(ALL_TOOLS)
+"""Tools of the surface scripts (all of them)."""
+SURFACES = ("table", "paper", "ink_pad", "ramp")
+"""Surfaces of touch and press."""
+SLIDE_SURFACES = ("table", "paper", "ramp")
+"""Surfaces large enough to slide on."""
+PUSH_OBJECTS = ("box", "housing")
+"""Objects ``push`` shifts."""
 
-TIP_OFFSET = 0.0095
-"""TCP height above a surface when the closed fingertips touch it, m (measured)."""
-FINGER_HALF_X = 0.0146
-"""Half extent of the closed fingers along the flange x axis (world x, tool down), m."""
+RAMP = "vw:teaching_ramp"
+RAMP_CENTRE = np.array([-0.36, 0.26, 0.815])
+"""World position of the ramp's centre (the pivot of its random inclination)."""
+RAMP_HALF = 0.07
+RAMP_THICKNESS = 0.01
 
-CONTACT_STIFFNESS = np.array([1500.0, 1500.0, 100.0, 60.0, 60.0, 60.0])
-"""Impedance in contact: soft along z so that the wrench overlay sets the normal force."""
 
-TOOLS = ("fingers",)
-"""Supported tools (a grasped stamp is not yet supported)."""
+@dataclass(frozen=True)
+class TaskFrame:
+    """A contact location: ``rotation`` (3×3, z = outward normal) and ``origin`` on it."""
 
-DOWN = np.array([1.0, 0.0, 0.0, 0.0])
-"""TCP pointing down, fingers closing along world y (the hand's long side along y)."""
-DOWN_YAW90 = np.array([np.sqrt(0.5), np.sqrt(0.5), 0.0, 0.0])
-"""TCP pointing down, turned 90° about world z (the hand's long side along x): used on the
-ink pad, where the hand would otherwise hit the stamp standing next to it."""
+    rotation: NDArray
+    origin: NDArray
 
-BOX = "vw:teaching_box"
-"""The light box that ``push`` adds to the KB."""
-BOX_SIZE = 0.06
+    @property
+    def normal(self) -> NDArray:
+        return self.rotation[:, 2]
 
-# xy ranges (lo, hi) of the task frame per environment, world frame, m
+    def point(self, u: float, v: float) -> NDArray:
+        """The surface point at (u, v) in the frame's x-y plane."""
+        return self.origin + u * self.rotation[:, 0] + v * self.rotation[:, 1]
+
+
+# xy ranges (lo, hi) of the task frame per flat surface, world frame, m
 _REGIONS: dict[str, tuple[tuple[float, float], tuple[float, float]]] = {
     "table": ((0.13, 0.19), (-0.04, 0.06)),
     "paper": ((-0.06, 0.06), (0.03, 0.15)),
     "ink_pad": ((-0.22, -0.18), (0.14, 0.16)),
 }
-_SURFACE_IRI = {"table": "vw:table", "paper": "vw:paper", "ink_pad": "vw:ink_pad"}
+# (centre, half range) of the tool's yaw about the normal per surface, rad
+_YAW = {"table": (0.0, 0.5), "paper": (0.0, 0.8), "ink_pad": (np.pi / 2, 0.25), "ramp": (0.0, 0.5)}
+_SURFACE_IRI = {"table": "vw:table", "paper": "vw:paper", "ink_pad": "vw:ink_pad", "ramp": RAMP}
 
 
-@dataclass
-class Scene:
-    """A simulated workcell to teach in (reused across demonstrations)."""
+def surface_frame(
+    scene: Scene, rng: np.random.Generator, env: str, margin: float = 0.0
+) -> TaskFrame:
+    """A random task frame on surface ``env``; re-poses (and tilts) the ramp for it.
 
-    kb: KnowledgeBase
-    world: SimWorld
-    robot: PybulletRobot
-    box: int | None = None
-    surface_z: dict[str, float] = field(default_factory=dict)
-
-    def close(self) -> None:
-        self.world.close()
-
-    def __enter__(self) -> Scene:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-
-def make_scene(*, box: bool = False) -> Scene:
-    """Load the example workcell (plus the push box), build the world and the robot."""
-    kb = KnowledgeBase()
-    kb.load(example_workcell())
-    if box:
-        kb.add_artifact(
-            BOX,
-            "vw:BoxDesign",
-            "vw:table",
-            Pose(np.array([-0.39, -0.21, 0.375 + BOX_SIZE / 2]), np.array([0.0, 0.0, 0.0, 1.0])),
-        )
-    world = SimWorld(kb, time_step=TIME_STEP)
-    try:
-        robot = PybulletRobot(world, dt=CONTROL_PERIOD)
-    except Exception:
-        world.close()
-        raise
-    surface_z = {}
-    for env, iri in _SURFACE_IRI.items():
-        design = kb.design(kb.design_of(iri))
-        surface_z[env] = float(kb.world_pose(iri).position[2]) + design.geometry.half_height()
-    return Scene(kb, world, robot, world.body_of(BOX) if box else None, surface_z)
-
-
-def _start(scene: Scene, tcp: NDArray, orientation: NDArray = DOWN) -> None:
-    """Put the robot (fingers closed) with its TCP at ``tcp``, pointing down, at rest."""
-    robot, c = scene.robot, scene.world.client
-    lo, hi = robot.joint_limits()
-    robot.reset(HOME, gripper_width=0.0)  # IK from the same seed configuration every time
-    for _ in range(2):
-        _ik_reset(robot, c, tcp, orientation, lo, hi)
-    robot.command_impedance(Pose(tcp, orientation), None, FREE_STIFFNESS, FREE_DAMPING)
-    robot.step(15)
-
-
-def _ik_reset(
-    robot: PybulletRobot, c: int, tcp: NDArray, orientation: NDArray, lo: NDArray, hi: NDArray
-) -> None:
-    q = pb.calculateInverseKinematics(
-        robot.body,
-        robot.hand,
-        (tcp + np.array([0.0, 0.0, robot.tcp_offset])).tolist(),
-        orientation.tolist(),
-        lowerLimits=[*lo, 0.0, 0.0],
-        upperLimits=[*hi, 0.04, 0.04],
-        jointRanges=[*(hi - lo), 0.04, 0.04],
-        restPoses=[*HOME, 0.0, 0.0],
-        maxNumIterations=200,
-        residualThreshold=1e-6,
-        physicsClientId=c,
-    )
-    robot.reset(np.asarray(q[:7]), gripper_width=0.0)
-
-
-def _set_friction(scene: Scene, body: int, mu: float) -> None:
-    pb.changeDynamics(body, -1, lateralFriction=float(mu), physicsClientId=scene.world.client)
-
-
-def _task_point(rng: np.random.Generator, env: str) -> NDArray:
+    The frame's x-y axes span the surface; ``margin`` keeps the origin that far from the
+    ramp's edges (a slide needs room).
+    """
+    if env == "ramp":
+        inclination = float(rng.uniform(np.radians(10.0), np.radians(35.0)))
+        # the plate faces away from the robot or sideways (normal x ≥ 0): a surface facing
+        # the robot this close to its base would need a wrist folded beyond joint 4's limit
+        heading = float(rng.uniform(0.0, np.pi))
+        axis = np.array([np.cos(heading), np.sin(heading), 0.0])
+        r = rotation_about(axis, inclination)
+        scene.set_world_pose(RAMP, Pose(RAMP_CENTRE, quaternion_from_matrix(r)))
+        lim = RAMP_HALF - 0.02 - margin
+        u, v = rng.uniform(-lim, lim, size=2)
+        origin = RAMP_CENTRE + r @ np.array([u, v, RAMP_THICKNESS / 2])
+        return TaskFrame(r, origin)
     (x0, x1), (y0, y1) = _REGIONS[env]
-    return np.array([rng.uniform(x0, x1), rng.uniform(y0, y1)])
+    origin = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1), scene.surface_z[env]])
+    return TaskFrame(np.eye(3), origin)
 
 
-def _check_tool(tool: str) -> None:
-    if tool not in TOOLS:
-        raise ValueError(f"tool {tool!r} is not supported (expected one of {', '.join(TOOLS)})")
+def _pose_tool(rng: np.random.Generator, env: str, frame: TaskFrame) -> NDArray:
+    """The teacher's tool orientation on a surface: random yaw and a small tilt."""
+    centre, half = _YAW[env]
+    yaw = centre + float(rng.uniform(-half, half))
+    tilt = float(rng.uniform(0.0, np.radians(12.0)))
+    return tool_orientation(frame.rotation, yaw, tilt, float(rng.uniform(0.0, 2 * np.pi)))
 
 
-def _teacher(scene: Scene, rng: np.random.Generator) -> Teacher:
-    human = HumanMotion(rng)
-    return Teacher(
-        scene.world,
-        scene.robot,
-        rng,
-        human=human,
-        force_sigma=float(rng.uniform(0.15, 0.25)),
-        torque_sigma=float(rng.uniform(0.015, 0.025)),
+def _prepare(
+    scene: Scene, rng: np.random.Generator, tool: str | None, env: str, frame: TaskFrame
+) -> tuple[Tool, NDArray, NDArray, NDArray, float]:
+    """Tool, orientation, contact TCP and start TCP for a contact at ``frame.origin``;
+    starts the robot there and sets the surface friction. Returns also the friction."""
+    t = get_tool(choose(rng, tool, SURFACE_TOOLS, "tool"), SURFACE_TOOLS)
+    o = _pose_tool(rng, env, frame)
+    contact = t.tcp_for_contact(frame.origin, o, frame.normal)
+    above = contact + float(rng.uniform(0.03, 0.05)) * frame.normal
+    mu = float(rng.uniform(0.3, 0.9) if env != "ramp" else rng.uniform(0.2, 0.5))
+    set_friction(scene, scene.body(_SURFACE_IRI[env]), mu)
+    start(scene, above, o, t)
+    return t, o, contact, above, mu
+
+
+def _contact_move(
+    target: NDArray,
+    duration: float,
+    force: NDArray,
+    label: str,
+    orientation: NDArray,
+    frame: TaskFrame,
+    *,
+    soft: bool = False,
+) -> Move:
+    stiffness, damping = (
+        (DESCENT_STIFFNESS, DESCENT_DAMPING) if soft else (CONTACT_STIFFNESS, CONTACT_DAMPING)
     )
-
-
-def _choose(rng: np.random.Generator, env: str | None, allowed: tuple[str, ...]) -> str:
-    if env is None:
-        return allowed[int(rng.integers(len(allowed)))]
-    if env not in allowed:
-        raise ValueError(f"environment {env!r} not supported here (expected {allowed})")
-    return env
-
-
-def _down(f: float) -> NDArray:
-    return np.array([0.0, 0.0, -f])
-
-
-DESCENT_STIFFNESS = np.array([1500.0, 1500.0, 300.0, 60.0, 60.0, 60.0])
-"""Impedance of the slow final descent onto a surface (the teacher feels for it)."""
-DESCENT_DAMPING = np.array([120.0, 120.0, 60.0, 0.8, 0.8, 0.8])
-"""Damping of the descent (about critical along the soft z axis)."""
-CONTACT_DAMPING = np.array([120.0, 120.0, 35.0, 0.8, 0.8, 0.8])
-"""Damping in contact (with :data:`CONTACT_STIFFNESS`)."""
-
-
-def _descent(rng: np.random.Generator, contact: NDArray, orientation: NDArray = DOWN) -> list[Move]:
-    """Free move to 5 mm above the contact, a brief stop, then a slow descent feeling for
-    the surface (to 1.5 mm below it, soft along z)."""
-    up = np.array([0.0, 0.0, 1.0])
-    near = contact + 0.005 * up
-    return [
-        Move(near, float(rng.uniform(0.45, 0.6)), label="approach", orientation=orientation),
-        Move(near, float(rng.uniform(0.08, 0.15)), label="approach", orientation=orientation),
-        Move(
-            contact - 0.0015 * up,
-            float(rng.uniform(1.0, 1.2)),
-            np.zeros(3),
-            DESCENT_STIFFNESS,
-            label="approach",
-            damping=DESCENT_DAMPING,
-            orientation=orientation,
-        ),
-    ]
+    return Move(
+        target,
+        duration,
+        force,
+        in_frame(stiffness, frame.rotation),
+        label=label,
+        damping=in_frame(damping, frame.rotation),
+        orientation=orientation,
+    )
 
 
 def touch(
     scene: Scene,
     rng: np.random.Generator,
     *,
-    tool: str = "fingers",
+    tool: str | None = None,
     environment: str | None = None,
     on_sample: Callable[..., None] | None = None,
 ) -> Demonstration:
-    """Approach a surface, touch it lightly (1.5–4 N, 0.1–0.3 s) and retreat."""
-    _check_tool(tool)
-    env = _choose(rng, environment, ("table", "paper", "ink_pad"))
-    o = DOWN_YAW90 if env == "ink_pad" else DOWN
-    xy = _task_point(rng, env)
-    mu = float(rng.uniform(0.4, 0.9))
-    _set_friction(scene, scene.world.body_of(_SURFACE_IRI[env]), mu)
-    contact = np.array([*xy, scene.surface_z[env] + TIP_OFFSET])
-    above = contact + np.array([0.0, 0.0, rng.uniform(0.03, 0.05)])
-    _start(scene, above, o)
-    force = float(rng.uniform(1.0, 3.0))
-    dwell = float(rng.uniform(0.1, 0.25))
-    touch_point = contact - np.array([0.0, 0.0, 0.001])
+    """Approach a surface, tap it briefly (a 6–10 N peak for 0.1–0.2 s) and retreat.
+
+    A touch is a slight, brief contact (thesis 4.1.3); it has to rise over the 5 N
+    contact threshold of the segmentation (4.2.2) to be a contact at all, as the KROCO
+    touches do (Fig. 4.14), so the teacher taps rather than strokes.
+    """
+    env = choose(rng, environment, SURFACES, "environment")
+    frame = surface_frame(scene, rng, env)
+    t, o, contact, above, mu = _prepare(scene, rng, tool, env, frame)
+    n = frame.normal
+    force = float(rng.uniform(6.0, 10.0))
+    dwell = float(rng.uniform(0.05, 0.15))
+    touch_point = contact - 0.001 * n
     moves = [
-        *_descent(rng, contact, o),
-        Move(
-            touch_point,
-            0.1,
-            _down(force),
-            DESCENT_STIFFNESS,
-            label="touch",
-            damping=DESCENT_DAMPING,
-            orientation=o,
-        ),
-        Move(
-            touch_point,
-            dwell,
-            np.zeros(3),
-            DESCENT_STIFFNESS,
-            label="touch",
-            damping=DESCENT_DAMPING,
-            orientation=o,
-        ),
+        *descent(rng, contact, n, o, frame.rotation),
+        _contact_move(touch_point, 0.1, -force * n, "touch", o, frame, soft=True),
+        _contact_move(touch_point, dwell, -force * n, "touch", o, frame, soft=True),
+        _contact_move(touch_point, 0.08, np.zeros(3), "touch", o, frame, soft=True),
         Move(above, float(rng.uniform(0.3, 0.45)), label="retreat", hesitate=True, orientation=o),
     ]
-    teacher = _teacher(scene, rng)
+    teacher = make_teacher(scene, rng)
     return teacher.guide(
         moves,
         label="touch",
-        tool=tool,
+        tool=t.name,
         environment=env,
         on_sample=on_sample,
-        attributes={"force": force, "friction": mu, "speed": teacher.human.speed},
+        attributes=_attributes(teacher, frame, force=force, friction=mu),
     )
 
 
@@ -271,62 +206,33 @@ def press(
     scene: Scene,
     rng: np.random.Generator,
     *,
-    tool: str = "fingers",
+    tool: str | None = None,
     environment: str | None = None,
     force: float | None = None,
     on_sample: Callable[..., None] | None = None,
 ) -> Demonstration:
-    """Approach a surface, ramp to 5–25 N, hold 0.4–0.9 s, release and retreat."""
-    _check_tool(tool)
-    env = _choose(rng, environment, ("table", "paper", "ink_pad"))
-    o = DOWN_YAW90 if env == "ink_pad" else DOWN
-    xy = _task_point(rng, env)
-    mu = float(rng.uniform(0.4, 0.9))
-    _set_friction(scene, scene.world.body_of(_SURFACE_IRI[env]), mu)
-    contact = np.array([*xy, scene.surface_z[env] + TIP_OFFSET])
-    above = contact + np.array([0.0, 0.0, rng.uniform(0.03, 0.05)])
-    _start(scene, above, o)
-    f = float(rng.uniform(5.0, 25.0)) if force is None else float(force)
+    """Approach a surface, ramp to 8–25 N along its normal, hold 0.4–0.9 s, release."""
+    env = choose(rng, environment, SURFACES, "environment")
+    frame = surface_frame(scene, rng, env)
+    t, o, contact, above, mu = _prepare(scene, rng, tool, env, frame)
+    n = frame.normal
+    f = float(rng.uniform(8.0, 25.0)) if force is None else float(force)
     hold = float(rng.uniform(0.4, 0.9))
     moves = [
-        *_descent(rng, contact, o),
-        Move(
-            contact,
-            float(rng.uniform(0.2, 0.35)),
-            _down(f),
-            CONTACT_STIFFNESS,
-            label="press",
-            damping=CONTACT_DAMPING,
-            orientation=o,
-        ),
-        Move(
-            contact,
-            hold,
-            _down(f),
-            CONTACT_STIFFNESS,
-            label="press",
-            damping=CONTACT_DAMPING,
-            orientation=o,
-        ),
-        Move(
-            contact,
-            float(rng.uniform(0.15, 0.3)),
-            np.zeros(3),
-            CONTACT_STIFFNESS,
-            label="press",
-            damping=CONTACT_DAMPING,
-            orientation=o,
-        ),
+        *descent(rng, contact, n, o, frame.rotation),
+        _contact_move(contact, float(rng.uniform(0.2, 0.35)), -f * n, "press", o, frame),
+        _contact_move(contact, hold, -f * n, "press", o, frame),
+        _contact_move(contact, float(rng.uniform(0.15, 0.3)), np.zeros(3), "press", o, frame),
         Move(above, float(rng.uniform(0.3, 0.45)), label="retreat", hesitate=True, orientation=o),
     ]
-    teacher = _teacher(scene, rng)
+    teacher = make_teacher(scene, rng)
     return teacher.guide(
         moves,
         label="press",
-        tool=tool,
+        tool=t.name,
         environment=env,
         on_sample=on_sample,
-        attributes={"force": f, "friction": mu, "speed": teacher.human.speed, "hold": hold},
+        attributes=_attributes(teacher, frame, force=f, friction=mu, hold=hold),
     )
 
 
@@ -334,192 +240,157 @@ def press_and_slide(
     scene: Scene,
     rng: np.random.Generator,
     *,
-    tool: str = "fingers",
+    tool: str | None = None,
     environment: str | None = None,
     force: float | None = None,
     on_sample: Callable[..., None] | None = None,
 ) -> Demonstration:
-    """Press with 5–15 N and slide 5–15 cm along the surface, then release and retreat."""
-    _check_tool(tool)
-    env = _choose(rng, environment, ("table", "paper"))
-    o = DOWN
-    mu = float(rng.uniform(0.3, 0.7))
-    _set_friction(scene, scene.world.body_of(_SURFACE_IRI[env]), mu)
-    length = float(rng.uniform(0.05, 0.15))
-    angle = float(rng.uniform(-0.5, 0.5))
-    direction = np.array([np.sin(angle), np.cos(angle), 0.0])  # mostly along +y
-    start_xy = _task_point(rng, env)
-    if env == "paper":  # keep the slide on the sheet
-        start_xy[1] = rng.uniform(0.03, 0.2 - length)
-    else:  # the free strip of table right of the paper, y in [-0.09, 0.13]
-        direction[0] = abs(direction[0])  # away from the paper
-        start_xy[1] = rng.uniform(-0.09, 0.13 - length)
-    contact = np.array([*start_xy, scene.surface_z[env] + TIP_OFFSET])
+    """Press with 5–15 N and slide 4–15 cm along the surface, then release and retreat."""
+    env = choose(rng, environment, SLIDE_SURFACES, "environment")
+    if env == "ramp":
+        length = float(rng.uniform(0.04, 0.08))
+        frame = surface_frame(scene, rng, env, margin=length / 2)
+        angle = float(rng.uniform(0.0, 2 * np.pi))
+        direction = frame.rotation @ np.array([np.cos(angle), np.sin(angle), 0.0])
+        frame = TaskFrame(frame.rotation, frame.origin - 0.5 * length * direction)
+    else:
+        length = float(rng.uniform(0.05, 0.15))
+        frame = surface_frame(scene, rng, env)
+        angle = float(rng.uniform(-0.5, 0.5))
+        direction = np.array([np.sin(angle), np.cos(angle), 0.0])  # mostly along +y
+        origin = frame.origin.copy()
+        if env == "paper":  # keep the slide on the sheet
+            origin[1] = rng.uniform(0.03, 0.2 - length)
+        else:  # the free strip of table right of the paper, y in [-0.09, 0.13]
+            direction[0] = abs(direction[0])  # away from the paper
+            origin[1] = rng.uniform(-0.09, 0.13 - length)
+        frame = TaskFrame(frame.rotation, origin)
+    t, o, contact, above, mu = _prepare(scene, rng, tool, env, frame)
+    mu = float(rng.uniform(0.3, 0.7)) if env != "ramp" else mu
+    set_friction(scene, scene.body(_SURFACE_IRI[env]), mu)
+    n = frame.normal
     end = contact + length * direction
-    above = contact + np.array([0.0, 0.0, rng.uniform(0.03, 0.05)])
-    _start(scene, above, o)
     f = float(rng.uniform(5.0, 15.0)) if force is None else float(force)
     speed = float(rng.uniform(0.06, 0.12))
     label = "press_and_slide"
     moves = [
-        *_descent(rng, contact, o),
-        Move(
-            contact,
-            0.25,
-            _down(f),
-            CONTACT_STIFFNESS,
-            label=label,
-            damping=CONTACT_DAMPING,
-            orientation=o,
-        ),
-        Move(
-            end,
-            length / speed,
-            _down(f),
-            CONTACT_STIFFNESS,
-            label=label,
-            damping=CONTACT_DAMPING,
-            orientation=o,
-        ),
-        Move(
-            end,
-            0.2,
-            np.zeros(3),
-            CONTACT_STIFFNESS,
-            label=label,
-            damping=CONTACT_DAMPING,
-            orientation=o,
-        ),
-        Move(end + (above - contact), 0.5, label="retreat", hesitate=True),
+        *descent(rng, contact, n, o, frame.rotation),
+        _contact_move(contact, 0.25, -f * n, label, o, frame),
+        _contact_move(end, length / speed, -f * n, label, o, frame),
+        _contact_move(end, 0.2, np.zeros(3), label, o, frame),
+        Move(end + (above - contact), 0.5, label="retreat", hesitate=True, orientation=o),
     ]
-    teacher = _teacher(scene, rng)
+    teacher = make_teacher(scene, rng)
     return teacher.guide(
         moves,
         label=label,
-        tool=tool,
+        tool=t.name,
         environment=env,
         on_sample=on_sample,
-        attributes={
-            "force": f,
-            "friction": mu,
-            "speed": teacher.human.speed,
-            "slide_length": length,
-        },
+        attributes=_attributes(teacher, frame, force=f, friction=mu, slide_length=length),
     )
+
+
+_PUSH_DESIGNS = {"box": ("vw:BoxDesign", 0.06, 0.06), "housing": ("vw:HousingDesign", 0.05, 0.04)}
+
+
+def _push_object(scene: Scene, env: str, pose: Pose, mass: float) -> int:
+    """Bring the object ``env`` to ``pose`` (world) with ``mass``, parking the others."""
+    for slot, name in enumerate(PUSH_OBJECTS):
+        if name != env:
+            scene.park(f"vw:teaching_push_{name}", 10 + slot)
+    return scene.unpark(f"vw:teaching_push_{env}", pose, mass)
 
 
 def push(
     scene: Scene,
     rng: np.random.Generator,
     *,
-    tool: str = "fingers",
+    tool: str | None = None,
     environment: str | None = None,
     on_sample: Callable[..., None] | None = None,
 ) -> Demonstration:
-    """Push the light box over the table by its side (3–8 cm along +x) and retreat."""
-    _check_tool(tool)
-    _choose(rng, environment, ("box",))
-    if scene.box is None:
-        raise ValueError("push needs a scene with the box (make_scene(box=True))")
+    """Push a box or a housing over the table by its side (3–8 cm along +x), retreat."""
+    env = choose(rng, environment, PUSH_OBJECTS, "environment")
+    t = get_tool(choose(rng, tool, SURFACE_TOOLS, "tool"), SURFACE_TOOLS)
     world = scene.world
     table_z = scene.surface_z["table"]
+    _, size, height = _PUSH_DESIGNS[env]
     bx, by = rng.uniform(-0.41, -0.37), rng.uniform(-0.24, -0.18)
-    world.set_pose(
-        scene.box, Pose(np.array([bx, by, table_z + BOX_SIZE / 2]), np.array([0.0, 0.0, 0.0, 1.0]))
-    )
-    mu = float(rng.uniform(0.3, 0.7))
-    _set_friction(scene, scene.box, mu)
+    yaw = float(rng.uniform(-0.2, 0.2))
+    box_quat = np.array([0.0, 0.0, np.sin(yaw / 2), np.cos(yaw / 2)])
+    # a loaded box / a housing with parts inside: heavy enough that pushing it takes a
+    # firm hand (μ m g ≈ 6–20 N), as in the KROCO push demonstrations. Bullet multiplies
+    # the two bodies' coefficients, so the table's is set to 1 and the object's is μ.
+    mass = float(rng.uniform(1.5, 3.0))
+    pose = Pose(np.array([bx, by, table_z + height / 2]), box_quat)
+    body = _push_object(scene, env, pose, mass)
+    mu = float(rng.uniform(0.4, 0.7))
+    set_friction(scene, body, mu)
+    set_friction(scene, scene.body("vw:table"), 1.0)
     distance = float(rng.uniform(0.03, 0.08))
-    side = bx - BOX_SIZE / 2 - FINGER_HALF_X
-    height = table_z + TIP_OFFSET + rng.uniform(0.012, 0.02)
-    low = np.array([side - rng.uniform(0.02, 0.03), by + rng.uniform(-0.01, 0.01), height])
+    o = tool_orientation(np.eye(3), float(rng.uniform(-0.3, 0.3)), float(rng.uniform(0, 0.15)))
+    # the tool's end 1.2–2 cm above the table, its side against the object's -x face
+    # the tool's +x-most point along the part that meets the object (end … 7 cm up)
+    lateral = t.tip_offset(o, np.array([-1.0, 0.0, 0.0]))
+    axis_x = float(matrix_from_quaternion(o)[0, 2])
+    lateral[0] = max(lateral[0], lateral[0] - 0.07 * axis_x)
+    tip = t.tip_offset(o, np.array([0.0, 0.0, 1.0]))
+    height_tcp = table_z + rng.uniform(0.012, 0.02) - tip[2]
+    side = bx - size / 2 - lateral[0]
+    low = np.array([side - rng.uniform(0.02, 0.03), by + rng.uniform(-0.01, 0.01), height_tcp])
     above = low + np.array([0.0, 0.0, rng.uniform(0.06, 0.08)])
-    _start(scene, above)
-    before = world.pose_of(scene.box).position
-    pushed = np.array([side + distance + 0.002, low[1], height])
+    start(scene, above, o, t)
+    before = world.pose_of(body).position
+    pushed = np.array([side + distance + 0.002, low[1], height_tcp])
     speed = float(rng.uniform(0.05, 0.1))
     moves = [
-        Move(low, float(rng.uniform(0.5, 0.7)), label="approach", hesitate=True),
-        Move(pushed, (pushed[0] - low[0]) / speed, label="push"),
-        Move(pushed - np.array([0.02, 0.0, 0.0]), 0.3, label="retreat"),
-        Move(pushed - np.array([0.02, 0.0, -0.06]), 0.4, label="retreat"),
+        Move(low, float(rng.uniform(0.5, 0.7)), label="approach", hesitate=True, orientation=o),
+        Move(pushed, (pushed[0] - low[0]) / speed, label="push", orientation=o),
+        Move(pushed - np.array([0.02, 0.0, 0.0]), 0.3, label="retreat", orientation=o),
+        Move(pushed - np.array([0.02, 0.0, -0.06]), 0.4, label="retreat", orientation=o),
     ]
-    teacher = _teacher(scene, rng)
+    teacher = make_teacher(scene, rng)
     demo = teacher.guide(
         moves,
         label="push",
-        tool=tool,
-        environment="box",
+        tool=t.name,
+        environment=env,
         on_sample=on_sample,
-        attributes={"friction": mu, "speed": teacher.human.speed, "push_distance": distance},
+        attributes={
+            "friction": mu,
+            "mass": mass,
+            "speed": teacher.human.speed,
+            "push_distance": distance,
+        },
     )
-    after = world.pose_of(scene.box).position
+    after = world.pose_of(body).position
     moved = float(np.linalg.norm((after - before)[:2]))
-    return demo.replace(attributes={**demo.attributes, "box_displacement": moved})
+    return demo.replace(attributes={**demo.attributes, "object_displacement": moved})
 
 
-SKILLS: dict[str, Callable[..., Demonstration]] = {
-    "touch": touch,
-    "press": press,
-    "press_and_slide": press_and_slide,
-    "push": push,
-}
-"""Teaching scripts by KROCO class name."""
-
-
-def synthesize(
-    skill: str,
-    n: int,
-    seed: int,
-    *,
-    tool: str = "fingers",
-    environment: str | None = None,
-    progress: Callable[[int], None] | None = None,
-    **params: Any,
-) -> list[Demonstration]:
-    """``n`` simulated teaching demonstrations of ``skill`` (a KROCO class), seeded.
-
-    One scene serves all ``n`` demonstrations (the robot and objects are reset between
-    them); demonstration ``i`` draws from ``SeedSequence(seed).spawn(n)[i]``, so the same
-    ``(skill, n, seed)`` gives identical arrays.
-
-    Args:
-        environment: surface (``"table"``, ``"paper"``, ``"ink_pad"``, ``"box"``);
-            random per demonstration when ``None``.
-        progress: called with the number of finished demonstrations.
-        params: extra keyword arguments of the script (e.g. ``force``).
-
-    Raises:
-        ValueError: unknown skill, unsupported tool or environment.
-    """
-    if skill not in SKILLS:
-        known = ", ".join(s for s in KROCO_LABELS if s in SKILLS)
-        raise ValueError(f"no teaching script for {skill!r} (available: {known})")
-    _check_tool(tool)
-    script = SKILLS[skill]
-    demos = []
-    with make_scene(box=skill == "push") as scene:
-        for i, child in enumerate(np.random.SeedSequence(seed).spawn(n)):
-            rng = np.random.default_rng(child)
-            demo = script(scene, rng, tool=tool, environment=environment, **params)
-            attributes = {**demo.attributes, "seed": seed, "index": i}
-            attributes["hash"] = f"teaching-sim:{skill}:{seed}:{i}"
-            demos.append(demo.replace(name=f"{skill}/{seed}/{i}", attributes=attributes))
-            if progress is not None:
-                progress(i + 1)
-    return demos
+def _attributes(teacher: Teacher, frame: TaskFrame, **values: float) -> dict[str, float]:
+    n = frame.normal
+    inclination = float(np.degrees(np.arccos(np.clip(n[2], -1.0, 1.0))))
+    return {
+        **values,
+        "speed": teacher.human.speed,
+        "inclination_deg": inclination,
+        "normal_x": float(n[0]),
+        "normal_y": float(n[1]),
+        "normal_z": float(n[2]),
+    }
 
 
 __all__ = [
-    "BOX",
-    "CONTACT_STIFFNESS",
-    "SKILLS",
-    "TOOLS",
-    "Scene",
-    "make_scene",
+    "PUSH_OBJECTS",
+    "SLIDE_SURFACES",
+    "SURFACES",
+    "SURFACE_TOOLS",
+    "TaskFrame",
     "press",
     "press_and_slide",
     "push",
-    "synthesize",
+    "surface_frame",
     "touch",
 ]

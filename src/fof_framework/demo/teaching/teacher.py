@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ...geometry import TOOL_DOWN, Pose
+from ...geometry import TOOL_DOWN, Pose, slerp
 from ...robot import RobotInterface, RobotState
 from ..model import FORCE, SAMPLE_RATE, TORQUE, Demonstration, segments_from_labels
 
@@ -49,11 +49,13 @@ class Move:
         duration: nominal duration (before the speed factor), s.
         force: desired tool-on-environment force (3,) at the end of the move, N; the force
             set point blends from the previous move's with the same minimum-jerk profile.
-        stiffness: impedance K (6,) during the move (``None``: :data:`FREE_STIFFNESS`).
-        damping: impedance D (6,) during the move (``None``: :data:`FREE_DAMPING`).
+        stiffness: impedance K during the move, diagonal (6,) in world axes or a (6, 6)
+            matrix (``None``: :data:`FREE_STIFFNESS`).
+        damping: impedance D, like ``stiffness`` (``None``: :data:`FREE_DAMPING`).
         label: ground-truth label of the samples of this move (``None``: unlabelled).
         hesitate: whether the teacher may pause briefly after this move.
-        orientation: TCP quaternion (x, y, z, w), default pointing down.
+        orientation: TCP quaternion (x, y, z, w) at the end of the move, default pointing
+            down; it is slerped from the previous move's with the same profile.
         regulate: whether the teacher corrects the pushing force by feel (a slow integral
             action on the felt force along the desired force, time constant
             :data:`FORCE_FEEL_TIME`, bounded to ±50 % of the set point).
@@ -72,10 +74,15 @@ class Move:
     def __post_init__(self) -> None:
         object.__setattr__(self, "position", np.asarray(self.position, dtype=float).reshape(3))
         object.__setattr__(self, "force", np.asarray(self.force, dtype=float).reshape(3))
-        if self.stiffness is not None:
-            object.__setattr__(self, "stiffness", np.asarray(self.stiffness, float).reshape(6))
-        if self.damping is not None:
-            object.__setattr__(self, "damping", np.asarray(self.damping, float).reshape(6))
+        for name in ("stiffness", "damping"):
+            gains = getattr(self, name)
+            if gains is not None:
+                gains = np.asarray(gains, dtype=float)
+                if gains.shape not in ((6,), (6, 6)):
+                    raise ValueError(
+                        f"move {name} must have shape (6,) or (6, 6), got {gains.shape}"
+                    )
+                object.__setattr__(self, name, gains)
         if not self.duration > 0.0:
             raise ValueError(f"move duration must be positive, got {self.duration}")
 
@@ -212,6 +219,7 @@ class Teacher:
         if on_sample is not None:
             on_sample(0, state)
         start = state.tcp_pose.position.copy()
+        start_orientation = state.tcp_pose.quaternion.copy()
         force = np.zeros(3)
         correction = 0.0  # the teacher's felt-force correction along the set point, N
         t = 0.0
@@ -225,6 +233,7 @@ class Teacher:
                 s = float(minimum_jerk(min(k / steps, 1.0)))
                 t += dt
                 position = start + s * (move.position - start) + human.tremor_offset(t)
+                orientation = slerp(start_orientation, move.orientation, s)
                 f = (force + s * (move.force - force)) * human.force_factor(t)
                 magnitude = float(np.linalg.norm(f))
                 steady = k >= steps or np.array_equal(force, move.force)
@@ -236,16 +245,14 @@ class Teacher:
                 elif not (move.regulate and magnitude > 0.5):
                     correction *= 0.5
                 wrench = np.concatenate([f, np.zeros(3)])
-                robot.command_impedance(
-                    Pose(position, move.orientation), wrench, stiffness, damping
-                )
+                robot.command_impedance(Pose(position, orientation), wrench, stiffness, damping)
                 robot.step()
                 state = robot.state()
                 rows.append(state.sample())
                 labels.append(move.label)
                 if on_sample is not None:
                     on_sample(len(rows) - 1, state)
-            start, force = move.position, move.force
+            start, force, start_orientation = move.position, move.force, move.orientation
         data = np.array(rows)
         data[:, FORCE] += self.rng.normal(0.0, self.force_sigma, size=(len(data), 3))
         data[:, TORQUE] += self.rng.normal(0.0, self.torque_sigma, size=(len(data), 3))

@@ -1,0 +1,464 @@
+"""``fof train | evaluate | cv | recognize``: skill recognition from the command line."""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.markup import escape
+
+from .classifier import SkillClassifier
+from .pipeline import ContactDataset
+
+out = Console(soft_wrap=True, highlight=False)
+err = Console(stderr=True, soft_wrap=True, highlight=False)
+
+
+class GroupBy(StrEnum):
+    tool = "tool"
+    environment = "environment"
+
+
+class Format(StrEnum):
+    text = "text"
+    json = "json"
+
+
+DataOption = Annotated[Path, typer.Option("--data", help="KROCO HDF5 file of demonstrations.")]
+
+
+def _fail(message: str) -> typer.Exit:
+    err.print(f"[red]error:[/] {escape(message)}")
+    return typer.Exit(2)
+
+
+ModelOption = Annotated[
+    Path | None,
+    typer.Option("--model", help="Model file (fof train); default: the shipped default model."),
+]
+
+
+def _classifier(model: Path | None) -> SkillClassifier:
+    from .classifier import ModelFormatError, SkillClassifier
+    from .defaults import default_classifier
+
+    if model is None:
+        try:
+            return default_classifier()
+        except ValueError as error:
+            raise _fail(str(error)) from None
+    try:
+        return SkillClassifier.load(model)
+    except (OSError, ModelFormatError) as error:
+        raise _fail(str(error)) from None
+
+
+def _dataset(path: Path) -> ContactDataset:
+    from ..demo.io import read_kroco
+    from .pipeline import contact_dataset
+
+    try:
+        demos = read_kroco(path)
+    except (OSError, ValueError) as error:
+        raise _fail(f"{path}: {error}") from None
+    data = contact_dataset(demos)
+    for index, name, message in data.problems:
+        err.print(
+            f"[yellow]skipped[/] {escape(str(path))}[{index}] {escape(name)}: {escape(message)}"
+        )
+    if len(data.y) == 0:
+        raise _fail(f"{path}: no demonstration with a usable contact segment")
+    return data
+
+
+def train(
+    data: DataOption,
+    model: Annotated[Path, typer.Option("--out", help="Model file to write.")] = Path(
+        "model.joblib"
+    ),
+    grid: Annotated[
+        bool, typer.Option("--grid-search", help="Choose C and γ by 5-fold grid search.")
+    ] = False,
+) -> None:
+    """Train the skill classifier (RBF SVM, C = 100, thesis 4.2.4) on a KROCO file.
+
+    Example:
+
+      fof train --data kroco_sim.h5 --out model.joblib
+    """
+    from .classifier import SkillClassifier, grid_search
+
+    dataset = _dataset(data)
+    began = time.perf_counter()
+    if grid:
+        clf, summary = grid_search(dataset.X, dataset.y)
+        out.print(summary.to_text())
+    else:
+        clf = SkillClassifier().fit(dataset.X, dataset.y)
+    seconds = time.perf_counter() - began
+    clf.save(model, dataset_name=str(data))
+    out.print(
+        f"trained on {len(dataset.y)} segments in {seconds:.3f} s; wrote {escape(str(model))}"
+    )
+
+
+def evaluate(
+    data: DataOption,
+    model: ModelOption = None,
+    confusion: Annotated[
+        Path | None, typer.Option("--confusion", help="Write the confusion matrix as PNG.")
+    ] = None,
+    fmt: Annotated[Format, typer.Option("--format", help="Report format.")] = Format.text,
+) -> None:
+    """Evaluate a model on demonstrations it was not trained on.
+
+    Each demonstration is segmented, its main contact segment classified; reports
+    accuracy, per-class precision/recall, the confusion matrix, the share of
+    demonstrations without a contact segment, and the per-segment time of features +
+    prediction.
+
+    Example:
+
+      fof evaluate --model model.joblib --data heldout.h5 --confusion confusion.png
+    """
+    from ..demo.io import read_kroco
+    from .classifier import ClassificationReport
+    from .features import contact_features
+
+    clf = _classifier(model)
+    dataset = _dataset(data)
+    demos = read_kroco(data)
+    began = time.perf_counter()
+    for row, seg in zip(dataset.index, dataset.segments, strict=True):
+        demo = demos[row]
+        clf.predict(contact_features(demo.data[seg.slice])[None, :])
+    per_segment = (time.perf_counter() - began) / max(len(dataset.y), 1)
+    predicted = clf.predict(dataset.X)
+    report = ClassificationReport.from_predictions(dataset.y, predicted, labels=clf.classes_)
+    info = getattr(clf, "model_info_", {}) or {}
+    summary = {
+        "demonstrations": dataset.total,
+        "segments": len(dataset.y),
+        "no_contact_share": dataset.no_contact_share,
+        "skipped": [{"index": i, "name": n, "reason": m} for i, n, m in dataset.problems],
+        "prediction_seconds_per_segment": per_segment,
+        "training_seconds": info.get("metadata", {}).get("training_seconds"),
+        **report.to_dict(),
+    }
+    if fmt is Format.json:
+        out.print(json.dumps(summary, indent=2, default=float))
+    else:
+        out.print(report.to_text())
+        out.print(
+            f"segments {len(dataset.y)} of {dataset.total} demonstrations; "
+            f"no contact in {100 * dataset.no_contact_share:.1f} %; "
+            f"features + prediction {1000 * per_segment:.3f} ms per segment"
+        )
+    if confusion is not None:
+        name = model.name if model is not None else "default model"
+        report.plot_confusion(confusion, title=f"{name} on {data.name}")
+        out.print(f"wrote {escape(str(confusion))}")
+
+
+def cv(
+    data: DataOption,
+    folds: Annotated[int, typer.Option("--folds", min=2, help="Number of folds.")] = 5,
+    group_by: Annotated[
+        GroupBy | None,
+        typer.Option("--group-by", help="Leave one tool / environment out instead of k folds."),
+    ] = None,
+    fmt: Annotated[Format, typer.Option("--format", help="Report format.")] = Format.text,
+) -> None:
+    """Cross-validate the classifier (thesis 4.3.2: 5-fold) or leave one group out.
+
+    Examples:
+
+      fof cv --data kroco_sim.h5
+
+      fof cv --data kroco_sim.h5 --group-by tool
+    """
+    from .classifier import cross_validate
+
+    dataset = _dataset(data)
+    groups = None
+    if group_by is GroupBy.tool:
+        groups = dataset.tools
+    elif group_by is GroupBy.environment:
+        groups = dataset.environments
+    result = cross_validate(dataset.X, dataset.y, folds=folds, groups=groups)
+    pooled = float(np.mean(result.predictions == dataset.y))
+    if fmt is Format.json:
+        out.print(
+            json.dumps({**result.to_dict(), "pooled_accuracy": pooled}, indent=2, default=float)
+        )
+        return
+    out.print(result.report.to_text())
+    if result.group_accuracy:
+        for group, accuracy in sorted(result.group_accuracy.items()):
+            out.print(
+                f"  held out {group_by.value if group_by else ''} {group!s:>16}: {accuracy:.3f}"
+            )
+    for note in result.notes:
+        out.print(f"note: {escape(note)}")
+    out.print(
+        f"accuracy {pooled:.3f} pooled, {result.accuracy_mean:.3f} ± {result.accuracy_std:.3f} "
+        f"over {len(result.fold_accuracies)} folds ({len(dataset.y)} segments)"
+    )
+
+
+def _default_memory() -> Path:
+    base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
+    return Path(base) / "fof_framework" / "memory.json"
+
+
+def recognize(
+    file: Annotated[Path, typer.Argument(help="Demonstration file (KROCO, sequence or CSV).")],
+    model: ModelOption = None,
+    index: Annotated[int, typer.Option("--index", "-i", help="Demonstration index.")] = 0,
+    accept: Annotated[
+        bool, typer.Option("--accept", help="Accept the top skill of every segment (memory).")
+    ] = False,
+    correct: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--correct",
+            help="Correct a segment's skill: LABEL (segment 0) or K=LABEL; repeatable.",
+        ),
+    ] = None,
+    memory: Annotated[
+        Path | None,
+        typer.Option("--memory", help="Long-term memory file (default: the user's data dir)."),
+    ] = None,
+    kb_file: Annotated[
+        Path | None, typer.Option("--kb", help="Knowledge base to record the results in.")
+    ] = None,
+    save_kb: Annotated[
+        Path | None, typer.Option("--save-kb", help="Where to write the KB (Turtle).")
+    ] = None,
+) -> None:
+    """Segment one demonstration and rank the skills of each contact segment (Fig. 4.17).
+
+    With --accept or --correct the segments' feature vectors and final labels go into
+    the long-term memory (thesis 4.2.5; `fof retrain` uses it); with --kb/--save-kb the
+    demonstration, its segments and their ranked scores are recorded in the KB.
+
+    Examples:
+
+      fof recognize demo.h5 --index 3
+
+      fof recognize demo.h5 --correct press_and_slide --memory mem.json
+
+      fof recognize demo.h5 --accept --kb workcell.ttl --save-kb out.ttl
+    """
+    from ..demo.cli import Gripper, _load
+    from ..demo.io import KROCO_LABELS
+    from .features import contact_features
+    from .memory import LongTermMemory, MemoryFormatError, Provenance
+    from .pipeline import SkillRecognizer
+
+    clf = _classifier(model)
+    demos = _load(file, Gripper.kroco, -1)
+    if not 0 <= index < len(demos):
+        raise _fail(f"{file}: --index {index} out of range 0 … {len(demos) - 1}")
+    demo = demos[index]
+    corrections = _corrections(correct or [], KROCO_LABELS)
+    if accept and corrections:
+        raise _fail("use either --accept or --correct")
+    results = SkillRecognizer(clf).recognize(demo)
+    if not results:
+        out.print("no contact segment (‖f‖ ≤ 5 N and ‖τ‖ ≤ 2 Nm throughout)")
+        raise typer.Exit(1)
+    bad = [k for k in corrections if k >= len(results)]
+    if bad:
+        raise _fail(f"--correct names segment {bad[0]}, but there are {len(results)} segments")
+    finals: list[str | None] = []
+    for k, r in enumerate(results):
+        s = r.segment
+        ranked = ", ".join(f"{skill} {score:+.2f}" for skill, score in r.ranking[:4])
+        final = corrections.get(k, r.skill if accept else None)
+        finals.append(final)
+        verdict = "accepted" if final == r.skill else "corrected"
+        note = "" if final is None else escape(f"  [{verdict}: {final}]")
+        out.print(
+            f"segment {k}: samples {s.start}–{s.end} ({s.duration():.2f} s) → "
+            f"[bold]{r.skill}[/]   ({ranked}, …){note}"
+        )
+    if accept or corrections:
+        path = memory or _default_memory()
+        path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            mem = LongTermMemory(path)
+            for r, final in zip(results, finals, strict=True):
+                if final is None:
+                    continue
+                z = contact_features(demo.data[r.segment.slice], sample_rate=demo.sample_rate)
+                where = Provenance(
+                    source=str(file),
+                    demo_index=index,
+                    segment_start=r.segment.start,
+                    segment_end=r.segment.end,
+                )
+                mem.add(z, r.skill, final, provenance=where)
+        except (MemoryFormatError, ValueError) as error:
+            raise _fail(str(error)) from None
+        out.print(f"memory {escape(str(path))}: {len(mem)} samples")
+    if kb_file is not None or save_kb is not None:
+        _record_in_kb(file, index, demo, results, finals, kb_file, save_kb)
+
+
+def _corrections(values: list[str], vocabulary: tuple[str, ...]) -> dict[int, str]:
+    out_: dict[int, str] = {}
+    for value in values:
+        k, _, label = value.rpartition("=")
+        segment = int(k) if k.isdigit() else 0
+        if k and not k.isdigit():
+            raise _fail(f"--correct {value!r}: expected LABEL or K=LABEL")
+        if label not in vocabulary:
+            raise _fail(
+                f"--correct {value!r}: unknown skill {label!r}; one of {', '.join(vocabulary)}"
+            )
+        out_[segment] = label
+    return out_
+
+
+def _record_in_kb(
+    file: Path,
+    index: int,
+    demo: object,
+    results: list,
+    finals: list[str | None],
+    kb_file: Path | None,
+    save_kb: Path | None,
+) -> None:
+    from ..kb import DEMO, KnowledgeBase
+    from ..kb.errors import KBError
+
+    if save_kb is None:
+        raise _fail("--kb needs --save-kb OUT.ttl (the input KB is never overwritten)")
+    kb = KnowledgeBase()
+    try:
+        if kb_file is not None:
+            kb.load(kb_file)
+        iri = DEMO[f"{file.stem}/{index}"]
+        token = kb.begin()
+        try:
+            kb.add_demonstration(
+                iri,
+                data_file=str(file),
+                index=index,
+                num_samples=len(demo.data),  # type: ignore[attr-defined]
+                sample_rate=demo.sample_rate,  # type: ignore[attr-defined]
+            )
+            for r, final in zip(results, finals, strict=True):
+                kb.add_segment(iri, r.segment.start, r.segment.end, r.ranking, accepted=final)
+        except BaseException:
+            kb.rollback(token)
+            raise
+        kb.commit(token)
+        kb.save(save_kb)
+    except (KBError, ValueError, OSError) as error:
+        raise _fail(str(error)) from None
+    out.print(f"recorded {len(results)} segment(s) of {kb.qname(iri)} in {escape(str(save_kb))}")
+
+
+def retrain(
+    memory: Annotated[Path, typer.Option("--memory", help="Long-term memory file.")],
+    out_path: Annotated[Path, typer.Option("--out", help="Model file to write.")] = Path(
+        "model.joblib"
+    ),
+    data: Annotated[
+        Path | None,
+        typer.Option("--data", help="Base KROCO data (default: the shipped feature set)."),
+    ] = None,
+) -> None:
+    """Retrain on the base data plus the long-term memory (thesis 4.2.5).
+
+    Example:
+
+      fof retrain --memory ~/.local/share/fof_framework/memory.json --out model.joblib
+    """
+    from .defaults import load_features
+    from .memory import LongTermMemory, MemoryFormatError
+    from .memory import retrain as refit
+
+    if data is None:
+        base = load_features()
+        x, y = base.X, base.y
+    else:
+        dataset = _dataset(data)
+        x, y = dataset.X, dataset.y
+    try:
+        mem = LongTermMemory(memory)
+    except MemoryFormatError as error:
+        raise _fail(str(error)) from None
+    clf = refit(x, y, mem)
+    clf.save(out_path, dataset_name=str(data or "default features") + f" + {memory}")
+    out.print(
+        f"retrained on {len(y)} base + {len(mem)} memory samples; wrote {escape(str(out_path))}"
+    )
+
+
+def features(
+    data: DataOption,
+    out_path: Annotated[
+        Path | None, typer.Option("--out", help="Write the feature set (.npz).")
+    ] = None,
+    rank: Annotated[
+        bool, typer.Option("--rank", help="Mutual-information ranking and k-best ablation.")
+    ] = False,
+    plots: Annotated[
+        Path | None, typer.Option("--plots", help="Directory for ranking.png and ablation.png.")
+    ] = None,
+) -> None:
+    """Compute the 30 contact features (Table 4.1) of a KROCO file; rank them by mutual
+    information and run the k-best ablation (thesis Figs. 4.15, 4.16).
+
+    Examples:
+
+      fof features --data kroco_sim.h5 --rank --plots figures/
+
+      fof features --data kroco_sim.h5 --out features.npz
+    """
+    from .analysis import k_best_ablation, mutual_information_ranking, plot_ablation, plot_ranking
+    from .defaults import save_features
+
+    dataset = _dataset(data)
+    out.print(f"{len(dataset.y)} segments × {dataset.X.shape[1]} features")
+    if out_path is not None:
+        save_features(
+            out_path,
+            dataset.X,
+            dataset.y,
+            dataset.tools,
+            dataset.environments,
+            source=f"{data.name}: {len(dataset.y)} segments of {dataset.total} demonstrations",
+        )
+        out.print(f"wrote {escape(str(out_path))}")
+    if rank or plots is not None:
+        ranking = mutual_information_ranking(dataset.X, dataset.y)
+        for position, (fid, name, score) in enumerate(ranking, 1):
+            out.print(f"{position:2d}. ID {fid:2d} {name:<34} {score:.3f}")
+        ablation = k_best_ablation(dataset.X, dataset.y, ranking)
+        for k, mean, std in ablation:
+            out.print(f"k = {k:2d}: accuracy {mean:.3f} ± {std:.3f}")
+        if plots is not None:
+            plots.mkdir(parents=True, exist_ok=True)
+            plot_ranking(ranking, plots / "ranking.png")
+            plot_ablation(ablation, plots / "ablation.png")
+            out.print(f"wrote {escape(str(plots / 'ranking.png'))}, ablation.png")
+
+
+def register(app: typer.Typer) -> None:
+    """Add the recognition commands to the ``fof`` app."""
+    for command in (train, evaluate, cv, recognize, retrain, features):
+        app.command(command.__name__)(command)
+
+
+__all__ = ["register"]

@@ -1,0 +1,161 @@
+"""Skill recognition end to end (thesis Fig. 4.13): segment → features → classify.
+
+:func:`contact_dataset` turns labelled single-skill demonstrations into the feature matrix
+Z (m × 30) and labels y* of thesis 4.3.2, reporting — not hiding — demonstrations that
+give no usable contact segment. :class:`SkillRecognizer` bundles a segmenter and a
+trained :class:`~.classifier.SkillClassifier` for new demonstrations.
+
+Which contact segment represents a single-skill demonstration: the one with the largest
+contact impulse Σ‖f‖·Δt. A demonstration often has a few brief extra contacts (a graze
+on the approach, a bump on release); the skill's own contact is the one that carries the
+force longest, which is also how a person would point at "the" contact in a plot.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..demo.model import FORCE, Demonstration
+from .classifier import SkillClassifier
+from .features import MIN_SAMPLES, SegmentTooShort, contact_features
+from .segmentation import ContactSegment, ContactSegmenter
+
+
+def main_contact(demo: Demonstration, segments: Sequence[ContactSegment]) -> ContactSegment:
+    """The segment with the largest contact impulse (see the module docstring)."""
+    force = np.linalg.norm(demo.data[:, FORCE], axis=1)
+    return max(segments, key=lambda s: float(force[s.slice].sum()))
+
+
+@dataclass
+class ContactDataset:
+    """Features of the usable demonstrations plus what went wrong with the others.
+
+    Attributes:
+        X: feature matrix (m × 30), y: labels (m,), tools/environments: metadata (m,),
+        index: position of each row's demonstration in the input, segments: the contact
+        segment used per row, problems: (input index, demonstration name, message).
+    """
+
+    X: NDArray
+    y: NDArray
+    tools: NDArray
+    environments: NDArray
+    index: NDArray
+    segments: list[ContactSegment] = field(default_factory=list)
+    problems: list[tuple[int, str, str]] = field(default_factory=list)
+    total: int = 0
+
+    @property
+    def no_contact_share(self) -> float:
+        """Share of demonstrations in which no contact segment was found."""
+        missing = sum(1 for p in self.problems if p[2].startswith("no contact"))
+        return missing / self.total if self.total else 0.0
+
+
+def contact_dataset(
+    demos: Iterable[Demonstration],
+    segmenter: ContactSegmenter | None = None,
+) -> ContactDataset:
+    """Segment each demonstration, take its main contact, compute its 30 features.
+
+    Demonstrations without a label, without contact, or with a main contact shorter
+    than :data:`~.features.MIN_SAMPLES` are listed in ``problems`` and skipped.
+    """
+    segmenter = segmenter or ContactSegmenter()
+    rows, labels, tools, envs, index, used = [], [], [], [], [], []
+    problems: list[tuple[int, str, str]] = []
+    total = 0
+    for i, demo in enumerate(demos):
+        total += 1
+        name = demo.name or f"#{i}"
+        try:
+            segments = segmenter.segment(demo)
+            if not segments:
+                raise SegmentTooShort(
+                    f"no contact (‖f‖ never above {segmenter.force_threshold} N, ‖τ‖ never "
+                    f"above {segmenter.torque_threshold} Nm)"
+                )
+            seg = main_contact(demo, segments)
+            if len(seg) < MIN_SAMPLES:
+                raise SegmentTooShort(
+                    f"contact of {len(seg)} samples; features need at least {MIN_SAMPLES}"
+                )
+            z = contact_features(demo.data[seg.slice], sample_rate=demo.sample_rate)
+        except ValueError as err:
+            message = str(err)
+            if message.startswith("no contact"):
+                problems.append((i, name, message))
+            else:
+                problems.append((i, name, f"unusable: {message}"))
+            continue
+        if demo.label is None:
+            problems.append((i, name, "unusable: the demonstration has no skill label"))
+            continue
+        rows.append(z)
+        labels.append(demo.label)
+        tools.append(demo.tool or "")
+        envs.append(demo.environment or "")
+        index.append(i)
+        used.append(seg)
+    features = np.array(rows) if rows else np.zeros((0, 30))
+    return ContactDataset(
+        features,
+        np.array(labels, dtype=object),
+        np.array(tools, dtype=object),
+        np.array(envs, dtype=object),
+        np.array(index, dtype=int),
+        used,
+        problems,
+        total,
+    )
+
+
+@dataclass(frozen=True)
+class RecognizedSegment:
+    """One contact segment of a demonstration with the skills ranked by score."""
+
+    segment: ContactSegment
+    ranking: tuple[tuple[str, float], ...]
+
+    @property
+    def skill(self) -> str:
+        return self.ranking[0][0]
+
+
+class SkillRecognizer:
+    """Segment a demonstration and classify every contact segment (thesis 4.2.2–4.2.4).
+
+    Args:
+        classifier: a fitted :class:`~.classifier.SkillClassifier`.
+        segmenter: the contact segmenter (thesis defaults when ``None``).
+    """
+
+    def __init__(
+        self, classifier: SkillClassifier, segmenter: ContactSegmenter | None = None
+    ) -> None:
+        self.classifier = classifier
+        self.segmenter = segmenter or ContactSegmenter()
+
+    def recognize(self, demo: Demonstration) -> list[RecognizedSegment]:
+        """Ranked skills of every contact segment long enough for the features."""
+        out = []
+        for seg in self.segmenter.segment(demo):
+            if len(seg) < MIN_SAMPLES:
+                continue
+            z = contact_features(demo.data[seg.slice], sample_rate=demo.sample_rate)
+            out.append(RecognizedSegment(seg, tuple(self.classifier.rank(z))))
+        return out
+
+
+__all__ = [
+    "ContactDataset",
+    "RecognizedSegment",
+    "SkillRecognizer",
+    "contact_dataset",
+    "main_contact",
+]

@@ -1,0 +1,42 @@
+"""``fof dataset build``: the KROCO-layout training set from the teaching simulator."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fof_framework.demo.io import KROCO_LABELS, read_kroco
+from fof_framework.demo.teaching.dataset import build_dataset
+from tests.conftest import run_fof
+
+pytestmark = pytest.mark.sim
+
+
+def test_processes_do_not_change_the_set():
+    calls = []
+    serial = build_dataset(2, 4, skills=("touch", "push"), processes=1)
+    parallel = build_dataset(
+        2, 4, skills=("touch", "push"), processes=2, progress=lambda *a: calls.append(a)
+    )
+    assert [d.name for d in serial] == ["touch/4/0", "touch/4/1", "push/4/0", "push/4/1"]
+    assert [d.name for d in parallel] == [d.name for d in serial]
+    for a, b in zip(serial, parallel, strict=True):
+        np.testing.assert_allclose(a.data, b.data, rtol=0, atol=1e-9)
+        assert (a.tool, a.environment, a.label) == (b.tool, b.environment, b.label)
+    assert calls[-1] == (4, 4)
+
+
+def test_bad_requests():
+    with pytest.raises(ValueError, match="no teaching script"):
+        build_dataset(1, 0, skills=("juggle",))
+    with pytest.raises(ValueError, match="at least 1"):
+        build_dataset(0, 0)
+
+
+def test_cli_builds_every_class(tmp_path):
+    out = tmp_path / "set.h5"
+    r = run_fof("dataset", "build", "--per-class", "1", "--seed", "2", "--out", str(out), "-j", "2")
+    assert r.returncode == 0, r.stderr
+    demos = read_kroco(out)
+    assert [d.label for d in demos] == list(KROCO_LABELS)
+    assert all(d.tool and d.environment for d in demos)

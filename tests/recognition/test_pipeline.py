@@ -1,0 +1,103 @@
+"""Segment → features → classify, and ``fof train | evaluate | cv | recognize``."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from fof_framework.demo import Demonstration
+from fof_framework.demo.io import write_kroco
+from fof_framework.recognition.classifier import SkillClassifier
+from fof_framework.recognition.pipeline import SkillRecognizer, contact_dataset, main_contact
+from fof_framework.recognition.segmentation import ContactSegment
+from tests.conftest import run_fof
+
+RATE = 50.0
+
+
+def _demo(kind: str, seed: int, tool: str = "t0") -> Demonstration:
+    """A synthetic single-contact demonstration: a still press, or a slide along x."""
+    rng = np.random.default_rng(seed)
+    n = 150
+    data = np.zeros((n, 15))
+    data[:, 6] = 1.0
+    data[:, 14] = -1.0
+    data[:, 13] = 0.0
+    contact = slice(40, 40 + int(rng.integers(40, 70)))
+    force = rng.uniform(8.0, 20.0)
+    data[contact, 9] = -force
+    if kind == "press_and_slide":
+        steps = np.zeros(n)
+        steps[contact] = rng.uniform(0.001, 0.002)
+        data[:, 0] = np.cumsum(steps)
+        data[contact, 7] = -0.3 * force  # friction against the motion
+    data[:, 7:13] += rng.normal(scale=0.2, size=(n, 6))
+    return Demonstration(data, label=kind, tool=tool, environment="table", name=f"{kind}{seed}")
+
+
+def _set(n: int = 12) -> list[Demonstration]:
+    return [_demo(k, s, tool=f"t{s % 2}") for k in ("press", "press_and_slide") for s in range(n)]
+
+
+def test_contact_dataset_reports_unusable_demonstrations():
+    free = np.zeros((80, 15))
+    free[:, 6] = 1.0
+    free[:, 14] = -1.0
+    demos = [*_set(3), Demonstration(free, label="press", name="free")]
+    data = contact_dataset(demos)
+    assert data.X.shape == (6, 30) and list(data.y).count("press") == 3
+    assert data.problems == [
+        (6, "free", "no contact (‖f‖ never above 5.0 N, ‖τ‖ never above 2.0 Nm)")
+    ]
+    assert data.no_contact_share == pytest.approx(1 / 7)
+    assert set(data.tools) == {"t0", "t1"}
+
+
+def test_main_contact_is_the_largest_impulse():
+    d = _demo("press", 0)
+    graze = ContactSegment(5, 8)
+    main = ContactSegment(40, 80)
+    assert main_contact(d, [graze, main]) == main
+
+
+def test_recognizer_ranks_the_skills():
+    data = contact_dataset(_set())
+    clf = SkillClassifier().fit(data.X, data.y)
+    (result,) = SkillRecognizer(clf).recognize(_demo("press_and_slide", 99))
+    assert result.skill == "press_and_slide"
+    assert [s for s, _ in result.ranking][:2] == ["press_and_slide", "press"]
+    assert result.segment.start == pytest.approx(40, abs=1)
+
+
+def test_cli_train_evaluate_cv_recognize(tmp_path):
+    train, test = tmp_path / "train.h5", tmp_path / "test.h5"
+    write_kroco(train, _set(12))
+    write_kroco(test, [_demo(k, 100 + s) for k in ("press", "press_and_slide") for s in range(4)])
+    model = tmp_path / "m.joblib"
+    r = run_fof("train", "--data", str(train), "--out", str(model))
+    assert r.returncode == 0, r.stderr
+    r = run_fof(
+        "evaluate",
+        "--model",
+        str(model),
+        "--data",
+        str(test),
+        "--format",
+        "json",
+        "--confusion",
+        str(tmp_path / "c.png"),
+    )
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout[: r.stdout.rindex("}") + 1])
+    assert report["accuracy"] == 1.0 and report["no_contact_share"] == 0.0
+    assert (tmp_path / "c.png").stat().st_size > 0
+    r = run_fof("cv", "--data", str(train), "--group-by", "tool")
+    assert r.returncode == 0, r.stderr
+    assert "held out tool" in r.stdout and "accuracy" in r.stdout
+    r = run_fof("recognize", str(test), "--index", "5", "--model", str(model))
+    assert r.returncode == 0, r.stderr
+    assert "→ press_and_slide" in r.stdout
+    bad = run_fof("evaluate", "--model", str(train), "--data", str(test))
+    assert bad.returncode == 2 and "train.h5" in bad.stderr
