@@ -48,9 +48,28 @@ def test_turn_rotates_the_mechanism(scene, env, seed) -> None:
     assert rot == pytest.approx(a["turned"], abs=np.radians(12.0))
     assert np.linalg.norm(x[:, FORCE], axis=1).max() < 60.0
     assert np.linalg.norm(x[:, TORQUE], axis=1).max() < 10.0
+    if env != "lever":  # the wrist feels the hand driving the knob against its friction
+        tau_axis = np.median(x[m][:, TORQUE] @ np.asarray(a["axis"]))
+        assert np.sign(tau_axis) == np.sign(a["angle"]) and abs(tau_axis) > 0.1, tau_axis
     if not a["pregrasped"]:
         assert x[0, GRASP] == -1 and x[0, 13] > 0.4  # open, closing on the handle later
     assert x[-1, GRASP] == -1  # released
+
+
+def test_turn_a_socket_with_a_held_bar(scene) -> None:
+    demo = turn(scene, np.random.default_rng(4), tool="bar")
+    a, x, lab = demo.attributes, demo.data, _labels(demo)
+    assert demo.environment == "socket" and demo.tool == "bar"
+    assert abs(a["turned"]) >= 0.5 * abs(a["angle"]) and np.sign(a["turned"]) == np.sign(a["angle"])
+    m = np.flatnonzero(lab == "turn")
+    rot = _rotation_about(x[m[0], QUATERNION], x[m[-1], QUATERNION], [0.0, 0.0, 1.0])
+    assert rot == pytest.approx(a["turned"], abs=np.radians(12.0))
+    assert (x[:, GRASP] == 1).all()  # the bar stays in the hand
+    force = np.linalg.norm(x[m, FORCE], axis=1)
+    assert np.median(force) > 5.0  # pressed onto the socket's floor while turning
+    assert np.linalg.norm(x[:, TORQUE], axis=1).max() < 10.0
+    with pytest.raises(ValueError, match="not supported"):
+        turn(scene, np.random.default_rng(0), tool="bar", environment="lever")
 
 
 @pytest.mark.parametrize(("env", "seed"), [("hand_touch", 1), ("hand_pull", 0)])

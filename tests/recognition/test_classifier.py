@@ -14,6 +14,7 @@ from sklearn.base import clone
 
 from fof_framework.demo.io import KROCO_LABELS
 from fof_framework.recognition.classifier import (
+    DEFAULT_GAMMA,
     FORMAT,
     ClassificationReport,
     ModelFormatError,
@@ -57,11 +58,11 @@ def test_fit_predict_separable(data, fitted):
 def test_params_defaults_and_clone():
     clf = SkillClassifier()
     assert clf.C == 100.0
-    assert clf.gamma == "scale"
+    assert clf.gamma == DEFAULT_GAMMA == 0.05
     assert clf.probability is False
     assert clf.get_params() == {
         "C": 100.0,
-        "gamma": "scale",
+        "gamma": 0.05,
         "probability": False,
         "labels": None,
         "random_state": 0,

@@ -65,7 +65,11 @@ def test_pressing_down_on_the_knob_reads_the_push() -> None:
     assert np.linalg.norm(w[:2]) < 1.0
 
 
-@pytest.mark.xfail(reason="held knob: pybullet's friction motor does not resist (0.04 Nm read)")
+@pytest.mark.xfail(
+    strict=True,
+    reason="held through the grasp constraint, pybullet's joint friction motor does not resist "
+    "(0.04 Nm read); the teaching simulator therefore holds handles by friction",
+)
 def test_turning_against_joint_friction_reads_the_friction_torque() -> None:
     friction = 1.0
     world, robot, _, tcp = _grasp_valve(friction)

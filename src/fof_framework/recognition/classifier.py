@@ -75,6 +75,15 @@ _FEATURES_MODULE = "fof_framework.recognition.features"
 _CURRENT: Any = object()
 
 
+DEFAULT_GAMMA = 0.05
+"""RBF kernel width on the [0, 1]-scaled features. The thesis reports only C = 100 from
+its grid search. On the teaching-simulator set (``fof dataset build --per-class 50
+--seed 0``) 5-fold CV is flat in γ (0.962 for 0.02 … 0.3 and for sklearn's "scale"),
+but the held-out-group tests are not: leave-one-tool-out 0.940 / leave-one-environment-out
+0.917 at γ = 0.05 against 0.907 / 0.905 at "scale" (≈ 0.6 here) — a wider kernel
+generalises better to unseen tools and surfaces (docs/recognition.md)."""
+
+
 class ModelFormatError(ValueError):
     """A model file is unreadable, of another format or incompatible with this code."""
 
@@ -164,6 +173,7 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
         Regularisation of the SVM loss; 100 as found by the thesis' 5-fold grid search.
     gamma:
         RBF kernel width (``"scale"``, ``"auto"`` or a float), as in :class:`sklearn.svm.SVC`.
+        Default :data:`DEFAULT_GAMMA` (the thesis names only C; see its docstring).
     probability:
         Also fit a Platt-scaled (sigmoid) calibration so that :meth:`predict_proba` exists.
         ``SVC(probability=True)`` is deprecated in scikit-learn 1.9, so this uses
@@ -189,7 +199,7 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
     def __init__(
         self,
         C: float = 100.0,
-        gamma: str | float = "scale",
+        gamma: str | float = DEFAULT_GAMMA,
         probability: bool = False,
         labels: tuple[str, ...] | None = None,
         random_state: int | None = 0,

@@ -178,6 +178,8 @@ class Scene:
     robot: PybulletRobot
     tool: Tool = FINGERS
     surface_z: dict[str, float] = field(default_factory=dict)
+    props: dict[str, int] = field(default_factory=dict)
+    """pybullet bodies a script made itself (not in the KB), by name."""
     _tool_bodies: dict[str, int] = field(default_factory=dict)
     _dynamics: dict[int, tuple[float, tuple[float, ...]]] = field(default_factory=dict)
 

@@ -31,16 +31,19 @@ from numpy.typing import NDArray
 from ...geometry import Pose, quaternion_from_matrix
 from ..model import Demonstration
 from .scene import FINGERS, Scene, choose, make_teacher, rotation_about, start
+from .socket_turn import turn_socket
 from .teacher import Move
 
-TOOLS: tuple[str, ...] = ("fingers",)
+TOOLS: tuple[str, ...] = ("fingers", "bar")
 """Tools of ``turn`` (the handle is grasped with the bare fingers)."""
 
 MECHANISMS = {"valve": "vw:valve", "knob": "vw:teaching_knob", "lever": "vw:teaching_lever"}
 """KB mechanism of each environment."""
 
-ENVIRONMENTS: tuple[str, ...] = tuple(MECHANISMS)
-ENVIRONMENT_WEIGHTS = {"valve": 0.25, "knob": 0.25, "lever": 0.5}
+ENVIRONMENTS: tuple[str, ...] = (*MECHANISMS, "socket")
+ENVIRONMENT_TOOL = {"valve": "fingers", "knob": "fingers", "lever": "fingers", "socket": "bar"}
+"""The tool each environment is turned with (the socket by a held bar, :mod:`.socket_turn`)."""
+ENVIRONMENT_WEIGHTS = {"valve": 0.15, "knob": 0.15, "lever": 0.4, "socket": 0.3}
 """How often each mechanism is drawn. Levers dominate, as in KROCO: a fingertip grip on
 a 3–4 cm knob transmits at most ≈ 1 Nm before it slips (measured), below the 2 Nm
 contact threshold, so knob turns are often not segmented as contacts at all."""
@@ -103,7 +106,8 @@ def turn(
     environment: str | None = None,
     on_sample: Callable[..., None] | None = None,
 ) -> Demonstration:
-    """Grasp a knob or lever handle, turn it by 30–120° about its axis, release, retreat."""
+    """Grasp a knob or lever handle (or lower a held bar into a socket), turn it by
+    30–120° about its axis, release, retreat."""
     # The hand holds the handle by friction, as a person's does: a fixed grasp constraint
     # would hide the turning torque from the wrist sensor (Bullet's joint friction motor
     # does not act through it; measured 0.04 Nm read against 1 Nm).
@@ -121,11 +125,22 @@ def _turn_at_site(
     environment: str | None,
     on_sample: Callable[..., None] | None,
 ) -> Demonstration:
-    tool_name = choose(rng, tool, TOOLS, "tool")
+    if tool is not None:
+        choose(rng, tool, TOOLS, "tool")
+    candidates = [e for e in ENVIRONMENTS if tool is None or ENVIRONMENT_TOOL[e] == tool]
     if environment is None:  # KROCO's turns are lever rotations (thesis 4.3.1)
-        env = str(rng.choice(ENVIRONMENTS, p=[ENVIRONMENT_WEIGHTS[e] for e in ENVIRONMENTS]))
+        weights = np.array([ENVIRONMENT_WEIGHTS[e] for e in candidates])
+        env = str(rng.choice(candidates, p=weights / weights.sum()))
     else:
-        env = choose(rng, environment, ENVIRONMENTS, "environment")
+        env = choose(rng, environment, tuple(candidates), "environment")
+    tool_name = ENVIRONMENT_TOOL[env]
+    if env == "socket":
+        valve_home = scene.kb.world_pose(VALVE)
+        scene.set_world_pose(VALVE, _PARK)
+        try:
+            return turn_socket(scene, rng, SITE, on_sample)
+        finally:
+            scene.set_world_pose(VALVE, valve_home)
     iri = MECHANISMS[env]
     kb = scene.kb
     body = scene.body(iri)
