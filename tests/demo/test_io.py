@@ -75,6 +75,30 @@ def test_kroco_round_trip(tmp_path: Path, data, cls, gripper, sign) -> None:
     assert back[0].name.endswith(":/data/0")
 
 
+def test_kroco_keeps_segments_and_attributes_for_fof(tmp_path: Path) -> None:
+    from fof_framework.demo.model import Segment
+
+    n = 60
+    from .helpers import samples
+
+    segments = [Segment(0, 20, "approach"), Segment(20, 45, "press"), Segment(45, n, "retreat")]
+    demo = Demonstration(
+        samples(n),
+        label="press",
+        segments=segments,
+        attributes={"force": 12.5, "normal": [0.0, 0.0, 1.0], "hash": "h"},
+    )
+    path = tmp_path / "k.h5"
+    write_kroco(path, [demo])
+    (back,) = read_kroco(path)
+    assert [(s.start, s.end, s.label) for s in back.segments] == [
+        (0, 20, "approach"),
+        (20, 45, "press"),
+        (45, n, "retreat"),
+    ]
+    assert back.attributes["force"] == 12.5 and back.attributes["normal"] == [0.0, 0.0, 1.0]
+
+
 @SETTINGS
 @given(data=demonstrations(), seed=st.integers(0, 1000))
 def test_sequence_round_trip(tmp_path: Path, data, seed) -> None:

@@ -101,3 +101,39 @@ def test_cli_train_evaluate_cv_recognize(tmp_path):
     assert "→ press_and_slide" in r.stdout
     bad = run_fof("evaluate", "--model", str(train), "--data", str(test))
     assert bad.returncode == 2 and "train.h5" in bad.stderr
+
+
+def test_bad_demonstrations_are_reported_and_the_rest_evaluated(tmp_path):
+    import h5py
+
+    path = tmp_path / "mixed.h5"
+    good = [_demo(k, 200 + s) for k in ("press", "press_and_slide") for s in range(3)]
+    write_kroco(path, good)
+    with h5py.File(path, "a") as f:
+        nan = np.array(f["data/0"])
+        nan[10, 9] = np.nan
+        f["data/6"] = nan
+        f["data/6"].attrs["label"] = 1
+        f["data/7"] = np.zeros((40, 12))
+        f["data/7"].attrs["label"] = 1
+        f["data/8"] = np.array(f["data/0"])[:1]
+        f["data/8"].attrs["label"] = 1
+        free = np.array(f["data/0"])
+        free[:, 7:13] = 0.0
+        f["data/9"] = free
+        f["data/9"].attrs["label"] = 1
+    train = tmp_path / "train.h5"
+    write_kroco(train, _set(12))
+    model = tmp_path / "m.joblib"
+    assert run_fof("train", "--data", str(train), "--out", str(model)).returncode == 0
+    r = run_fof("evaluate", "--model", str(model), "--data", str(path), "--format", "json")
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout[: r.stdout.rindex("}") + 1])
+    assert report["demonstrations"] == 10 and report["segments"] == 6
+    reasons = " | ".join(s["reason"] for s in report["skipped"])
+    assert "NaN" in reasons or "nan" in reasons, reasons
+    assert "expected (N, 15)" in reasons and "expected at least 2" in reasons, reasons
+    assert "no contact" in reasons
+    assert report["no_contact_share"] == pytest.approx(0.1)
+    for entry in ("/data/6", "/data/7", "/data/8", "/data/9"):
+        assert entry in r.stderr

@@ -6,6 +6,7 @@ Exit codes: 0 success; 2 unreadable or malformed file or bad usage.
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Any
@@ -166,8 +167,17 @@ def stats(
     out.print(table)
 
 
-def plot_demonstration(demo: Demonstration, path: Path, title: str | None = None) -> None:
-    """Position, force and torque over time (3 stacked axes), labelled segments shaded."""
+def plot_demonstration(
+    demo: Demonstration,
+    path: Path,
+    title: str | None = None,
+    contacts: Sequence[tuple[int, int]] = (),
+) -> None:
+    """Position, force and torque over time (3 stacked axes), labelled segments shaded.
+
+    ``contacts`` (start, end) sample ranges are drawn as grey bars along the top of each
+    axis (the in-contact segments of thesis Fig. 4.14).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -194,17 +204,29 @@ def plot_demonstration(demo: Demonstration, path: Path, title: str | None = None
                 alpha=0.25,
                 linewidth=0,
             )
+        for start, end in contacts:
+            ax.axvspan(
+                demo.start_time + start * dt,
+                demo.start_time + end * dt,
+                ymin=0.93,
+                ymax=1.0,
+                color="0.35",
+                linewidth=0,
+            )
         for col, name in enumerate(names):
             ax.plot(t, values[:, col], label=name, linewidth=1.2)
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
         ax.legend(loc="upper right", fontsize="small", ncols=3)
     axes[-1].set_xlabel("time [s]")
-    if labels:
+    handles = [Patch(color=colours[x], alpha=0.4, label=x) for x in labels]
+    if contacts:
+        handles.append(Patch(color="0.35", label="in contact (5 N / 2 Nm)"))
+    if handles:
         fig.legend(
-            handles=[Patch(color=colours[x], alpha=0.4, label=x) for x in labels],
+            handles=handles,
             loc="outside lower center",
-            ncols=min(len(labels), 6),
+            ncols=min(len(handles), 6),
             title="labels",
         )
     axes[0].set_title(title or demo.name or "demonstration")
@@ -219,14 +241,30 @@ def plot(
     index: Annotated[int, typer.Option("--index", "-i", help="Demonstration index.")] = 0,
     gripper: GripperOption = Gripper.kroco,
     wrench_sign: SignOption = KROCO_WRENCH_SIGN,
+    contacts: Annotated[
+        bool,
+        typer.Option("--contacts", help="Also mark the contact segments (thesis Algorithm 4)."),
+    ] = False,
 ) -> None:
-    """Plot position, force and torque of demonstration i with its labelled segments."""
+    """Plot position, force and torque of demonstration i with its labelled segments.
+
+    Examples:
+
+      fof demo plot demos.h5 --index 3 --out demo.png
+
+      fof demo plot demos.h5 --index 3 --contacts --out demo.png
+    """
     demos = _load(file, gripper, wrench_sign)
     if not 0 <= index < len(demos):
         raise _fail(f"{file}: --index {index} out of range 0 … {len(demos) - 1}")
     demo = demos[index]
     title = f"{file.name} [{index}]" + (f" — {demo.label}" if demo.label else "")
-    plot_demonstration(demo, out_path, title)
+    found: list[tuple[int, int]] = []
+    if contacts:
+        from ..recognition.segmentation import ContactSegmenter
+
+        found = [(s.start, s.end) for s in ContactSegmenter().segment(demo)]
+    plot_demonstration(demo, out_path, title, found)
     out.print(f"wrote {escape(str(out_path))}")
 
 

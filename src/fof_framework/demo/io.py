@@ -7,6 +7,7 @@ Readers raise :class:`~.model.DemonstrationError` naming the file and the path i
 from __future__ import annotations
 
 import csv
+import json
 import os
 import tempfile
 from collections.abc import Callable, Iterable, Sequence
@@ -15,7 +16,15 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .model import COLUMNS, GRIPPER, SAMPLE_RATE, WIDTH, Demonstration, DemonstrationError
+from .model import (
+    COLUMNS,
+    GRIPPER,
+    SAMPLE_RATE,
+    WIDTH,
+    Demonstration,
+    DemonstrationError,
+    Segment,
+)
 
 KROCO_LABELS: tuple[str, ...] = (
     "touch",
@@ -155,6 +164,7 @@ def read_kroco(
     gripper: GripperConvention = "kroco",
     wrench_sign: int = KROCO_WRENCH_SIGN,
     min_samples: int = 2,
+    errors: list[tuple[str, str]] | None = None,
 ) -> list[Demonstration]:
     """Read a KROCO file: datasets ``data/<i>`` (N × 15) with attributes ``label`` (class
     id), ``label_string``, ``tool``, ``environment``, ``hash``; top-level ``labels``.
@@ -164,6 +174,10 @@ def read_kroco(
             documented convention, the default), ``"fof"`` 0 closed … 1 open.
         wrench_sign: +1 if the file stores the wrench the tool exerts on the environment,
             −1 if it stores the opposite (see :data:`KROCO_WRENCH_SIGN`).
+        errors: when a list is given, a demonstration that is invalid on its own (wrong
+            width, NaN, too short, unknown class id, …) is skipped and ``(path inside the
+            file, message)`` appended to it, so that one bad entry does not cost the rest;
+            without it the first one raises.
 
     Returns demonstrations in Eq. 3.3 conventions, labelled with the class name.
 
@@ -180,43 +194,80 @@ def read_kroco(
             names = tuple(_str(x) for x in np.asarray(handle["labels"][()]).reshape(-1))
         demos = []
         for key in _sort_keys(handle["data"].keys()):
-            where = f"/data/{key}"
-            node = handle["data"][key]
-            if isinstance(node, _h5py().Group):
-                if "data" not in node:
-                    raise DemonstrationError(f"{path}:{where}: missing dataset {where}/data")
-                node, where = node["data"], f"{where}/data"
-            raw = _matrix(path, where, node)
-            attrs = dict(node.attrs)
-            label = None
-            if "label" in attrs:
-                cls = int(np.asarray(attrs["label"]).reshape(-1)[0])
-                if not 0 <= cls < len(names):
-                    raise DemonstrationError(
-                        f"{path}:{where}: class id {cls}, expected 0 … {len(names) - 1}"
-                    )
-                label = names[cls]
-            elif "label_string" in attrs:
-                label = _str(attrs["label_string"])
-            extra = {
-                k: (_str(v) if isinstance(v, bytes | str) else np.asarray(v).tolist())
-                for k, v in attrs.items()
-                if k not in ("label", "tool", "environment")
-            }
-            demos.append(
-                Demonstration(
-                    _convert(raw, gripper, wrench_sign),
-                    sample_rate=SAMPLE_RATE,
-                    name=f"{path}:{where}",
-                    source=str(path),
-                    tool=_str(attrs["tool"]) if "tool" in attrs else None,
-                    environment=_str(attrs["environment"]) if "environment" in attrs else None,
-                    attributes=extra,
-                    label=label,
-                    min_samples=min_samples,
-                )
-            )
+            try:
+                demo = _kroco_entry(path, handle, key, names, gripper, wrench_sign, min_samples)
+            except DemonstrationError as error:
+                if errors is None:
+                    raise
+                errors.append((f"/data/{key}", str(error)))
+                continue
+            demos.append(demo)
     return demos
+
+
+def _kroco_entry(
+    path: str | Path,
+    handle: Any,
+    key: str,
+    names: tuple[str, ...],
+    gripper: GripperConvention,
+    wrench_sign: int,
+    min_samples: int,
+) -> Demonstration:
+    """One ``data/<key>`` entry of a KROCO file as a demonstration."""
+    where = f"/data/{key}"
+    node = handle["data"][key]
+    if isinstance(node, _h5py().Group):
+        if "data" not in node:
+            raise DemonstrationError(f"{path}:{where}: missing dataset {where}/data")
+        node, where = node["data"], f"{where}/data"
+    raw = _matrix(path, where, node)
+    attrs = dict(node.attrs)
+    label = None
+    if "label" in attrs:
+        cls = int(np.asarray(attrs["label"]).reshape(-1)[0])
+        if not 0 <= cls < len(names):
+            raise DemonstrationError(
+                f"{path}:{where}: class id {cls}, expected 0 … {len(names) - 1}"
+            )
+        label = names[cls]
+    elif "label_string" in attrs:
+        label = _str(attrs["label_string"])
+    own = ("label", "tool", "environment", "fof_attributes", *_SEGMENT_ATTRS)
+    extra = {
+        k: (_str(v) if isinstance(v, bytes | str) else np.asarray(v).tolist())
+        for k, v in attrs.items()
+        if k not in own
+    }
+    segments = None
+    try:
+        if "fof_attributes" in attrs:
+            extra = {**json.loads(_str(attrs["fof_attributes"])), **extra}
+        if all(k in attrs for k in _SEGMENT_ATTRS):
+            starts = np.asarray(attrs["segment_starts"]).reshape(-1)
+            ends = np.asarray(attrs["segment_ends"]).reshape(-1)
+            names_ = json.loads(_str(attrs["segment_labels"]))
+            segments = [
+                Segment(int(a), int(b), str(c))
+                for a, b, c in zip(starts, ends, names_, strict=True)
+            ]
+    except (ValueError, TypeError) as error:
+        raise DemonstrationError(f"{path}:{where}: malformed fof metadata ({error})") from None
+    return Demonstration(
+        _convert(raw, gripper, wrench_sign),
+        sample_rate=SAMPLE_RATE,
+        name=f"{path}:{where}",
+        source=str(path),
+        tool=_str(attrs["tool"]) if "tool" in attrs else None,
+        environment=_str(attrs["environment"]) if "environment" in attrs else None,
+        attributes=extra,
+        label=label,
+        segments=segments,
+        min_samples=min_samples,
+    )
+
+
+_SEGMENT_ATTRS = ("segment_starts", "segment_ends", "segment_labels")
 
 
 def write_kroco(
@@ -259,8 +310,23 @@ def write_kroco(
                 ds.attrs["tool"] = demo.tool or ""
                 ds.attrs["environment"] = demo.environment or ""
                 ds.attrs["hash"] = str(demo.attributes.get("hash", ""))
+                # fof extensions, ignored by KROCO readers: ground-truth segments and
+                # the metadata attributes (JSON), so that nothing is lost in a round trip
+                if demo.segments:
+                    ds.attrs["segment_starts"] = [seg.start for seg in demo.segments]
+                    ds.attrs["segment_ends"] = [seg.end for seg in demo.segments]
+                    ds.attrs["segment_labels"] = json.dumps([seg.label for seg in demo.segments])
+                ds.attrs["fof_attributes"] = json.dumps(dict(demo.attributes), default=_jsonable)
 
     _atomic_write(path, write)
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return str(value)
 
 
 # -- sequence files ------------------------------------------------------------------------

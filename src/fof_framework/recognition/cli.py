@@ -14,6 +14,7 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
+from ..demo.model import Demonstration
 from .classifier import SkillClassifier
 from .pipeline import ContactDataset
 
@@ -60,19 +61,32 @@ def _classifier(model: Path | None) -> SkillClassifier:
         raise _fail(str(error)) from None
 
 
-def _dataset(path: Path) -> ContactDataset:
+def _read(path: Path) -> tuple[list[Demonstration], list[tuple[str, str]]]:
+    """The file's valid demonstrations, and (entry, message) for each invalid one."""
     from ..demo.io import read_kroco
-    from .pipeline import contact_dataset
 
+    unreadable: list[tuple[str, str]] = []
     try:
-        demos = read_kroco(path)
+        demos = read_kroco(path, errors=unreadable)
     except (OSError, ValueError) as error:
         raise _fail(f"{path}: {error}") from None
+    for _, message in unreadable:
+        err.print(f"[yellow]skipped[/] {escape(message)}")
+    return demos, unreadable
+
+
+def _dataset(path: Path, demos: list[Demonstration] | None = None) -> ContactDataset:
+    """Segment and featurise a KROCO file; every demonstration left out is reported."""
+    from .pipeline import contact_dataset
+
+    unreadable: list[tuple[str, str]] = []
+    if demos is None:
+        demos, unreadable = _read(path)
     data = contact_dataset(demos)
-    for index, name, message in data.problems:
-        err.print(
-            f"[yellow]skipped[/] {escape(str(path))}[{index}] {escape(name)}: {escape(message)}"
-        )
+    for _, name, message in data.problems:
+        err.print(f"[yellow]skipped[/] {escape(name)}: {escape(message)}")
+    data.total += len(unreadable)
+    data.problems += [(-1, entry, f"unreadable: {message}") for entry, message in unreadable]
     if len(data.y) == 0:
         raise _fail(f"{path}: no demonstration with a usable contact segment")
     return data
@@ -128,13 +142,14 @@ def evaluate(
 
       fof evaluate --model model.joblib --data heldout.h5 --confusion confusion.png
     """
-    from ..demo.io import read_kroco
     from .classifier import ClassificationReport
     from .features import contact_features
 
     clf = _classifier(model)
-    dataset = _dataset(data)
-    demos = read_kroco(data)
+    demos, unreadable = _read(data)
+    dataset = _dataset(data, demos)
+    dataset.total += len(unreadable)
+    dataset.problems += [(-1, entry, f"unreadable: {message}") for entry, message in unreadable]
     began = time.perf_counter()
     for row, seg in zip(dataset.index, dataset.segments, strict=True):
         demo = demos[row]
@@ -149,7 +164,7 @@ def evaluate(
         "no_contact_share": dataset.no_contact_share,
         "skipped": [{"index": i, "name": n, "reason": m} for i, n, m in dataset.problems],
         "prediction_seconds_per_segment": per_segment,
-        "training_seconds": info.get("metadata", {}).get("training_seconds"),
+        "training_seconds": (info.get("metadata") or clf.training_info_).get("fit_seconds"),
         **report.to_dict(),
     }
     if fmt is Format.json:
@@ -159,7 +174,8 @@ def evaluate(
         out.print(
             f"segments {len(dataset.y)} of {dataset.total} demonstrations; "
             f"no contact in {100 * dataset.no_contact_share:.1f} %; "
-            f"features + prediction {1000 * per_segment:.3f} ms per segment"
+            f"features + prediction {1000 * per_segment:.3f} ms per segment; "
+            f"training took {summary['training_seconds'] or float('nan'):.3f} s"
         )
     if confusion is not None:
         name = model.name if model is not None else "default model"
