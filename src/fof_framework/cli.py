@@ -40,7 +40,9 @@ app = typer.Typer(
         "  fof example                                   # the shipped workcell at a glance\n\n"
         "  fof validate ontology/workcells/variable_workstation.ttl\n\n"
         "  fof pose vw:housing_1 --kb ontology/workcells/variable_workstation.ttl\n\n"
-        "  fof task convert tasks/pick_and_place_housing.yaml /tmp/task.ttl"
+        "  fof task convert tasks/pick_and_place_housing.yaml /tmp/task.ttl\n\n"
+        "  fof dataset build --per-class 50 --out kroco_sim.h5  # teaching simulator\n\n"
+        "  fof recognize kroco_sim.h5 --index 3                 # skill recognition"
     ),
     no_args_is_help=True,
     add_completion=False,
@@ -52,9 +54,6 @@ from .demo.cli import dataset_app, demo_app  # noqa: E402
 
 app.add_typer(demo_app, name="demo")
 app.add_typer(dataset_app, name="dataset")
-from .recognition.cli import register as _register_recognition  # noqa: E402
-
-_register_recognition(app)
 
 out = Console(soft_wrap=True, highlight=False)
 err = Console(stderr=True, soft_wrap=True, highlight=False)
@@ -621,6 +620,11 @@ def _main(
     ] = False,
 ) -> None:
     """fof_framework command line."""
+
+
+from .recognition.cli import register as _register_recognition  # noqa: E402
+
+_register_recognition(app)  # after the core commands, so `fof --help` lists them first
 
 
 def main() -> None:

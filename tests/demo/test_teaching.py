@@ -211,4 +211,4 @@ def test_fof_demo_synth_writes_a_kroco_file(tmp_path) -> None:
     demos = read_kroco(out)
     assert len(demos) == 2 and all(d.label == "touch" for d in demos)
     bad = run_fof("demo", "synth", "--skill", "fly", "--out", str(tmp_path / "x.h5"))
-    assert bad.returncode == 2 and "unknown teaching skill 'fly'" in bad.stderr
+    assert bad.returncode == 2 and "no teaching script for 'fly'" in bad.stderr

@@ -137,3 +137,37 @@ def test_bad_demonstrations_are_reported_and_the_rest_evaluated(tmp_path):
     assert report["no_contact_share"] == pytest.approx(0.1)
     for entry in ("/data/6", "/data/7", "/data/8", "/data/9"):
         assert entry in r.stderr
+
+
+def test_recognize_feeds_memory_and_kb_and_retrain_uses_them(tmp_path):
+    from fof_framework.kb import DEMO, KnowledgeBase
+    from fof_framework.resources import example_workcell
+
+    train, demo_file = tmp_path / "train.h5", tmp_path / "one.h5"
+    write_kroco(train, _set(12))
+    write_kroco(demo_file, [_demo("press_and_slide", 300)])
+    model, memory, out = tmp_path / "m.joblib", tmp_path / "mem.json", tmp_path / "kb.ttl"
+    assert run_fof("train", "--data", str(train), "--out", str(model)).returncode == 0
+    r = run_fof(
+        "recognize", str(demo_file), "--model", str(model), "--correct", "contour",
+        "--memory", str(memory), "--kb", str(example_workcell()), "--save-kb", str(out),
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert "[corrected: contour]" in r.stdout and "1 samples" in r.stdout
+    kb = KnowledgeBase()
+    kb.load(out)
+    assert kb.validate().conforms
+    (segment,) = kb.recognition_results(DEMO["one/0"])
+    assert segment.recognized == "press_and_slide" and segment.accepted == "contour"
+    assert [s[0] for s in segment.scores][:1] == ["press_and_slide"] and len(segment.scores) == 2
+    again = run_fof("recognize", str(demo_file), "--model", str(model), "--accept",
+                    "--memory", str(memory))  # fmt: skip
+    assert again.returncode == 0 and "2 samples" in again.stdout
+    new_model = tmp_path / "m2.joblib"
+    r = run_fof("retrain", "--memory", str(memory), "--data", str(train), "--out", str(new_model))
+    assert r.returncode == 0, r.stderr
+    assert "24 base + 2 memory samples" in r.stdout
+    bad = run_fof("recognize", str(demo_file), "--model", str(model), "--correct", "juggle")
+    assert bad.returncode == 2 and "unknown skill 'juggle'" in bad.stderr
+    nokb = run_fof("recognize", str(demo_file), "--model", str(model), "--kb", str(out))
+    assert nokb.returncode == 2 and "--save-kb" in nokb.stderr

@@ -27,9 +27,11 @@ FORCE_THRESHOLD = 5.0
 
 demo_app = typer.Typer(
     help=(
-        "Inspect demonstration files (KROCO HDF5, sequence HDF5, CSV).\n\n"
+        "Demonstrations: inspect KROCO, sequence and CSV files; make them by simulated "
+        "kinesthetic teaching.\n\n"
         "  fof demo stats recording.h5 --format json\n\n"
-        "  fof demo plot kroco.h5 --index 3 --out demo.png"
+        "  fof demo plot kroco.h5 --index 3 --contacts --out demo.png\n\n"
+        "  fof demo synth --skill contour --n 10 --out contour.h5"
     ),
     no_args_is_help=True,
 )
@@ -300,18 +302,12 @@ def synth(
       fof demo synth --skill insert --tool short_cylinder --environment shallow_block --out i.h5
     """
     from .teaching.cli_hooks import synth_command
-    from .teaching.synthesis import SCRIPTS
+    from .teaching.synthesis import check_request
 
-    if skill not in SCRIPTS:
-        raise _fail(f"unknown teaching skill {skill!r}; available: {', '.join(SCRIPTS)}")
-    spec = SCRIPTS[skill]
-    if tool is not None and tool not in spec.tools:
-        raise _fail(f"{skill}: unknown tool {tool!r}; available: {', '.join(spec.tools)}")
-    if environment is not None and environment not in spec.environments:
-        raise _fail(
-            f"{skill}: unknown environment {environment!r}; "
-            f"available: {', '.join(spec.environments)}"
-        )
+    try:
+        check_request(skill, tool, environment)
+    except ValueError as error:
+        raise _fail(str(error)) from None
     synth_command(skill, n, seed, out, tool=tool, environment=environment)
     typer.echo(f"wrote {out} ({n} demonstrations of {skill})")
 

@@ -50,6 +50,20 @@ def script(skill: str) -> Script:
     return SCRIPTS[skill]
 
 
+def check_request(skill: str, tool: str | None = None, environment: str | None = None) -> Script:
+    """The script of ``skill`` if it supports ``tool`` and ``environment`` (``None``: any);
+    ``ValueError`` naming the choices otherwise."""
+    spec = script(skill)
+    if tool is not None and tool not in spec.tools:
+        raise ValueError(f"{skill}: tool {tool!r} is not supported (expected one of {spec.tools})")
+    if environment is not None and environment not in spec.environments:
+        raise ValueError(
+            f"{skill}: environment {environment!r} is not supported "
+            f"(expected one of {spec.environments})"
+        )
+    return spec
+
+
 def demonstration(
     scene: Scene,
     skill: str,
@@ -103,14 +117,7 @@ def synthesize(
     Raises:
         ValueError: unknown skill, unsupported tool or environment.
     """
-    spec = script(skill)
-    if tool is not None and tool not in spec.tools:
-        raise ValueError(f"{skill}: tool {tool!r} is not supported (expected one of {spec.tools})")
-    if environment is not None and environment not in spec.environments:
-        raise ValueError(
-            f"{skill}: environment {environment!r} is not supported "
-            f"(expected one of {spec.environments})"
-        )
+    check_request(skill, tool, environment)
     own = scene is None
     scene = make_scene() if scene is None else scene
     try:
@@ -127,4 +134,4 @@ def synthesize(
             scene.close()
 
 
-__all__ = ["SCRIPTS", "Script", "demonstration", "script", "synthesize"]
+__all__ = ["SCRIPTS", "Script", "check_request", "demonstration", "script", "synthesize"]
