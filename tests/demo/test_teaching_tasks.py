@@ -1,4 +1,4 @@
-"""Whole-task teaching demonstrations (stamping, assembly; thesis 5.4.2, Table 5.3)."""
+"""Whole-task teaching demonstrations (stamping, assembly, insertion; thesis 5.4.2, Table 5.3)."""
 
 from __future__ import annotations
 
@@ -22,6 +22,11 @@ NOMINAL = {
         "move", "place", "open_gripper", "move",
     ],
     "assembly": [
+        "move", "open_gripper", "pick", "close_gripper", "move", "slide", "move", "place",
+        "open_gripper", "move", "open_gripper", "pick", "close_gripper", "move", "place",
+        "press", "open_gripper", "move",
+    ],
+    "insertion": [
         "move", "open_gripper", "pick", "close_gripper", "move", "peg_in_hole",
         "open_gripper", "move",
     ],
@@ -36,18 +41,18 @@ def collapse(labels) -> list[str]:
 def runs():
     """Every (task, variation) demonstration once, plus the final object poses.
 
-    The nominal assembly comes first, in the fresh scene (the determinism reference).
+    The nominal insertion comes first, in the fresh scene (the determinism reference).
     """
     out = {}
     with make_scene() as scene:
-        for task in ("assembly", "stamping"):
+        for task in ("insertion", "stamping", "assembly"):
             for variation in VARIATIONS[task]:
                 rng = np.random.default_rng(np.random.SeedSequence([SEED, 0]))
                 demo = task_demonstration(scene, task, rng, variation=variation)
-                poses = {
-                    iri: scene.world.pose_of(iri).position.copy()
-                    for iri in ("vw:stamp", "vw:motor_1", "vw:motor_2")
-                }
+                objects = ["vw:stamp", "vw:motor_1", "vw:motor_2", "vw:housing_1"]
+                if task == "assembly":
+                    objects.append("vw:glue_stick")
+                poses = {iri: scene.world.pose_of(iri).position.copy() for iri in objects}
                 out[task, variation] = (demo, poses)
     return out
 
@@ -59,15 +64,16 @@ def test_nominal_label_order_and_grasp(runs, task) -> None:
     assert all(label in SEQUENCE_LABELS for label in labels)
     assert collapse(labels) == NOMINAL[task]
     assert demo.attributes["task"] == task
-    # held between the end of the grasp and the release
+    # held from the end of each grasp to the next release
     segs = demo.segments
-    closed = next(s for s in segs if s.label == "close_gripper")
-    opened = [s for s in segs if s.label == "open_gripper"][-1]
     h = demo.grasp
-    assert h[closed.end - 1] == 1
-    assert np.all(h[closed.end : opened.start] == 1)
+    closes = [s for s in segs if s.label == "close_gripper"]
+    for closed in closes:
+        opened = next(s for s in segs if s.label == "open_gripper" and s.start > closed.end)
+        assert h[closed.end - 1] == 1
+        assert np.all(h[closed.end : opened.start] == 1)
     assert h[-1] == -1  # released at the end
-    assert np.all(h[: closed.start] <= 0)
+    assert np.all(h[: closes[0].start] <= 0)
 
 
 def test_stamping_press_forces_and_the_stamp_back_in_its_holder(runs) -> None:
@@ -86,8 +92,23 @@ def test_stamping_press_forces_and_the_stamp_back_in_its_holder(runs) -> None:
     assert np.linalg.norm(poses["vw:stamp"] - holder) < 0.01
 
 
-def test_assembly_motor_ends_inside_the_housing(runs) -> None:
+def test_assembly_glues_the_housing_onto_the_paper(runs) -> None:
     demo, poses = runs["assembly", "nominal"]
+    a = demo.attributes
+    f = np.linalg.norm(demo.force, axis=1)
+    lab = np.array(demo.labels, dtype=object)
+    (fs,) = a["slide_forces"]
+    assert 0.75 * fs <= f[lab == "slide"].max() <= 1.3 * fs
+    (fp,) = a["press_forces"]
+    assert 0.75 * fp <= f[lab == "press"].max() <= 1.25 * fp
+    assert np.linalg.norm(poses["vw:housing_1"][:2] - np.array(a["glue_spot"])) < 0.01
+    assert poses["vw:housing_1"][2] == pytest.approx(0.751 + 0.02, abs=0.003)  # on the paper
+    assert np.linalg.norm(poses["vw:glue_stick"] - np.array([0.02, 0.29, 0.79])) < 0.01
+    assert np.linalg.norm(poses["vw:stamp"] - np.array([-0.2, 0.25, 0.81])) < 0.01
+
+
+def test_insertion_motor_ends_inside_the_housing(runs) -> None:
+    demo, poses = runs["insertion", "nominal"]
     a = demo.attributes
     motor = poses[a["motor"]]
     half = 0.025  # motor half height
@@ -102,8 +123,18 @@ def test_assembly_motor_ends_inside_the_housing(runs) -> None:
 EXPECTED = {
     ("stamping", "extra_press"): lambda n: [*n[:8], "move", "press", *n[8:]],
     ("stamping", "press_before_place"): lambda n: [*n[:10], "press", *n[10:]],
-    ("assembly", "press_holding_then_open"): lambda n: [*n[:6], "press", *n[6:]],
-    ("assembly", "close_before_press"): lambda n: [*n, "close_gripper", "move", "press", "move"],
+    ("assembly", "close_before_press"): lambda n: [
+        *n[:15],
+        "open_gripper",
+        "move",
+        "close_gripper",
+        "move",
+        "press",
+        "move",
+    ],
+    ("assembly", "two_slides"): lambda n: [*n[:6], "move", "slide", *n[6:]],
+    ("insertion", "press_holding_then_open"): lambda n: [*n[:6], "press", *n[6:]],
+    ("insertion", "close_before_press"): lambda n: [*n, "close_gripper", "move", "press", "move"],
 }
 
 
@@ -117,9 +148,11 @@ def test_variation_changes_the_label_sequence(runs, key) -> None:
     presses = [s for s in demo.segments if s.label == "press"]
     for seg, fc in zip(presses[-1:], demo.attributes["press_forces"][-1:], strict=True):
         assert 0.75 * fc <= f[seg.start : seg.end].max() <= 1.25 * fc, (fc, seg)
-    if task == "assembly":
+    if task == "insertion":
         a = demo.attributes
         assert poses[a["motor"]][2] - 0.025 < a["bore_top_z"] - 0.01
+    if task == "assembly":
+        assert np.linalg.norm(poses["vw:housing_1"][:2] - demo.attributes["glue_spot"]) < 0.01
 
 
 def test_every_variation_is_covered() -> None:
@@ -127,17 +160,17 @@ def test_every_variation_is_covered() -> None:
 
 
 def test_determinism_and_sequence_round_trip(runs, tmp_path: Path) -> None:
-    demos = synthesize_tasks("assembly", 1, SEED, variation="nominal")
-    again = synthesize_tasks("assembly", 1, SEED, variation="nominal")
+    demos = synthesize_tasks("insertion", 1, SEED, variation="nominal")
+    again = synthesize_tasks("insertion", 1, SEED, variation="nominal")
     assert np.array_equal(demos[0].data, again[0].data)
     assert demos[0].labels == again[0].labels
-    reference, _ = runs["assembly", "nominal"]  # the same demonstration in a used scene
+    reference, _ = runs["insertion", "nominal"]  # the same demonstration in a used scene
     assert collapse(reference.labels) == collapse(demos[0].labels)
     stamping, _ = runs["stamping", "nominal"]
     path = tmp_path / "tasks.h5"
     write_sequence(path, [demos[0], stamping])
     back = read_sequence(path)
-    assert [d.attributes["task"] for d in back] == ["assembly", "stamping"]
+    assert [d.attributes["task"] for d in back] == ["insertion", "stamping"]
     assert back[0].labels == demos[0].labels and back[1].labels == stamping.labels
     assert np.allclose(back[1].data, stamping.data)
 

@@ -314,7 +314,7 @@ def synth(
 
 @demo_app.command("synth-task")
 def synth_task(
-    task: Annotated[str, typer.Option("--task", help="stamping or assembly.")],
+    task: Annotated[str, typer.Option("--task", help="stamping, assembly or insertion.")],
     n: Annotated[int, typer.Option("--n", min=1, help="Number of demonstrations.")] = 5,
     seed: Annotated[int, typer.Option("--seed", help="Random seed (same seed, same data).")] = 0,
     out: Annotated[Path, typer.Option("--out", help="Sequence HDF5 file to write.")] = Path(
@@ -323,9 +323,10 @@ def synth_task(
 ) -> None:
     """Synthesise whole-task demonstrations with per-sample ground-truth labels.
 
-    Stamping and assembly as in thesis 5.4.2 (Figs. 5.8, 5.10), each demonstration with
-    a random user variation of Table 5.3 (e.g. an extra press), built from the example
-    workcell of the KB; written as a sequence file (docs/formats.md).
+    Stamping and assembly (gluing) as in thesis 5.4.2 (Figs. 5.8, 5.10) and the motor
+    insertion of 8.2.2, each demonstration with a random user variation of Table 5.3
+    (e.g. an extra press), built from the example workcell of the KB; written as a
+    sequence file (docs/formats.md).
 
     Example:
 

@@ -1,4 +1,4 @@
-"""Whole-task teaching demonstrations: stamping and motor assembly (thesis 5.4.2, Table 5.3).
+"""Whole-task teaching demonstrations: stamping, assembly, insertion (thesis 5.4.2, Table 5.3).
 
 A simulated teacher guides the robot through a complete task with the gripper buttons a
 person would press, and every sample gets a ground-truth label from the sequence
@@ -10,8 +10,12 @@ Tasks:
 
 * ``stamping`` (Fig. 5.8): pick ``vw:stamp`` from its holder, press it into
   ``vw:ink_pad``, press it onto ``vw:paper``, put it back into the holder, retreat.
-* ``assembly`` (thesis 8.2.2, the workcell's ``tasks/pick_and_insert.yaml``): pick a motor
-  from ``vw:motor_storage``, bring it over the bore of ``vw:target_housing`` in the
+* ``assembly`` (Fig. 5.10): pick the glue stick (``vw:GlueStickDesign``, stood behind
+  the paper), slide it over the paper (the contact surface), put it back, pick
+  ``vw:housing_1`` from the housing storage, set it onto the glued spot and press it on,
+  retreat.
+* ``insertion`` (thesis 8.2.2, the workcell's ``tasks/pick_and_insert.yaml``): pick a
+  motor from ``vw:motor_storage``, bring it over the bore of ``vw:target_housing`` in the
   fixture, insert it by feel (rim down beside the bore, a small spiral search until it
   drops in, push down as deep as the fingers allow), release, retreat.
 
@@ -20,12 +24,17 @@ Variations (the users' strategies of Table 5.3 / 5.4.6; ``None`` draws one at ra
 * stamping ``nominal``; ``extra_press`` (the stamp is pressed twice onto the paper: one
   more ``press``); ``press_before_place`` (the stamp is set down forcefully in the holder:
   a ``press`` between ``place`` and ``open_gripper``).
-* assembly ``nominal``; ``press_holding_then_open`` (subject 1: after the insertion the
-  teacher presses on while still holding, then opens the gripper in contact: a ``press``
-  between ``peg_in_hole`` and ``open_gripper``); ``close_before_press`` (subject 5: release
-  without force, move over the motor, close the empty gripper, come down and press the
-  motor home with the closed fingers: ``…, open_gripper, move, close_gripper, move,
-  press, move``).
+* assembly ``nominal`` (subject 1: the object is pressed onto the glue while still held
+  and the gripper opened in contact: ``…, place, press, open_gripper, move``);
+  ``close_before_press`` (subject 5: set down without force, open, move over it, close
+  the empty gripper, press it with the closed fingers: ``…, place, open_gripper, move,
+  close_gripper, move, press, move``); ``two_slides`` (the glue applied in two strokes,
+  5.4.6: "multiple sliding interactions").
+* insertion ``nominal``; ``press_holding_then_open`` (after the insertion the teacher
+  presses on while still holding, then opens the gripper in contact: a ``press`` between
+  ``peg_in_hole`` and ``open_gripper``); ``close_before_press`` (release without force,
+  move over the motor, close the empty gripper, come down and press the motor home with
+  the closed fingers).
 
 Labelling rule (per sample, from the move that produced it; the gripper is commanded at
 the first sample of a gripper phase):
@@ -40,6 +49,7 @@ the first sample of a gripper phase):
   (and the grasp status changes); the phase lasts until the fingers have stopped.
 * ``press``: a force interaction with a surface: the slow descent feeling for it, the
   force ramp-up, the hold and the ramp-down (ends when the lift-off starts).
+* ``slide``: the same for a press moved along the surface (the glue stroke).
 * ``peg_in_hole``: the slow descent onto the housing top beside the bore, the search,
   the push into the bore and the relaxation of the push force.
 
@@ -77,12 +87,13 @@ from .scene import (
 )
 from .teacher import Move, Teacher
 
-TASKS: tuple[str, ...] = ("stamping", "assembly")
+TASKS: tuple[str, ...] = ("stamping", "assembly", "insertion")
 """Whole tasks the teaching simulator demonstrates."""
 
 VARIATIONS: dict[str, tuple[str, ...]] = {
     "stamping": ("nominal", "extra_press", "press_before_place"),
-    "assembly": ("nominal", "press_holding_then_open", "close_before_press"),
+    "assembly": ("nominal", "close_before_press", "two_slides"),
+    "insertion": ("nominal", "press_holding_then_open", "close_before_press"),
 }
 """User strategies per task (thesis Table 5.3); see the module docstring."""
 
@@ -91,6 +102,10 @@ INK_PAD = "vw:ink_pad"
 PAPER = "vw:paper"
 MOTORS = ("vw:motor_1", "vw:motor_2")
 """Motors standing in the motor storage (one is picked per demonstration)."""
+GLUE_STICK = "vw:glue_stick"
+GLUE_STAND = np.array([0.02, 0.29])
+"""Where the glue stick stands (x, y), on the table behind the paper."""
+GLUED_OBJECT = "vw:housing_1"
 TARGET_HOUSING = "vw:target_housing"
 INSERT_PLACE = "vw:fixture_insert_place"
 BORE_CLEARANCE = 0.0015
@@ -322,7 +337,112 @@ def _stamping(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[_
 # ---------------------------------------------------------------------------- assembly
 
 
+def _glue_stick(scene: Scene) -> None:
+    """Stand the glue stick behind the paper (first use in this scene)."""
+    if not scene.kb.exists(scene.kb.iri(GLUE_STICK)):
+        height = scene.kb.design("vw:GlueStickDesign").geometry.half_height()
+        pose = Pose(np.array([*GLUE_STAND, 0.375 + height]), np.array([0.0, 0.0, 0.0, 1.0]))
+        scene.add_artifact(GLUE_STICK, "vw:GlueStickDesign", pose)
+
+
+def _slide(s: _Script, start: NDArray, end: NDArray, force: float) -> None:
+    """Descend onto the surface at ``start`` (feeling for it), ramp to ``force`` N, slide
+    to ``end`` at a hand's pace, release, lift."""
+    rng, o = s.rng, s.orientation
+    approach = descent(rng, start, Z, o, np.eye(3))
+    s.extend([replace(m, label="move") for m in approach[:2]])
+    s.add(replace(approach[2], label="slide"))
+    s.add(_contact(start, float(rng.uniform(0.2, 0.3)), force, "slide", o))
+    speed = float(rng.uniform(0.05, 0.1))
+    s.add(_contact(end, float(np.linalg.norm(end - start)) / speed, force, "slide", o))
+    s.add(_contact(end, float(rng.uniform(0.15, 0.25)), 0.0, "slide", o))
+    s.forces.append(("slide", force))
+    s.to(end + float(rng.uniform(0.02, 0.04)) * Z, float(rng.uniform(0.35, 0.5)), "move")
+
+
 def _assembly(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[_Script, dict]:
+    """Fig. 5.10: glue on the paper with the glue stick, then the housing pressed onto it."""
+    _glue_stick(scene)
+    kb = scene.kb
+    stick = _grasp(scene, GLUE_STICK)
+    o = _yawed(stick.tcp.quaternion, float(rng.uniform(-0.3, 0.3)))
+    s = _start(scene, rng, o)
+    _pick(s, stick, o)
+    # the glue strokes on the paper around a spot, each 4-8 cm long
+    centre = kb.world_pose(PAPER).position[:2] + np.array([0.0, -0.03])
+    spot = centre + rng.uniform(-0.02, 0.02, size=2)
+    paper_z = scene.surface_z["paper"]
+    forces, lengths = [], []
+    for _ in range(2 if variation == "two_slides" else 1):
+        heading = float(rng.uniform(0.0, 2 * np.pi))
+        length = float(rng.uniform(0.04, 0.08))
+        step = 0.5 * length * np.array([np.cos(heading), np.sin(heading)])
+        a = np.array([*(spot - step + rng.normal(0, 0.003, 2)), paper_z + stick.reach])
+        b = np.array([*(spot + step + rng.normal(0, 0.003, 2)), paper_z + stick.reach])
+        s.to(a + float(rng.uniform(0.05, 0.08)) * Z, float(rng.uniform(1.2, 1.6)), "move")
+        s.pause()
+        f = float(rng.uniform(6.0, 15.0))
+        forces.append(f)
+        lengths.append(length)
+        _slide(s, a, b, f)
+    # the stick back onto its stand (place), released, the hand away along the departure
+    s.to(stick.approach[0].position, float(rng.uniform(1.2, 1.6)), "move")
+    for w in stick.approach[1:]:
+        s.to(w.position, float(rng.uniform(0.6, 0.8)), "move")
+    seat = stick.tcp.position - 0.0015 * Z
+    s.add(_contact(seat, float(rng.uniform(1.2, 1.5)), 0.0, "place", s.orientation, soft=True))
+    s.add(_contact(stick.tcp.position, float(rng.uniform(0.15, 0.25)), 0.0, "place",
+                   s.orientation))  # fmt: skip
+    s.grip(stick.open_width, "open_gripper")
+    for w in stick.departure:
+        s.to(w.position, float(rng.uniform(0.5, 0.7)), "move")
+    # the housing: picked from its storage place and set onto the glued spot
+    housing = _grasp(scene, GLUED_OBJECT)
+    o2 = _yawed(housing.tcp.quaternion, float(rng.uniform(-0.2, 0.2)))
+    _pick(s, housing, o2)
+    on_glue = np.array([*spot, paper_z + housing.reach])
+    # carried high: the straight way passes over the stamp standing in its holder
+    high = float(rng.uniform(0.97, 1.02))
+    s.to(np.array([*s.position[:2], high]), float(rng.uniform(0.4, 0.6)), "move")
+    s.to(np.array([*spot, high]), float(rng.uniform(1.2, 1.6)), "move")
+    s.to(on_glue + float(rng.uniform(0.06, 0.09)) * Z, float(rng.uniform(0.6, 0.8)), "move")
+    s.pause()
+    s.to(on_glue + 0.01 * Z, float(rng.uniform(0.6, 0.8)), "move")
+    s.add(_contact(on_glue - 0.0015 * Z, float(rng.uniform(1.2, 1.5)), 0.0, "place", o2,
+                   soft=True))  # fmt: skip
+    press = float(rng.uniform(8.0, 20.0))
+    forces.append(press)
+    if variation == "close_before_press":
+        # subject 5: set down without force, open, close the empty hand over it, press
+        s.add(_contact(on_glue, float(rng.uniform(0.15, 0.25)), 0.0, "place", o2))
+        s.grip(housing.open_width, "open_gripper")
+        s.to(on_glue + float(rng.uniform(0.04, 0.06)) * Z, float(rng.uniform(0.6, 0.8)), "move")
+        s.pause()
+        s.grip(0.0, "close_gripper")
+        top = paper_z + 2.0 * kb.design(kb.design_of(GLUED_OBJECT)).geometry.half_height()
+        _press(s, np.array([*spot, top + FINGERS.reach]), press, lift=None)
+    else:
+        # subject 1: press it on while still holding it, open the hand in contact
+        s.add(_contact(on_glue - 0.0015 * Z, float(rng.uniform(0.25, 0.4)), press, "press", o2))
+        s.add(_contact(on_glue - 0.0015 * Z, float(rng.uniform(0.4, 0.9)), press, "press", o2))
+        s.add(_contact(on_glue, float(rng.uniform(0.15, 0.3)), 0.0, "press", o2))
+        s.forces.append(("press", press))
+        s.grip(housing.open_width, "open_gripper")
+    s.to(s.position + float(rng.uniform(0.05, 0.08)) * Z, float(rng.uniform(0.6, 0.8)), "move")
+    s.to(s.position + float(rng.uniform(0.05, 0.1)) * Z, float(rng.uniform(0.6, 0.9)), "move")
+    return s, {
+        "press_forces": forces[-1:],
+        "slide_forces": forces[:-1],
+        "slide_lengths": lengths,
+        "glue_spot": spot.tolist(),
+        "object": GLUED_OBJECT,
+    }
+
+
+# ---------------------------------------------------------------------------- insertion
+
+
+def _insertion(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[_Script, dict]:
     kb = scene.kb
     motor = MOTORS[int(rng.integers(len(MOTORS)))]
     grasp = _grasp(scene, motor)
@@ -428,7 +548,7 @@ def _start(scene: Scene, rng: np.random.Generator, o: NDArray) -> _Script:
     return _Script(rng, tcp, o, [], {}, [])
 
 
-_BUILDERS = {"stamping": _stamping, "assembly": _assembly}
+_BUILDERS = {"stamping": _stamping, "assembly": _assembly, "insertion": _insertion}
 
 
 def task_demonstration(
