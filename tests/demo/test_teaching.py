@@ -212,3 +212,16 @@ def test_fof_demo_synth_writes_a_kroco_file(tmp_path) -> None:
     assert len(demos) == 2 and all(d.label == "touch" for d in demos)
     bad = run_fof("demo", "synth", "--skill", "fly", "--out", str(tmp_path / "x.h5"))
     assert bad.returncode == 2 and "no teaching script for 'fly'" in bad.stderr
+
+
+def test_teaching_styles_change_the_person_not_the_task():
+    from fof_framework.demo.teaching.scene import TEACHER_STYLES, make_teacher
+
+    with pytest.raises(ValueError, match="unknown teaching style 'sloppy'"):
+        make_scene(teacher="sloppy")
+    with make_scene(teacher="brisk") as scene:
+        speeds = [make_teacher(scene, np.random.default_rng(i)).human.speed for i in range(20)]
+        lo, hi = TEACHER_STYLES["brisk"].speed
+        assert lo <= min(speeds) and max(speeds) <= hi
+        demo = demonstration(scene, "press", 1, 0)
+        assert demo.attributes["speed"] >= lo

@@ -355,17 +355,28 @@ def dataset_build(
     processes: Annotated[
         int | None, typer.Option("--processes", "-j", min=1, help="Worker processes (CPUs).")
     ] = None,
+    teacher: Annotated[
+        str,
+        typer.Option(
+            "--teacher", help="Teaching style: default, brisk or careful (another person)."
+        ),
+    ] = "default",
 ) -> None:
     """Build a KROCO-layout training set: --per-class demonstrations of each of the 8
     contact skills (thesis 4.3.1), in parallel, with a progress bar.
 
     The file is the same for any number of processes.
 
-    Example:
+    Examples:
 
       fof dataset build --per-class 50 --seed 0 --out kroco_sim.h5
+
+      fof dataset build --per-class 10 --seed 5 --teacher brisk --out other_person.h5
     """
     from .teaching.dataset import build_command
+    from .teaching.scene import TEACHER_STYLES
 
-    count, seconds = build_command(per_class, seed, out, processes=processes)
+    if teacher not in TEACHER_STYLES:
+        raise _fail(f"unknown teaching style {teacher!r}; one of {', '.join(TEACHER_STYLES)}")
+    count, seconds = build_command(per_class, seed, out, processes=processes, teacher=teacher)
     typer.echo(f"wrote {out} ({count} demonstrations in {seconds:.0f} s)")

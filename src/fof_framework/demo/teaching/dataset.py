@@ -19,6 +19,7 @@ from pathlib import Path
 
 from ..io import KROCO_LABELS, write_kroco
 from ..model import Demonstration
+from .scene import TEACHER_STYLES
 from .synthesis import SCRIPTS, demonstration
 
 CHUNK = 10
@@ -36,11 +37,11 @@ def _chunks(skills: Sequence[str], per_class: int) -> list[tuple[str, int, int]]
 
 
 def _run_chunk(
-    skill: str, start: int, stop: int, seed: int, time_step: float
+    skill: str, start: int, stop: int, seed: int, time_step: float, teacher: str = "default"
 ) -> list[Demonstration]:
     from .scene import make_scene
 
-    with make_scene(time_step=time_step) as scene:
+    with make_scene(time_step=time_step, teacher=teacher) as scene:
         return [demonstration(scene, skill, seed, i) for i in range(start, stop)]
 
 
@@ -51,6 +52,7 @@ def build_dataset(
     skills: Sequence[str] = KROCO_LABELS,
     processes: int | None = None,
     time_step: float = DATASET_TIME_STEP,
+    teacher: str = "default",
     progress: Callable[[int, int], None] | None = None,
 ) -> list[Demonstration]:
     """``per_class`` seeded teaching demonstrations of each skill, in skill order.
@@ -59,6 +61,7 @@ def build_dataset(
         skills: KROCO classes to include (all 8 by default).
         processes: worker processes (default: the CPU count; 1 runs in this process).
         time_step: physics step, s.
+        teacher: teaching style (:data:`~.scene.TEACHER_STYLES`; another "person").
         progress: called as ``progress(done, total)`` after each chunk.
 
     Raises:
@@ -69,6 +72,8 @@ def build_dataset(
     unknown = [s for s in skills if s not in SCRIPTS]
     if unknown:
         raise ValueError(f"no teaching script for {unknown} (available: {', '.join(SCRIPTS)})")
+    if teacher not in TEACHER_STYLES:
+        raise ValueError(f"unknown teaching style {teacher!r} (one of {', '.join(TEACHER_STYLES)})")
     chunks = _chunks(skills, per_class)
     total = per_class * len(skills)
     done = 0
@@ -76,13 +81,13 @@ def build_dataset(
     workers = processes or os.cpu_count() or 1
     if workers == 1:
         for chunk in chunks:
-            results[chunk] = _run_chunk(*chunk, seed, time_step)
+            results[chunk] = _run_chunk(*chunk, seed, time_step, teacher)
             done += len(results[chunk])
             if progress is not None:
                 progress(done, total)
     else:
         with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
-            futures = {pool.submit(_run_chunk, *c, seed, time_step): c for c in chunks}
+            futures = {pool.submit(_run_chunk, *c, seed, time_step, teacher): c for c in chunks}
             for future in as_completed(futures):
                 chunk = futures[future]
                 results[chunk] = future.result()
@@ -99,6 +104,7 @@ def build_command(
     *,
     skills: Sequence[str] = KROCO_LABELS,
     processes: int | None = None,
+    teacher: str = "default",
 ) -> tuple[int, float]:
     """Build the set with a progress bar and write it as a KROCO file (atomically).
 
@@ -116,6 +122,7 @@ def build_command(
             seed,
             skills=skills,
             processes=processes,
+            teacher=teacher,
             progress=lambda done, total: bar.update(task, completed=done),
         )
     write_kroco(out, demos)

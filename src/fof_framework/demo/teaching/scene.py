@@ -180,6 +180,8 @@ class Scene:
     surface_z: dict[str, float] = field(default_factory=dict)
     props: dict[str, int] = field(default_factory=dict)
     """pybullet bodies a script made itself (not in the KB), by name."""
+    teacher_style: str = "default"
+    """Key of :data:`TEACHER_STYLES`: how the simulated person teaches."""
     _tool_bodies: dict[str, int] = field(default_factory=dict)
     _dynamics: dict[int, tuple[float, tuple[float, ...]]] = field(default_factory=dict)
 
@@ -291,12 +293,18 @@ def _parking(slot: int) -> Pose:
 _SURFACES = {"table": "vw:table", "paper": "vw:paper", "ink_pad": "vw:ink_pad"}
 
 
-def make_scene(*, time_step: float = TIME_STEP) -> Scene:
+def make_scene(*, time_step: float = TIME_STEP, teacher: str = "default") -> Scene:
     """Load the example workcell and the teaching props, build the world and the robot.
 
     Args:
         time_step: physics step, s (a divisor of the 20 ms control period).
+        teacher: the teaching style (:data:`TEACHER_STYLES`).
+
+    Raises:
+        ValueError: an unknown teaching style.
     """
+    if teacher not in TEACHER_STYLES:
+        raise ValueError(f"unknown teaching style {teacher!r} (one of {', '.join(TEACHER_STYLES)})")
     kb = KnowledgeBase()
     kb.load(example_workcell())
     for path in sorted(Path(ontology_dir(), "workcells", TEACHING_PROPS).glob("*.ttl")):
@@ -311,7 +319,7 @@ def make_scene(*, time_step: float = TIME_STEP) -> Scene:
     for env, iri in _SURFACES.items():
         design = kb.design(kb.design_of(iri))
         surface_z[env] = float(kb.world_pose(iri).position[2]) + design.geometry.half_height()
-    scene = Scene(kb, world, robot, surface_z=surface_z)
+    scene = Scene(kb, world, robot, surface_z=surface_z, teacher_style=teacher)
     for tool in TOOLS.values():  # every tool exists from the start: a demonstration
         if tool.design is not None:  # must not depend on which ones came before it
             scene.tool_body(tool)
@@ -362,16 +370,51 @@ def set_friction(scene: Scene, body: int, mu: float, link: int = -1) -> None:
     pb.changeDynamics(body, link, lateralFriction=float(mu), physicsClientId=scene.world.client)
 
 
+@dataclass(frozen=True)
+class TeacherStyle:
+    """How a person teaches: ranges the per-demonstration imperfections are drawn from.
+
+    A second style stands in for "another person" when a recogniser trained on one
+    teacher is tested on demonstrations it has never seen (``fof dataset build
+    --teacher``).
+    """
+
+    speed: tuple[float, float] = (0.8, 1.25)
+    tremor: tuple[float, float] = (3e-4, 7e-4)
+    hesitation_probability: float = 0.3
+    force_drift: float = 0.1
+    force_noise: float = 0.015
+    sensor_noise: float = 1.0
+    """Scale of the wrist sensor's noise (σ_f 0.15–0.25 N, σ_τ 0.015–0.025 Nm at 1)."""
+
+
+TEACHER_STYLES: dict[str, TeacherStyle] = {
+    "default": TeacherStyle(),
+    "brisk": TeacherStyle((1.2, 1.6), (5e-4, 1e-3), 0.1, 0.2, 0.03, 1.5),
+    "careful": TeacherStyle((0.6, 0.85), (2e-4, 4e-4), 0.5, 0.05, 0.01, 0.7),
+}
+"""Teaching styles: the default person, a brisk and shaky one, a slow and careful one."""
+
+
 def make_teacher(scene: Scene, rng: np.random.Generator) -> Teacher:
-    """A teacher with freshly drawn human imperfections and sensor noise."""
-    human = HumanMotion(rng)
+    """A teacher with freshly drawn human imperfections and sensor noise (the scene's
+    :attr:`Scene.teacher_style`)."""
+    style = TEACHER_STYLES[scene.teacher_style]
+    human = HumanMotion(
+        rng,
+        speed=float(rng.uniform(*style.speed)),
+        tremor=float(rng.uniform(*style.tremor)),
+        hesitation_probability=style.hesitation_probability,
+        force_drift=style.force_drift,
+        force_noise=style.force_noise,
+    )
     return Teacher(
         scene.world,
         scene.robot,
         rng,
         human=human,
-        force_sigma=float(rng.uniform(0.15, 0.25)),
-        torque_sigma=float(rng.uniform(0.015, 0.025)),
+        force_sigma=style.sensor_noise * float(rng.uniform(0.15, 0.25)),
+        torque_sigma=style.sensor_noise * float(rng.uniform(0.015, 0.025)),
     )
 
 
@@ -423,8 +466,10 @@ __all__ = [
     "DESCENT_STIFFNESS",
     "DOWN",
     "FINGERS",
+    "TEACHER_STYLES",
     "TOOLS",
     "Scene",
+    "TeacherStyle",
     "Tool",
     "choose",
     "descent",
