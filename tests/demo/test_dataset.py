@@ -40,3 +40,11 @@ def test_cli_builds_every_class(tmp_path):
     demos = read_kroco(out)
     assert [d.label for d in demos] == list(KROCO_LABELS)
     assert all(d.tool and d.environment for d in demos)
+
+
+def test_cli_physics_rate_must_divide_into_samples(tmp_path):
+    out = tmp_path / "set.h5"
+    r = run_fof("dataset", "build", "--per-class", "1", "--physics-rate", "75", "--out", str(out))
+    assert r.returncode != 0
+    assert "multiple of 50 Hz" in r.stderr + r.stdout
+    assert not out.exists()

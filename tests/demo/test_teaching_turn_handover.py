@@ -35,7 +35,12 @@ def _rotation_about(q0, q1, axis) -> float:
     return float(angle * (r[:3] / np.linalg.norm(r[:3])) @ np.asarray(axis))
 
 
-@pytest.mark.parametrize(("env", "seed"), [("valve", 1), ("knob", 3), ("lever", 2)])
+# valve 1 and 2, knob 11 and lever 0 once recorded single samples of the turn as "no
+# object" or "moving": the fingers' contacts on a turning handle flicker, the grip holds.
+@pytest.mark.parametrize(
+    ("env", "seed"),
+    [("valve", 1), ("valve", 2), ("knob", 3), ("knob", 11), ("lever", 2), ("lever", 0)],
+)
 def test_turn_rotates_the_mechanism(scene, env, seed) -> None:
     demo = turn(scene, np.random.default_rng(seed), environment=env)
     a, x, lab = demo.attributes, demo.data, _labels(demo)

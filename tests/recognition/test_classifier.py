@@ -58,11 +58,11 @@ def test_fit_predict_separable(data, fitted):
 def test_params_defaults_and_clone():
     clf = SkillClassifier()
     assert clf.C == 100.0
-    assert clf.gamma == DEFAULT_GAMMA == 0.05
+    assert clf.gamma == DEFAULT_GAMMA == 0.01  # thesis Table 5.2
     assert clf.probability is False
     assert clf.get_params() == {
         "C": 100.0,
-        "gamma": 0.05,
+        "gamma": 0.01,
         "probability": False,
         "labels": None,
         "random_state": 0,

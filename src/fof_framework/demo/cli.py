@@ -361,6 +361,14 @@ def dataset_build(
             "--teacher", help="Teaching style: default, brisk or careful (another person)."
         ),
     ] = "default",
+    physics_rate: Annotated[
+        int,
+        typer.Option(
+            "--physics-rate",
+            min=50,
+            help="Physics steps per second (a multiple of the 50 Hz sample rate).",
+        ),
+    ] = 500,
 ) -> None:
     """Build a KROCO-layout training set: --per-class demonstrations of each of the 8
     contact skills (thesis 4.3.1), in parallel, with a progress bar.
@@ -372,11 +380,59 @@ def dataset_build(
       fof dataset build --per-class 50 --seed 0 --out kroco_sim.h5
 
       fof dataset build --per-class 10 --seed 5 --teacher brisk --out other_person.h5
+
+      fof dataset build --per-class 12 --seed 7 --physics-rate 1000 --out fine_physics.h5
     """
     from .teaching.dataset import build_command
     from .teaching.scene import TEACHER_STYLES
 
     if teacher not in TEACHER_STYLES:
         raise _fail(f"unknown teaching style {teacher!r}; one of {', '.join(TEACHER_STYLES)}")
-    count, seconds = build_command(per_class, seed, out, processes=processes, teacher=teacher)
+    if physics_rate % 50:
+        raise _fail(
+            f"--physics-rate must be a multiple of 50 Hz (the sample rate), got {physics_rate}"
+        )
+    count, seconds = build_command(
+        per_class, seed, out, processes=processes, teacher=teacher, time_step=1.0 / physics_rate
+    )
     typer.echo(f"wrote {out} ({count} demonstrations in {seconds:.0f} s)")
+
+
+@dataset_app.command("check")
+def dataset_check(
+    file: Annotated[Path, typer.Argument(help="KROCO file from fof dataset build / demo synth.")],
+    format: Annotated[Format, typer.Option("--format", "-f", help="Output format.")] = (
+        Format.table
+    ),
+) -> None:
+    """Physics sanity of a teaching-simulator set, measured from the recorded data.
+
+    Press peaks within ±20 % of the commanded force, touches light, slides without
+    lift-off, pushes that move the object, inserts deeper than the hole entry, turns that
+    rotate the mechanism, no force spikes. Exits 1 when a demonstration fails a check.
+
+    Example:
+
+      fof dataset check kroco_sim.h5
+    """
+    from .teaching.quality import failed, physics_checks
+
+    demos = _load(file, Gripper.kroco, KROCO_WRENCH_SIGN)
+    results = physics_checks(demos)
+    if format is Format.json:
+        payload = {"file": str(file), "demonstrations": len(demos)}
+        out.print_json(json.dumps({**payload, "checks": [r.to_dict() for r in results]}))
+    else:
+        table = Table(title=f"{file} — physics checks on {len(demos)} demonstration(s)")
+        for col in ("check", "skill", "limit", "passed", "worst", "failing"):
+            table.add_column(col, justify="right" if col in ("passed", "worst") else "left")
+        for r in results:
+            worst = "" if r.worst is None else f"{r.worst:.3g}"
+            passed = f"{r.passed}/{r.checked}" + (
+                f" ({r.not_checkable} n/a)" if r.not_checkable else ""
+            )
+            failing = ", ".join(n.removeprefix(f"{file}:") for n in r.failures)
+            table.add_row(r.name, r.skill, r.limit, passed, worst, failing)
+        out.print(table)
+    if failed(results):
+        raise typer.Exit(1)

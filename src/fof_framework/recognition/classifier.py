@@ -75,13 +75,14 @@ _FEATURES_MODULE = "fof_framework.recognition.features"
 _CURRENT: Any = object()
 
 
-DEFAULT_GAMMA = 0.05
-"""RBF kernel width on the [0, 1]-scaled features. The thesis reports only C = 100 from
-its grid search. On the teaching-simulator set (``fof dataset build --per-class 50
---seed 0``) 5-fold CV is flat in γ (0.962 for 0.02 … 0.3 and for sklearn's "scale"),
-but the held-out-group tests are not: leave-one-tool-out 0.940 / leave-one-environment-out
-0.917 at γ = 0.05 against 0.907 / 0.905 at "scale" (≈ 0.6 here) — a wider kernel
-generalises better to unseen tools and surfaces (docs/recognition.md)."""
+DEFAULT_GAMMA = 0.01
+"""RBF kernel coefficient γ = 1 / (2σ²) on the [0, 1]-scaled features: the value of the
+thesis' Table 5.2 for its RBF SVMs with C = 100 (ch. 4 reports only C from its grid
+search). On the teaching-simulator set (``fof dataset build --per-class 50 --seed 0``):
+5-fold CV 0.970, leave-one-tool-out 0.957, leave-one-environment-out 0.912, against
+0.960 / 0.950 / 0.922 at γ = 0.05 and 0.907 / 0.905 (tool / environment, earlier set) at
+sklearn's "scale" (≈ 0.6 here): a wide kernel generalises to unseen tools and surfaces
+(docs/recognition.md)."""
 
 
 class ModelFormatError(ValueError):
@@ -173,7 +174,7 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
         Regularisation of the SVM loss; 100 as found by the thesis' 5-fold grid search.
     gamma:
         RBF kernel width (``"scale"``, ``"auto"`` or a float), as in :class:`sklearn.svm.SVC`.
-        Default :data:`DEFAULT_GAMMA` (the thesis names only C; see its docstring).
+        Default :data:`DEFAULT_GAMMA` (thesis Table 5.2; see its docstring).
     probability:
         Also fit a Platt-scaled (sigmoid) calibration so that :meth:`predict_proba` exists.
         ``SVC(probability=True)`` is deprecated in scikit-learn 1.9, so this uses
@@ -302,30 +303,50 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
         """
         xs = self._scaled_fast(X)
         svc = self.svc_
-        sv = svc.support_vectors_
-        d2 = (xs * xs).sum(axis=1)[:, None] + (sv * sv).sum(axis=1)[None, :] - 2.0 * xs @ sv.T
+        sv, sv_sq, weights, first, second = self._ovo_tables()
+        d2 = (xs * xs).sum(axis=1)[:, None] + sv_sq[None, :] - 2.0 * xs @ sv.T
         kernel = np.exp(-svc._gamma * np.maximum(d2, 0.0))
-        n_classes = len(svc.classes_)
-        starts = np.concatenate([[0], np.cumsum(svc.n_support_)])
-        coef = svc.dual_coef_
-        pairs = [(i, j) for i in range(n_classes) for j in range(i + 1, n_classes)]
-        ovo = np.empty((len(xs), len(pairs)))
-        for p, (i, j) in enumerate(pairs):  # libsvm's one-vs-one layout
-            si, sj = slice(starts[i], starts[i + 1]), slice(starts[j], starts[j + 1])
-            ovo[:, p] = kernel[:, si] @ coef[j - 1, si] + kernel[:, sj] @ coef[i, sj]
-        ovo += svc.intercept_
-        if n_classes == 2:
+        ovo = kernel @ weights + svc.intercept_
+        if first is None:
             return ovo[:, 0]  # sklearn flips the public binary coefficients already
         # sklearn's one-vs-one → one-vs-rest transform (votes + squashed confidences),
         # vectorised: pair (i, j) votes for i when its value is ≥ 0
-        first = np.zeros((len(pairs), n_classes))
-        second = np.zeros((len(pairs), n_classes))
-        first[np.arange(len(pairs)), [i for i, _ in pairs]] = 1.0
-        second[np.arange(len(pairs)), [j for _, j in pairs]] = 1.0
         wins_first = (ovo >= 0).astype(float)
         votes = wins_first @ first + (1.0 - wins_first) @ second
         confidence = ovo @ (first - second)
         return votes + confidence / (3.0 * (np.abs(confidence) + 1.0))
+
+    def _ovo_tables(self) -> tuple:
+        """Per-model constants of :meth:`decision_function`, built once per fitted SVC.
+
+        ``weights`` (n_SV × n_pairs) holds libsvm's one-vs-one dual coefficients so that
+        all pair values are one product ``kernel @ weights``; ``first``/``second`` map
+        pairs to the classes they vote for (``None`` for a binary model).
+        """
+        svc = self.svc_
+        cached = getattr(self, "_ovo_cache", None)
+        if cached is not None and cached[0] is svc:
+            return cached[1]
+        sv = svc.support_vectors_
+        n_classes = len(svc.classes_)
+        starts = np.concatenate([[0], np.cumsum(svc.n_support_)])
+        coef = svc.dual_coef_
+        pairs = [(i, j) for i in range(n_classes) for j in range(i + 1, n_classes)]
+        weights = np.zeros((len(sv), len(pairs)))
+        for p, (i, j) in enumerate(pairs):  # libsvm's one-vs-one layout
+            si, sj = slice(starts[i], starts[i + 1]), slice(starts[j], starts[j + 1])
+            weights[si, p] = coef[j - 1, si]
+            weights[sj, p] = coef[i, sj]
+        first = second = None
+        if n_classes > 2:
+            rows = np.arange(len(pairs))
+            first = np.zeros((len(pairs), n_classes))
+            second = np.zeros((len(pairs), n_classes))
+            first[rows, [i for i, _ in pairs]] = 1.0
+            second[rows, [j for _, j in pairs]] = 1.0
+        tables = (sv, (sv * sv).sum(axis=1), weights, first, second)
+        self._ovo_cache = (svc, tables)
+        return tables
 
     def _scaled_fast(self, X: Any) -> np.ndarray:
         check_is_fitted(self, ("scaler_", "svc_"))

@@ -111,6 +111,7 @@ class PybulletRobot(RobotInterface):
         self._finger_target = 0.04
         self._finger_force = 20.0
         self._finger_speed = 0.1
+        self._friction_grip: int | None = None
         self._constraint: int | None = None
         self._held_link: int | None = None
         self._held: int | None = None
@@ -242,6 +243,8 @@ class PybulletRobot(RobotInterface):
         current = self._finger_positions().mean()
         if self._held is not None and half > current + 1e-4:
             self._release()
+        if half > current + 1e-4:
+            self._friction_grip = None
         self._finger_target = half
         self._finger_speed = max(float(speed), 1e-4)
         self._finger_force = max(float(force), 0.0)
@@ -449,8 +452,8 @@ class PybulletRobot(RobotInterface):
     def _grasp_status(self, finger_velocities: Sequence[float] | None = None) -> int:
         if self._held is not None:
             return HOLDING
-        if not self.fix_grasped_links and self._closing_on_target():
-            return HOLDING  # a handle held by friction: the squeezing fingers jitter
+        if not self.fix_grasped_links and self._friction_grip_holds():
+            return HOLDING
         if finger_velocities is None:
             states = pb.getJointStates(self.body, list(self.fingers), physicsClientId=self.client)
             finger_velocities = [s[1] for s in states]
@@ -458,11 +461,32 @@ class PybulletRobot(RobotInterface):
             return MOVING
         return HOLDING if self._grasp_candidate() is not None else NO_OBJECT
 
-    def _closing_on_target(self) -> bool:
-        """Whether the fingers are commanded closed and both press on the same body."""
-        if self._finger_target > self._finger_positions().min() - 1e-4:
-            return False
-        return self._grasp_target() is not None
+    def _friction_grip_holds(self) -> bool:
+        """Whether a handle is held by the fingers' friction alone.
+
+        Like a real gripper's grasp state, the grip latches once the closing fingers stop
+        on a body, and holds until the gripper is commanded open or no finger touches that
+        body any more (it slipped out). While a handle turns, the finger contacts tilt and
+        jitter, so the per-step grasp test alone would drop the status for single samples.
+        """
+        target = self._grasp_target() if self._fingers_blocked() else None
+        if target is not None:
+            self._friction_grip = target[0]
+        elif self._friction_grip is not None and not self._fingers_touch(self._friction_grip):
+            self._friction_grip = None
+        return self._friction_grip is not None
+
+    def _fingers_touch(self, body: int) -> bool:
+        return any(
+            pb.getContactPoints(
+                bodyA=self.body, bodyB=body, linkIndexA=f, physicsClientId=self.client
+            )
+            for f in self.fingers
+        )
+
+    def _fingers_blocked(self) -> bool:
+        """Whether the fingers are commanded closed but stopped short of their target."""
+        return self._finger_target < self._finger_positions().min() - 1e-4
 
     def _update_grasp(self) -> None:
         """Fix a grasped dynamic body to the hand once the closing fingers stop on it."""
@@ -471,8 +495,8 @@ class PybulletRobot(RobotInterface):
         states = pb.getJointStates(self.body, list(self.fingers), physicsClientId=self.client)
         if max(abs(s[1]) for s in states) > _FINGER_SPEED_EPS:
             return
-        if self._finger_target > min(s[0] for s in states) - 1e-4:
-            return  # not blocked while closing
+        if not self._fingers_blocked():
+            return
         target = self._grasp_target()
         if target is None:
             return
@@ -553,6 +577,7 @@ class PybulletRobot(RobotInterface):
         self._constraint = None
         self._held = None
         self._held_mass = 0.0
+        self._friction_grip = None
 
     def held_body(self) -> int | None:
         """Body id of the object fixed to the hand, or ``None``."""

@@ -105,6 +105,7 @@ def build_command(
     skills: Sequence[str] = KROCO_LABELS,
     processes: int | None = None,
     teacher: str = "default",
+    time_step: float = DATASET_TIME_STEP,
 ) -> tuple[int, float]:
     """Build the set with a progress bar and write it as a KROCO file (atomically).
 
@@ -123,6 +124,7 @@ def build_command(
             skills=skills,
             processes=processes,
             teacher=teacher,
+            time_step=time_step,
             progress=lambda done, total: bar.update(task, completed=done),
         )
     write_kroco(out, demos)

@@ -316,7 +316,9 @@ def push(
     world = scene.world
     table_z = scene.surface_z["table"]
     _, size, height = _PUSH_DESIGNS[env]
-    bx, by = rng.uniform(-0.41, -0.37), rng.uniform(-0.24, -0.18)
+    # 35–45 cm in front of the base: nearer, a tool held this low folds the elbow to joint
+    # 4's limit and the hand hangs centimetres above its set point
+    bx, by = rng.uniform(-0.27, -0.23), rng.uniform(-0.01, 0.03)
     yaw = float(rng.uniform(-0.2, 0.2))
     box_quat = np.array([0.0, 0.0, np.sin(yaw / 2), np.cos(yaw / 2)])
     # a loaded box / a housing with parts inside: heavy enough that pushing it takes a
@@ -329,7 +331,10 @@ def push(
     set_friction(scene, body, mu)
     set_friction(scene, scene.body("vw:table"), 1.0)
     distance = float(rng.uniform(0.03, 0.08))
-    o = tool_orientation(np.eye(3), float(rng.uniform(-0.3, 0.3)), float(rng.uniform(0, 0.15)))
+    # the tool leans back, its end leading: pushed high up on its side, a loaded box tips
+    # over its front edge (μ h > w / 2) instead of sliding (measured: 6 mm of a 38 mm push)
+    yaw_tool, tilt = float(rng.uniform(-0.3, 0.3)), float(rng.uniform(0, 0.15))
+    o = tool_orientation(np.eye(3), yaw_tool, tilt, tilt_direction=np.pi)
     # the tool's end 1.2–2 cm above the table, its side against the object's -x face
     # the tool's +x-most point along the part that meets the object (end … 7 cm up)
     lateral = t.tip_offset(o, np.array([-1.0, 0.0, 0.0]))

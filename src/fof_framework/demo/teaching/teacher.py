@@ -264,7 +264,7 @@ class Teacher:
             source=SOURCE,
             tool=tool,
             environment=environment,
-            attributes=attributes,
+            attributes={"physics_rate": round(1.0 / robot.world.time_step), **(attributes or {})},
             label=label,
             segments=segments,
         )

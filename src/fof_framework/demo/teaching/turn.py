@@ -57,9 +57,9 @@ _PARK = Pose(np.array([1.7, -1.1, 0.765]), np.array([0.0, 0.0, 0.0, 1.0]))
 _HEIGHT = {"knob": 0.76, "lever": 0.86}
 """World height of the knob's base / the lever's pivot at the site, m."""
 
-_FRICTION = {"valve": (0.3, 0.9), "knob": (0.4, 1.0), "lever": (0.2, 0.8)}
+_FRICTION = {"valve": (0.2, 0.6), "knob": (0.2, 0.6), "lever": (0.2, 0.8)}
 """Joint friction range per mechanism, Nm."""
-_DAMPING = {"valve": (0.2, 0.6), "knob": (0.2, 0.6), "lever": (0.2, 1.0)}
+_DAMPING = {"valve": (0.05, 0.2), "knob": (0.05, 0.2), "lever": (0.2, 1.0)}
 """Viscous joint damping range per mechanism, Nm·s/rad."""
 _OPENING = {"valve": 0.6, "knob": 0.72, "lever": 0.5}
 """Normalised gripper opening of the approach (clears the handle by ≈ 5–9 mm)."""
