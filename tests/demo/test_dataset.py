@@ -7,6 +7,7 @@ import pytest
 
 from fof_framework.demo.io import KROCO_LABELS, read_kroco
 from fof_framework.demo.teaching.dataset import build_dataset
+from fof_framework.demo.teaching.quality import physics_checks
 from tests.conftest import run_fof
 
 pytestmark = pytest.mark.sim
@@ -48,3 +49,11 @@ def test_cli_physics_rate_must_divide_into_samples(tmp_path):
     assert r.returncode != 0
     assert "multiple of 50 Hz" in r.stderr + r.stdout
     assert not out.exists()
+
+
+def test_every_push_of_the_seed_0_set_moves_its_object():
+    # push/0/9, /0/22 and /0/48 once moved their object only 4–6 mm: a box met high up
+    # tipped, and a box next to the robot's base left the hand hanging above its set point
+    demos = build_dataset(50, 0, skills=("push",), processes=2)
+    (result,) = [r for r in physics_checks(demos) if r.name == "push displacement [m]"]
+    assert (result.passed, result.checked) == (50, 50), result.failures

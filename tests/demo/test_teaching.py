@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from fof_framework.demo.io import read_kroco, write_kroco
-from fof_framework.demo.model import FORCE, Demonstration
+from fof_framework.demo.model import FORCE, FORCE_THRESHOLD, Demonstration
 from fof_framework.demo.teaching import TOOLS, demonstration, make_scene, minimum_jerk, synthesize
 from fof_framework.demo.teaching.cli_hooks import synth_command
+from fof_framework.demo.teaching.quality import label_span, physics_checks
 from fof_framework.demo.teaching.skills import (
     PUSH_OBJECTS,
     SLIDE_SURFACES,
@@ -53,21 +54,15 @@ def demos(scene):
     return out
 
 
-def _contact(demo: Demonstration, label: str) -> slice:
-    segs = [s for s in demo.segments if s.label == label]
-    return slice(segs[0].start, segs[-1].end)
-
-
-def _normal_force(d: Demonstration) -> np.ndarray:
-    """Force the tool exerts into the surface, along the task frame's normal."""
-    n = np.array([d.attributes[f"normal_{a}"] for a in "xyz"])
-    return -d.data[:, FORCE] @ n
+def _passes(demos: list[Demonstration], check: str) -> None:
+    """Every demonstration passes the physics check ``check`` of ``fof dataset check``."""
+    (result,) = [r for r in physics_checks(demos) if r.name == check]
+    assert result.checked == len(demos), result
+    assert result.passed == result.checked, (result.failures, result.worst)
 
 
 def test_press_peak_within_20_percent(demos):
-    for d in demos["press"]:
-        peak = _normal_force(d)[_contact(d, "press")].max()
-        assert abs(peak - d.attributes["force"]) <= 0.2 * d.attributes["force"], (d.tool, peak)
+    _passes(demos["press"], "press peak error")
 
 
 def test_tools_are_held_and_named(demos):
@@ -93,35 +88,25 @@ def test_ramp_inclination_is_random_and_bounded(scene):
 
 
 def test_touch_light_and_brief(demos):
-    for d in demos["touch"]:
-        norm = np.linalg.norm(d.data[:, FORCE], axis=1)
-        assert 5.0 < norm.max() < 20.0, norm.max()  # over the contact threshold, still light
-        assert (norm > 5.0).sum() / d.sample_rate < 0.4
+    _passes(demos["touch"], "touch peak ‖f‖ [N]")
+    for d in demos["touch"]:  # and over the contact threshold
+        assert np.linalg.norm(d.data[:, FORCE], axis=1).max() > FORCE_THRESHOLD
 
 
 def test_press_and_slide_keeps_contact(demos):
-    for d in demos["press_and_slide"]:
-        segs = [s for s in d.segments if s.label == "press_and_slide"]
-        fz = _normal_force(d)[segs[0].start + 15 : segs[0].end - 12]  # slide phase
-        lifted = fz < 1.0
-        run = max(
-            (len(r) for r in "".join("1" if x else "0" for x in lifted).split("0")), default=0
-        )
-        assert run / d.sample_rate <= 0.1
-        assert np.median(fz) == pytest.approx(d.attributes["force"], rel=0.25)
+    _passes(demos["press_and_slide"], "slide lift-off [s]")
+    _passes(demos["press_and_slide"], "slide force error")
 
 
 def test_push_moves_the_object_with_a_firm_hand(demos):
+    _passes(demos["push"], "push displacement [m]")
     for d in demos["push"]:
-        assert d.attributes["object_displacement"] >= 0.015, d.attributes
-        pushing = _contact(d, "push")
-        assert np.linalg.norm(d.data[pushing, FORCE], axis=1).max() > 5.0
+        pushing = label_span(d, "push")
+        assert np.linalg.norm(d.data[pushing, FORCE], axis=1).max() > FORCE_THRESHOLD
 
 
 def test_no_force_spikes(demos):
-    for ds in demos.values():
-        for d in ds:
-            assert np.linalg.norm(d.data[:, FORCE], axis=1).max() < 100.0
+    _passes([d for ds in demos.values() for d in ds], "peak ‖f‖ [N]")
 
 
 @pytest.mark.parametrize("tool", ["fingers", "cylinder"])

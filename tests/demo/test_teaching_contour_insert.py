@@ -15,6 +15,7 @@ from fof_framework.demo.teaching.contour import contour
 from fof_framework.demo.teaching.insert import ENVIRONMENTS as INSERT_ENVS
 from fof_framework.demo.teaching.insert import TOOLS as INSERT_TOOLS
 from fof_framework.demo.teaching.insert import insert
+from fof_framework.demo.teaching.quality import label_span, longest_run
 
 pytestmark = pytest.mark.sim
 
@@ -56,13 +57,9 @@ def demos(scene):
 
 
 def _segment(demo: Demonstration, label: str) -> slice:
-    segs = [s for s in demo.segments if s.label == label]
-    assert segs, f"no {label} segment"
-    return slice(segs[0].start, segs[-1].end)
-
-
-def _longest_run(mask: np.ndarray) -> int:
-    return max((len(r) for r in "".join("1" if x else "0" for x in mask).split("0")), default=0)
+    span = label_span(demo, label)
+    assert span is not None, f"no {label} segment"
+    return span
 
 
 def test_metadata_and_labels(demos):
@@ -101,7 +98,7 @@ def test_contour_keeps_a_steady_normal_force(demos):
         assert window.stop - window.start > RATE  # at least a second of following
         assert 0.7 * target <= np.median(norm) <= 1.3 * target, (np.median(norm), target)
         assert np.percentile(norm, 95) < 2.0 * target + 2.0
-        assert _longest_run(norm < 1.0) / RATE <= 0.15  # no contact loss
+        assert longest_run(norm < 1.0) / RATE <= 0.15  # no contact loss
 
 
 def test_contour_force_direction_rotates_with_the_wall(demos):

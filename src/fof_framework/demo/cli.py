@@ -19,11 +19,9 @@ from rich.table import Table
 
 from .io import KROCO_WRENCH_SIGN, load_demonstrations
 from .kinematics import force_norm, torque_norm
-from .model import Demonstration, DemonstrationError
+from .model import FORCE_THRESHOLD, Demonstration, DemonstrationError
 
 EXIT_MALFORMED = 2
-FORCE_THRESHOLD = 5.0
-"""Force above which a sample counts as "in contact" in ``fof demo stats``, N."""
 
 demo_app = typer.Typer(
     help=(

@@ -30,6 +30,10 @@ from numpy.typing import ArrayLike, NDArray
 
 SAMPLE_RATE = 50.0
 """The demonstration sample rate, Hz (thesis Sec. 8: 1 kHz recording down-sampled)."""
+FORCE_THRESHOLD = 5.0
+"""δ_f of thesis 4.2.2: a sample with ‖f‖ above this is in contact, N."""
+TORQUE_THRESHOLD = 2.0
+"""δ_ρ of thesis 4.2.2: a sample with ‖τ‖ above this is in contact, Nm."""
 
 COLUMNS: tuple[str, ...] = (
     "p_x",

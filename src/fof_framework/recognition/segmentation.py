@@ -36,7 +36,16 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import signal
 
-from fof_framework.demo.model import COLUMNS, FORCE, SAMPLE_RATE, TORQUE, WIDTH, Demonstration
+from fof_framework.demo.model import (
+    COLUMNS,
+    FORCE,
+    FORCE_THRESHOLD,
+    SAMPLE_RATE,
+    TORQUE,
+    TORQUE_THRESHOLD,
+    WIDTH,
+    Demonstration,
+)
 
 __all__ = [
     "ContactSegment",
@@ -122,8 +131,8 @@ def segment_norms(
     force_norm: ArrayLike,
     torque_norm: ArrayLike,
     *,
-    force_threshold: float = 5.0,
-    torque_threshold: float = 2.0,
+    force_threshold: float = FORCE_THRESHOLD,
+    torque_threshold: float = TORQUE_THRESHOLD,
     min_gap: float = 0.25,
     sample_rate: float = 50.0,
     min_samples: int = 1,
@@ -161,8 +170,8 @@ class ContactSegmenter:
 
     def __init__(
         self,
-        force_threshold: float = 5.0,
-        torque_threshold: float = 2.0,
+        force_threshold: float = FORCE_THRESHOLD,
+        torque_threshold: float = TORQUE_THRESHOLD,
         min_gap: float = 0.25,
         sample_rate: float = 50.0,
         lowpass_cutoff: float | None = None,

@@ -15,14 +15,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model import FORCE, Demonstration
+from ..model import FORCE, FORCE_THRESHOLD, Demonstration
 
 PRESS_TOLERANCE = 0.2
 """Press peak within ±20 % of the commanded normal force."""
 TOUCH_PEAK = 20.0
 """A touch stays light: peak ‖f‖ below this, N."""
 TOUCH_TIME_ABOVE = 0.4
-"""… and spends less than this above 5 N, s."""
+"""… and spends less than this above the contact threshold (5 N), s."""
 LIFT_OFF_FORCE = 1.0
 """Normal force below which a slide counts as lifted off, N."""
 LIFT_OFF_TIME = 0.1
@@ -53,10 +53,6 @@ class CheckResult:
     failures: list[str] = field(default_factory=list)
     """Names of the failing demonstrations (at most :data:`MAX_FAILURES`)."""
 
-    @property
-    def share(self) -> float:
-        return self.passed / self.checked if self.checked else float("nan")
-
     def to_dict(self) -> dict:
         return {
             "name": self.name,
@@ -76,13 +72,15 @@ MAX_FAILURES = 10
 Measure = Callable[[Demonstration], tuple[float, bool] | None]
 
 
-def _segment(demo: Demonstration, label: str) -> slice | None:
+def label_span(demo: Demonstration, label: str) -> slice | None:
+    """Samples from the first to the last ground-truth segment labelled ``label``."""
     segs = [s for s in demo.segments if s.label == label]
     return slice(segs[0].start, segs[-1].end) if segs else None
 
 
-def _normal_force(demo: Demonstration) -> np.ndarray | None:
-    """Force the tool exerts into the surface along the task frame's normal, or None."""
+def normal_force(demo: Demonstration) -> np.ndarray | None:
+    """Force the tool exerts into the surface along the task frame's normal (the
+    ``normal_x/y/z`` attributes of the surface scripts), or ``None`` without them."""
     try:
         n = np.array([float(demo.attributes[f"normal_{a}"]) for a in "xyz"])
     except (KeyError, TypeError, ValueError):
@@ -90,8 +88,14 @@ def _normal_force(demo: Demonstration) -> np.ndarray | None:
     return -demo.data[:, FORCE] @ n
 
 
+def longest_run(mask: np.ndarray) -> int:
+    """Length of the longest run of true values in ``mask``."""
+    runs = "".join("1" if x else "0" for x in mask).split("0")
+    return max((len(r) for r in runs), default=0)
+
+
 def _press_peak(demo: Demonstration) -> tuple[float, bool] | None:
-    fn, seg = _normal_force(demo), _segment(demo, "press")
+    fn, seg = normal_force(demo), label_span(demo, "press")
     if fn is None or seg is None or "force" not in demo.attributes:
         return None
     commanded = float(demo.attributes["force"])
@@ -101,18 +105,13 @@ def _press_peak(demo: Demonstration) -> tuple[float, bool] | None:
 
 def _touch_light(demo: Demonstration) -> tuple[float, bool] | None:
     norm = np.linalg.norm(demo.data[:, FORCE], axis=1)
-    above = float((norm > 5.0).sum() / demo.sample_rate)
+    above = float((norm > FORCE_THRESHOLD).sum() / demo.sample_rate)
     return float(norm.max()), bool(norm.max() < TOUCH_PEAK and above < TOUCH_TIME_ABOVE)
-
-
-def _longest_run(mask: np.ndarray) -> int:
-    runs = "".join("1" if x else "0" for x in mask).split("0")
-    return max((len(r) for r in runs), default=0)
 
 
 def _slide_phase(demo: Demonstration) -> np.ndarray | None:
     """Normal force of the slide proper: past the force build-up, before the release."""
-    fn, seg = _normal_force(demo), _segment(demo, "press_and_slide")
+    fn, seg = normal_force(demo), label_span(demo, "press_and_slide")
     if fn is None or seg is None:
         return None
     slide = fn[seg.start + 15 : seg.stop - 12]
@@ -123,7 +122,7 @@ def _slide_keeps_contact(demo: Demonstration) -> tuple[float, bool] | None:
     slide = _slide_phase(demo)
     if slide is None:
         return None
-    lift_off = _longest_run(slide < LIFT_OFF_FORCE) / demo.sample_rate
+    lift_off = longest_run(slide < LIFT_OFF_FORCE) / demo.sample_rate
     return lift_off, lift_off <= LIFT_OFF_TIME
 
 
@@ -162,8 +161,8 @@ def _no_spikes(demo: Demonstration) -> tuple[float, bool] | None:
 # (name, skill or "*", limit as text, measure, whether lower values are worse)
 CHECKS: tuple[tuple[str, str, str, Measure, bool], ...] = (
     ("press peak error", "press", f"≤ {PRESS_TOLERANCE:.0%}", _press_peak, False),
-    ("touch peak ‖f‖ [N]", "touch", f"< {TOUCH_PEAK:g} N, < {TOUCH_TIME_ABOVE} s > 5 N",
-     _touch_light, False),
+    ("touch peak ‖f‖ [N]", "touch",
+     f"< {TOUCH_PEAK:g} N, < {TOUCH_TIME_ABOVE} s > {FORCE_THRESHOLD:g} N", _touch_light, False),
     ("slide lift-off [s]", "press_and_slide", f"≤ {LIFT_OFF_TIME} s", _slide_keeps_contact,
      False),
     ("slide force error", "press_and_slide", f"median ≤ {SLIDE_FORCE_TOLERANCE:.0%}",
@@ -208,4 +207,12 @@ def failed(results: Sequence[CheckResult]) -> bool:
     return any(r.passed < r.checked for r in results)
 
 
-__all__ = ["CHECKS", "CheckResult", "failed", "physics_checks"]
+__all__ = [
+    "CHECKS",
+    "CheckResult",
+    "failed",
+    "label_span",
+    "longest_run",
+    "normal_force",
+    "physics_checks",
+]
