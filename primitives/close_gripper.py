@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+from fof_framework.constants import HOLDING
 from fof_framework.execution.gripper import GripperMotion
 from fof_framework.primitive import Status
-from fof_framework.robot import HOLDING
 
 
 class CloseGripper(GripperMotion):

@@ -24,12 +24,6 @@ from numpy.typing import NDArray
 
 from .geometry import Pose
 
-NO_OBJECT, MOVING, HOLDING = -1, 0, 1
-"""Grasp status values (thesis Eq. 3.3, h)."""
-
-SAMPLE_WIDTH = 15
-"""Columns of a demonstration sample: p(3), q xyzw(4), f(3), τ(3), g, h."""
-
 
 @dataclass(frozen=True)
 class RobotState:

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from fof_framework.constants import FORCE_THRESHOLD
 from fof_framework.demo.io import read_kroco, write_kroco
-from fof_framework.demo.model import FORCE, FORCE_THRESHOLD, Demonstration
+from fof_framework.demo.model import FORCE, Demonstration
 from fof_framework.demo.teaching import TOOLS, demonstration, make_scene, minimum_jerk, synthesize
 from fof_framework.demo.teaching.cli_hooks import synth_command
 from fof_framework.demo.teaching.quality import label_span, physics_checks

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fof_framework.demo.model import WIDTH
+from fof_framework.constants import SAMPLE_WIDTH
 from fof_framework.recognition import (
     FEATURE_NAMES,
     FEATURE_VERSION,
@@ -32,7 +32,7 @@ def segment(
     tau: np.ndarray | None = None,
 ) -> np.ndarray:
     n = len(p)
-    data = np.zeros((n, WIDTH))
+    data = np.zeros((n, SAMPLE_WIDTH))
     data[:, 0:3] = p
     data[:, 3:7] = [0.0, 0.0, 0.0, 1.0] if q is None else q
     if f is not None:

@@ -11,7 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import signal
 
-from fof_framework.demo.model import FORCE, TORQUE, WIDTH, Demonstration
+from fof_framework.constants import SAMPLE_WIDTH
+from fof_framework.demo.model import FORCE, TORQUE, Demonstration
 from fof_framework.recognition import (
     ContactSegment,
     ContactSegmenter,
@@ -26,7 +27,7 @@ RATE = 50.0
 def demo_from(force: np.ndarray, torque: np.ndarray | None = None) -> np.ndarray:
     """(N, 15) data whose wrench norms are ``force`` / ``torque`` (along x)."""
     n = len(force)
-    data = np.zeros((n, WIDTH))
+    data = np.zeros((n, SAMPLE_WIDTH))
     data[:, 6] = 1.0
     data[:, 13] = 1.0
     data[:, 14] = -1.0
@@ -169,8 +170,8 @@ def test_leading_and_trailing_gaps_are_never_merged() -> None:
 def test_no_contact_and_empty_data() -> None:
     seg = ContactSegmenter()
     assert seg.segment(demo_from(np.zeros(50))) == []
-    assert seg.segment(np.zeros((0, WIDTH))) == []
-    assert streamed(seg, np.zeros((0, WIDTH))) == []
+    assert seg.segment(np.zeros((0, SAMPLE_WIDTH))) == []
+    assert streamed(seg, np.zeros((0, SAMPLE_WIDTH))) == []
 
 
 def test_min_samples_drops_short_contacts() -> None:

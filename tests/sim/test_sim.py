@@ -6,10 +6,10 @@ import numpy as np
 import pybullet as pb
 import pytest
 
+from fof_framework.constants import HOLDING, MOVING, NO_OBJECT, SAMPLE_WIDTH
 from fof_framework.geometry import Pose
 from fof_framework.kb import KnowledgeBase
 from fof_framework.kb.namespaces import FOF
-from fof_framework.robot import HOLDING, MOVING, NO_OBJECT, SAMPLE_WIDTH
 from fof_framework.sim import HOME, MAX_OPENING, PybulletRobot, SimWorld
 
 pytestmark = pytest.mark.sim

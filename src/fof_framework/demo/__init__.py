@@ -6,18 +6,9 @@ norms) and :mod:`.io` (KROCO HDF5, sequence HDF5, CSV); docs/formats.md "Demonst
 
 from __future__ import annotations
 
-from .model import (
-    COLUMNS,
-    SAMPLE_RATE,
-    Demonstration,
-    DemonstrationError,
-    Segment,
-    segments_from_labels,
-)
+from .model import Demonstration, DemonstrationError, Segment, segments_from_labels
 
 __all__ = [
-    "COLUMNS",
-    "SAMPLE_RATE",
     "Demonstration",
     "DemonstrationError",
     "Segment",

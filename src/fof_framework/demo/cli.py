@@ -17,9 +17,10 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from ..constants import FORCE_THRESHOLD
 from .io import KROCO_WRENCH_SIGN, load_demonstrations
 from .kinematics import force_norm, torque_norm
-from .model import FORCE_THRESHOLD, Demonstration, DemonstrationError
+from .model import Demonstration, DemonstrationError
 
 EXIT_MALFORMED = 2
 

@@ -16,15 +16,8 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .model import (
-    COLUMNS,
-    GRIPPER,
-    SAMPLE_RATE,
-    WIDTH,
-    Demonstration,
-    DemonstrationError,
-    Segment,
-)
+from ..constants import SAMPLE_COLUMNS, SAMPLE_RATE, SAMPLE_WIDTH
+from .model import GRIPPER, Demonstration, DemonstrationError, Segment
 
 KROCO_LABELS: tuple[str, ...] = (
     "touch",
@@ -124,11 +117,13 @@ def _str(value: Any) -> str:
 def _matrix(path: str | Path, where: str, node: Any) -> np.ndarray:
     h5py = _h5py()
     if not isinstance(node, h5py.Dataset):
-        raise DemonstrationError(f"{path}:{where}: expected an N × {WIDTH} dataset, found a group")
-    if node.ndim != 2 or node.shape[1] != WIDTH:
         raise DemonstrationError(
-            f"{path}:{where}: dataset has shape {node.shape}, expected (N, {WIDTH}) with "
-            f"columns {', '.join(COLUMNS)}"
+            f"{path}:{where}: expected an N × {SAMPLE_WIDTH} dataset, found a group"
+        )
+    if node.ndim != 2 or node.shape[1] != SAMPLE_WIDTH:
+        raise DemonstrationError(
+            f"{path}:{where}: dataset has shape {node.shape}, expected (N, {SAMPLE_WIDTH}) with "
+            f"columns {', '.join(SAMPLE_COLUMNS)}"
         )
     return np.asarray(node[()], dtype=float)
 
@@ -464,21 +459,23 @@ def read_csv(path: str | Path, *, rate: float = SAMPLE_RATE, min_samples: int = 
         raise DemonstrationError(f"{path}: no such file") from None
     rows = list(csv.reader(text.splitlines()))
     if not rows:
-        raise DemonstrationError(f"{path}: empty file, expected a header row {','.join(COLUMNS)}")
+        raise DemonstrationError(
+            f"{path}: empty file, expected a header row {','.join(SAMPLE_COLUMNS)}"
+        )
     header = [h.strip() for h in rows[0]]
-    missing = [c for c in COLUMNS if c not in header]
+    missing = [c for c in SAMPLE_COLUMNS if c not in header]
     if missing:
         raise DemonstrationError(
             f"{path}: header lacks column(s) {', '.join(missing)}; expected "
-            f"{','.join(COLUMNS)} plus optional t and label"
+            f"{','.join(SAMPLE_COLUMNS)} plus optional t and label"
         )
-    unknown = [c for c in header if c not in (*COLUMNS, "t", "label")]
+    unknown = [c for c in header if c not in (*SAMPLE_COLUMNS, "t", "label")]
     if unknown or len(set(header)) != len(header):
         raise DemonstrationError(
             f"{path}: unexpected or duplicate column(s) {', '.join(unknown) or header}"
         )
     index = {c: i for i, c in enumerate(header)}
-    numeric = [*COLUMNS, *(["t"] if "t" in index else [])]
+    numeric = [*SAMPLE_COLUMNS, *(["t"] if "t" in index else [])]
     values = np.empty((len(rows) - 1, len(numeric)))
     labels: list[str | None] = []
     for r, row in enumerate(rows[1:]):
@@ -503,7 +500,7 @@ def read_csv(path: str | Path, *, rate: float = SAMPLE_RATE, min_samples: int = 
     }
     if "t" in index:
         return Demonstration.from_timestamps(
-            values[:, :WIDTH], values[:, WIDTH], rate=rate, **kwargs
+            values[:, :SAMPLE_WIDTH], values[:, SAMPLE_WIDTH], rate=rate, **kwargs
         )
     return Demonstration(values, sample_rate=rate, **kwargs)
 
@@ -512,7 +509,11 @@ def write_csv(path: str | Path, demo: Demonstration, *, times: bool = True) -> N
     """Write one demonstration as CSV (header; ``t`` first if ``times``; ``label`` last
     when the demonstration has ground truth), atomically."""
     labels = demo.labels
-    header = [*(["t"] if times else []), *COLUMNS, *(["label"] if labels is not None else [])]
+    header = [
+        *(["t"] if times else []),
+        *SAMPLE_COLUMNS,
+        *(["label"] if labels is not None else []),
+    ]
 
     def write(tmp: str) -> None:
         with open(tmp, "w", encoding="utf-8", newline="") as fh:

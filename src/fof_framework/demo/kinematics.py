@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .model import SAMPLE_RATE
+from ..constants import SAMPLE_RATE
 
 
 def _dt(rate: float) -> float:

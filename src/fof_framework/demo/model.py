@@ -28,33 +28,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-SAMPLE_RATE = 50.0
-"""The demonstration sample rate, Hz (thesis Sec. 8: 1 kHz recording down-sampled)."""
-FORCE_THRESHOLD = 5.0
-"""δ_f of thesis 4.2.2: a sample with ‖f‖ above this is in contact, N."""
-TORQUE_THRESHOLD = 2.0
-"""δ_ρ of thesis 4.2.2: a sample with ‖τ‖ above this is in contact, Nm."""
+from ..constants import SAMPLE_COLUMNS as COLUMNS
+from ..constants import SAMPLE_RATE
+from ..constants import SAMPLE_WIDTH as WIDTH
 
-COLUMNS: tuple[str, ...] = (
-    "p_x",
-    "p_y",
-    "p_z",
-    "q_x",
-    "q_y",
-    "q_z",
-    "q_w",
-    "f_x",
-    "f_y",
-    "f_z",
-    "tau_x",
-    "tau_y",
-    "tau_z",
-    "g",
-    "h",
-)
-"""Column names (also the CSV header; ``tau`` spells τ)."""
-
-WIDTH = len(COLUMNS)
 POSITION = slice(0, 3)
 QUATERNION = slice(3, 7)
 FORCE = slice(7, 10)

@@ -17,13 +17,11 @@ from typing import Any
 import numpy as np
 from rdflib import URIRef
 
+from ..constants import SAMPLE_RATE
 from ..kb import KBError, KnowledgeBase
 from ..primitive import Primitive, PrimitiveCall, PrimitiveRegistry, Status
 from ..robot import RobotInterface
 from ..tasks import OutputRef
-
-SAMPLE_RATE = 50.0
-"""Recording rate of the robot state, Hz (thesis 3.1)."""
 
 
 @dataclass

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from ..constants import HOLDING
 from ..primitive import Primitive, Status
-from ..robot import HOLDING
 
 SETTLE_TIME = 0.1
 """Seconds the fingers must be still (or the object held) before a gripper motion ends."""

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..constants import SAMPLE_RATE
 from ..demo.io import write_sequence
 from ..demo.model import Demonstration
-from .executor import SAMPLE_RATE
 
 
 def write_sequence_file(

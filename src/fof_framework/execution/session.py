@@ -7,19 +7,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..constants import EXECUTION_TIME_STEP
 from ..kb import KnowledgeBase
 from ..kb.taskfiles import load_task, world_for_task
 from .executor import ExecutionReport, Executor, StepRecord
 from .services import MotionServices
-
-EXECUTION_TIME_STEP = 1.0 / 240.0
-"""Physics step for task execution, s (pybullet's default rate). Demonstrations use 1 kHz
-with sub-sample averaging (the sensor's anti-alias filter); executing planned motions,
-grasps and the contact skills is stable at 240 Hz and runs > 10× faster than real time
-(benchmarks/bench_execution.py)."""
-
-EXECUTION_SUBSTEPS = 1
-"""Physics steps per control period (control at 240 Hz)."""
 
 
 @dataclass
@@ -71,7 +63,7 @@ def open_session(
     task = kb.add_task(spec, check_world=True)
     world = SimWorld(kb, gui=gui, time_step=time_step)
     try:
-        robot = PybulletRobot(world, dt=time_step * EXECUTION_SUBSTEPS)
+        robot = PybulletRobot(world, dt=time_step)
         robot.reset()
         services = MotionServices.for_kb(kb, seed=seed)
         executor = Executor(kb, robot, services, on_step=on_step)

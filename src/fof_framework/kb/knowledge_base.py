@@ -23,6 +23,7 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.query import Result
 from rdflib.term import Node
 
+from ..constants import SAMPLE_RATE
 from ..geometry import Pose
 from ..resources import ontology_dir, ontology_file
 from ..tasks import Ref
@@ -1239,7 +1240,7 @@ class KnowledgeBase:
         data_file: str,
         index: int,
         num_samples: int,
-        sample_rate: float = 50.0,
+        sample_rate: float = SAMPLE_RATE,
         label: str | None = None,
     ) -> URIRef:
         """Record a demonstration whose skills are recognized (thesis 4.2.5).

@@ -21,7 +21,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fof_framework.demo.model import COLUMNS, FORCE, POSITION, QUATERNION, SAMPLE_RATE, TORQUE
+from fof_framework.constants import SAMPLE_COLUMNS, SAMPLE_RATE
+from fof_framework.demo.model import FORCE, POSITION, QUATERNION, TORQUE
 
 __all__ = [
     "FEATURE_NAMES",
@@ -97,10 +98,10 @@ class SegmentTooShort(ValueError):  # noqa: N818 - the name the recognition API 
 
 def _check(segment: ArrayLike) -> NDArray[np.float64]:
     arr = np.asarray(segment, dtype=float)
-    if arr.ndim != 2 or arr.shape[1] != len(COLUMNS):
+    if arr.ndim != 2 or arr.shape[1] != len(SAMPLE_COLUMNS):
         raise ValueError(
-            f"a contact segment must have shape (n, {len(COLUMNS)}) with columns "
-            f"{', '.join(COLUMNS)}; got shape {arr.shape}"
+            f"a contact segment must have shape (n, {len(SAMPLE_COLUMNS)}) with columns "
+            f"{', '.join(SAMPLE_COLUMNS)}; got shape {arr.shape}"
         )
     if len(arr) < MIN_SAMPLES:
         raise SegmentTooShort(
@@ -111,7 +112,7 @@ def _check(segment: ArrayLike) -> NDArray[np.float64]:
         row, col = np.argwhere(~np.isfinite(wanted))[0]
         raise ValueError(
             f"contact segment has a non-finite value (NaN/inf) at sample {row} column "
-            f"{COLUMNS[col]}"
+            f"{SAMPLE_COLUMNS[col]}"
         )
     return arr
 

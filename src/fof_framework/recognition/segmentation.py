@@ -36,16 +36,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import signal
 
-from fof_framework.demo.model import (
-    COLUMNS,
-    FORCE,
+from fof_framework.constants import (
     FORCE_THRESHOLD,
+    SAMPLE_COLUMNS,
     SAMPLE_RATE,
-    TORQUE,
+    SAMPLE_WIDTH,
     TORQUE_THRESHOLD,
-    WIDTH,
-    Demonstration,
 )
+from fof_framework.demo.model import FORCE, TORQUE, Demonstration
 
 __all__ = [
     "ContactSegment",
@@ -229,17 +227,17 @@ class ContactSegmenter:
                 )
             return data.data
         arr = np.asarray(data, dtype=float)
-        if arr.ndim != 2 or arr.shape[1] != WIDTH:
+        if arr.ndim != 2 or arr.shape[1] != SAMPLE_WIDTH:
             raise ValueError(
-                f"demonstration data must have shape (N, {WIDTH}) with columns "
-                f"{', '.join(COLUMNS)}; got shape {arr.shape}"
+                f"demonstration data must have shape (N, {SAMPLE_WIDTH}) with columns "
+                f"{', '.join(SAMPLE_COLUMNS)}; got shape {arr.shape}"
             )
         bad = ~np.isfinite(arr)
         if bad.any():
             row, col = np.argwhere(bad)[0]
             raise ValueError(
                 f"demonstration data has {int(bad.sum())} non-finite value(s) (NaN/inf), "
-                f"first at sample {row} column {COLUMNS[col]}"
+                f"first at sample {row} column {SAMPLE_COLUMNS[col]}"
             )
         return arr
 
@@ -359,9 +357,10 @@ class StreamingSegmenter:
 
     def _check(self, sample: Sequence[float] | NDArray) -> list[float]:
         row = sample.tolist() if isinstance(sample, np.ndarray) else list(sample)
-        if len(row) != WIDTH:
+        if len(row) != SAMPLE_WIDTH:
             raise ValueError(
-                f"sample {self._n} has {len(row)} values; expected {WIDTH} ({', '.join(COLUMNS)})"
+                f"sample {self._n} has {len(row)} values; expected {SAMPLE_WIDTH} "
+                f"({', '.join(SAMPLE_COLUMNS)})"
             )
         try:
             total = sum(row)
@@ -373,7 +372,7 @@ class StreamingSegmenter:
             for col, value in enumerate(row):
                 if not math.isfinite(value):
                     raise ValueError(
-                        f"sample {self._n} column {COLUMNS[col]} is {value}; expected a "
+                        f"sample {self._n} column {SAMPLE_COLUMNS[col]} is {value}; expected a "
                         "finite number"
                     )
         return row

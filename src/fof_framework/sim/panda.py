@@ -26,8 +26,9 @@ import numpy as np
 import pybullet as pb
 from numpy.typing import ArrayLike, NDArray
 
+from ..constants import HOLDING, MOVING, NO_OBJECT
 from ..geometry import Pose, quaternion_conjugate, quaternion_multiply
-from ..robot import HOLDING, MOVING, NO_OBJECT, RobotInterface, RobotState
+from ..robot import RobotInterface, RobotState
 from .world import SimWorld, contact_forces
 
 HOME = np.array([0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4])

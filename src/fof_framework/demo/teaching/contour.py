@@ -41,12 +41,12 @@ import numpy as np
 import pybullet as pb
 from numpy.typing import NDArray
 
+from ...constants import TEACHING_CONTROL_PERIOD
 from ...geometry import Pose, matrix_from_quaternion
 from ..model import Demonstration
 from .scene import (
     CONTACT_DAMPING,
     CONTACT_STIFFNESS,
-    CONTROL_PERIOD,
     Scene,
     Tool,
     choose,
@@ -304,7 +304,7 @@ def contour(
     length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
     arc_s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
     duration = max(length / v, 1.2) / speed
-    steps = max(2, round(duration / CONTROL_PERIOD))
+    steps = max(2, round(duration / TEACHING_CONTROL_PERIOD))
 
     n0 = n3[0]
     task0 = _task(n0)
@@ -331,7 +331,7 @@ def contour(
     # the follow: one move per control period along a minimum-jerk arc-length profile
     u = np.arange(1, steps + 1) / steps
     s = length * (u * u * u * (10.0 + u * (-15.0 + 6.0 * u)))
-    hold_steps = max(1, round(hold / speed / CONTROL_PERIOD))
+    hold_steps = max(1, round(hold / speed / TEACHING_CONTROL_PERIOD))
     felt = _FeltNormal(scene, points, n3, path, arc_s)
     # the teacher also pushes the tool along against the friction it feels (a guess)
     push_along = mu * float(rng.uniform(0.5, 0.9))
@@ -345,7 +345,6 @@ def contour(
         task = _task(n)
         return Move(
             p,
-            CONTROL_PERIOD,
             f,
             in_frame(CONTACT_STIFFNESS, task),
             label="contour",
@@ -358,7 +357,7 @@ def contour(
     def follow() -> Iterator[Move]:
         # the hand never runs more than LEAD ahead of the tool along the path (a person
         # waits for the tool at a corner instead of dragging it off the wall)
-        for k in range(steps + round(CATCH_UP / CONTROL_PERIOD)):
+        for k in range(steps + round(CATCH_UP / TEACHING_CONTROL_PERIOD)):
             progress = felt.progress()
             if k >= steps and progress >= length - 0.001:
                 break

@@ -17,6 +17,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from multiprocessing import get_context
 from pathlib import Path
 
+from ...constants import DATASET_TIME_STEP
 from ..io import KROCO_LABELS, write_kroco
 from ..model import Demonstration
 from .scene import TEACHER_STYLES
@@ -24,8 +25,6 @@ from .synthesis import SCRIPTS, demonstration
 
 CHUNK = 10
 """Demonstrations per work unit (one scene each)."""
-DATASET_TIME_STEP = 2e-3
-"""Physics step of dataset builds, s."""
 
 
 def _chunks(skills: Sequence[str], per_class: int) -> list[tuple[str, int, int]]:

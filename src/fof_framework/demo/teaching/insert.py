@@ -36,12 +36,12 @@ import numpy as np
 import pybullet as pb
 from numpy.typing import NDArray
 
+from ...constants import TEACHING_CONTROL_PERIOD
 from ...geometry import Pose, matrix_from_quaternion, quaternion_multiply
 from ...robot import RobotState
 from ..model import Demonstration
 from .contour import GeneratedMoves
 from .scene import (
-    CONTROL_PERIOD,
     DESCENT_DAMPING,
     DESCENT_STIFFNESS,
     DOWN,
@@ -278,14 +278,14 @@ def insert(
             [lean * np.cos(lean_direction), lean * np.sin(lean_direction), -PUSH_LIGHT]
         )
         set_point = max(tip_depth(), 0.0)
-        for _ in range(round(MAX_PUSH_TIME / CONTROL_PERIOD)):
+        for _ in range(round(MAX_PUSH_TIME / TEACHING_CONTROL_PERIOD)):
             now = tip_depth()
             if set_point >= seat and now >= final - 0.001:
                 break
             near = now > final - SLOW_ZONE or set_point > final - SLOW_ZONE
             v, ahead = (v_slow, NEAR_LEAD) if near else (v_fast, lead)
-            set_point = min(set_point + v * speed * CONTROL_PERIOD, now + ahead, seat)
-            yield push_move(set_point, CONTROL_PERIOD, light, False)
+            set_point = min(set_point + v * speed * TEACHING_CONTROL_PERIOD, now + ahead, seat)
+            yield push_move(set_point, TEACHING_CONTROL_PERIOD, light, False)
         if bottom and tip_depth() > final - 0.002:  # press on the floor
             press = np.array([0.0, 0.0, -push_force])
             yield push_move(seat, press_times[0], press, True)

@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model import FORCE, FORCE_THRESHOLD, Demonstration
+from ...constants import FORCE_THRESHOLD
+from ..model import FORCE, Demonstration
 
 PRESS_TOLERANCE = 0.2
 """Press peak within ±20 % of the commanded normal force."""

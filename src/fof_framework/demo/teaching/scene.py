@@ -22,17 +22,13 @@ import numpy as np
 import pybullet as pb
 from numpy.typing import NDArray
 
+from ...constants import TEACHING_CONTROL_PERIOD, TEACHING_TIME_STEP
 from ...geometry import Pose, matrix_from_quaternion, quaternion_from_matrix
 from ...kb import KnowledgeBase
 from ...resources import example_workcell, ontology_dir
 from ...sim.panda import HOME, PybulletRobot
 from ...sim.world import SimWorld
 from .teacher import FREE_DAMPING, FREE_STIFFNESS, HumanMotion, Move, Teacher
-
-TIME_STEP = 1e-3
-"""Physics step, s (1 kHz; the wrench of a 50 Hz sample is the mean of 20 sub-steps)."""
-CONTROL_PERIOD = 0.02
-"""Control / recording period, s (50 Hz; the wrench is averaged over 20 sub-steps)."""
 
 CONTACT_STIFFNESS = np.array([1500.0, 1500.0, 100.0, 60.0, 60.0, 60.0])
 """Impedance in contact, task frame: soft along the normal so that the wrench overlay
@@ -293,7 +289,7 @@ def _parking(slot: int) -> Pose:
 _SURFACES = {"table": "vw:table", "paper": "vw:paper", "ink_pad": "vw:ink_pad"}
 
 
-def make_scene(*, time_step: float = TIME_STEP, teacher: str = "default") -> Scene:
+def make_scene(*, time_step: float = TEACHING_TIME_STEP, teacher: str = "default") -> Scene:
     """Load the example workcell and the teaching props, build the world and the robot.
 
     Args:
@@ -311,7 +307,7 @@ def make_scene(*, time_step: float = TIME_STEP, teacher: str = "default") -> Sce
         kb.load(path)
     world = SimWorld(kb, time_step=time_step)
     try:
-        robot = PybulletRobot(world, dt=CONTROL_PERIOD)
+        robot = PybulletRobot(world, dt=TEACHING_CONTROL_PERIOD)
     except Exception:
         world.close()
         raise
@@ -461,7 +457,6 @@ def descent(
 __all__ = [
     "CONTACT_DAMPING",
     "CONTACT_STIFFNESS",
-    "CONTROL_PERIOD",
     "DESCENT_DAMPING",
     "DESCENT_STIFFNESS",
     "DOWN",

@@ -17,9 +17,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ...constants import SAMPLE_RATE
 from ...geometry import TOOL_DOWN, Pose, slerp
 from ...robot import RobotInterface, RobotState
-from ..model import FORCE, SAMPLE_RATE, TORQUE, Demonstration, segments_from_labels
+from ..model import FORCE, TORQUE, Demonstration, segments_from_labels
 
 SOURCE = "teaching-sim"
 """``Demonstration.source`` of simulated teaching."""

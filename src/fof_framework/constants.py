@@ -1,0 +1,62 @@
+"""Constants shared across packages, each defined here and only here.
+
+The recorded robot state is the demonstration sample of thesis Eq. 3.3, the same for
+kinesthetic teaching, for the simulated teacher and for ``fof run --record``; the contact
+thresholds are those of thesis 4.2.2; the control and physics rates are the ones the
+executor and the teaching simulator run at. Every other module imports these names from
+here rather than repeating a number.
+"""
+
+from __future__ import annotations
+
+SAMPLE_RATE = 50.0
+"""Demonstration sample rate, Hz (thesis 3.1: 1 kHz recording down-sampled to 50 Hz)."""
+
+SAMPLE_COLUMNS: tuple[str, ...] = (
+    "p_x",
+    "p_y",
+    "p_z",
+    "q_x",
+    "q_y",
+    "q_z",
+    "q_w",
+    "f_x",
+    "f_y",
+    "f_z",
+    "tau_x",
+    "tau_y",
+    "tau_z",
+    "g",
+    "h",
+)
+"""The 15 columns of a sample ``[p(3), q xyzw(4), f(3), τ(3), g, h]`` (thesis Eq. 3.3);
+also the CSV header (``tau`` spells τ)."""
+
+SAMPLE_WIDTH = len(SAMPLE_COLUMNS)
+"""Number of columns of a sample (15)."""
+
+FORCE_THRESHOLD = 5.0
+"""δ_f of thesis 4.2.2: a sample with ‖f‖ above this is in contact, N."""
+
+TORQUE_THRESHOLD = 2.0
+"""δ_ρ of thesis 4.2.2: a sample with ‖τ‖ above this is in contact, Nm."""
+
+NO_OBJECT, MOVING, HOLDING = -1, 0, 1
+"""Grasp status values h of thesis Eq. 3.3: no object, fingers moving, object held."""
+
+EXECUTION_TIME_STEP = 1.0 / 240.0
+"""Physics step and control period of task execution, s (pybullet's default rate).
+Executing planned motions, grasps and the contact skills is stable at 240 Hz and runs
+more than 10× faster than real time (benchmarks/bench_execution.py)."""
+
+TEACHING_TIME_STEP = 1e-3
+"""Physics step of the teaching simulator, s (1 kHz; the wrench of a 50 Hz sample is the
+mean of 20 sub-steps, the sensor's anti-alias filter)."""
+
+TEACHING_CONTROL_PERIOD = 1.0 / SAMPLE_RATE
+"""Control and recording period of the teaching simulator, s (one sample per period)."""
+
+DATASET_TIME_STEP = 2e-3
+"""Physics step of ``fof dataset build``, s (500 Hz: the 50 Hz samples average 10
+sub-steps; on the 8 teaching scripts it gives the same force peaks as 1 kHz to a few per
+cent at 0.6× the cost, docs/teaching.md)."""
