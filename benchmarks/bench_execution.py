@@ -112,7 +112,7 @@ def run_once(task: Path, seed: int, profile: cProfile.Profile | None) -> dict[st
                 (RobotModel, "ik", "IK (Cartesian paths)"),
             ):
                 stack.enter_context(patched(cls, name, clock.wrap(getattr(cls, name), component)))
-            services = session.services
+            services = session.motion
             stack.enter_context(
                 patched(services, "refresh", clock.wrap(services.refresh, "scene refresh"))
             )

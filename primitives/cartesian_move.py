@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from fof_framework.constants import FORCE_THRESHOLD, TORQUE_THRESHOLD
 from fof_framework.geometry import Pose, slerp
-from fof_framework.primitive import Primitive, Status
+from fof_framework.primitive import Primitive, Status, Target
 
 SETTLE_TIME = 1.5
 """Seconds the TCP may take after the set point arrived to come within the tolerance."""
@@ -39,7 +40,7 @@ class CartesianMove(Primitive):
     point (impedance mode), so the robot stays put until the next primitive commands it.
 
     Args:
-        target: TCP pose in the world.
+        target: TCP pose, in the world or relative to a KB frame (resolved at the start).
         target_name: named in errors.
         speed: set point speed, m/s.
         stop_on_contact: stop and succeed at the first contact; fail without one.
@@ -58,13 +59,13 @@ class CartesianMove(Primitive):
 
     def __init__(
         self,
-        target: Pose,
+        target: Target,
         target_name: str = "target",
         speed: float = 0.05,
         stop_on_contact: bool = False,
-        force_threshold: float = 5.0,
-        torque_threshold: float = 2.0,
-    ):
+        force_threshold: float = FORCE_THRESHOLD,
+        torque_threshold: float = TORQUE_THRESHOLD,
+    ) -> None:
         super().__init__(
             target=target,
             target_name=target_name,
@@ -76,13 +77,15 @@ class CartesianMove(Primitive):
         if speed <= 0.0:
             raise ValueError(f"cartesian_move: speed must be positive, got {speed}")
         self._start: Pose | None = None
+        self._target: Pose | None = None
         self._duration = self._cruise = self._ramp = 0.0
         self._elapsed = 0.0
         self._hold: Pose | None = None
 
     def initialise(self) -> None:
         self._start = self.robot.state().tcp_pose
-        distance = float(np.linalg.norm(self.params["target"].position - self._start.position))
+        self._target = self.resolve(self.params["target"])
+        distance = float(np.linalg.norm(self._target.position - self._start.position))
         self._cruise = distance / self.params["speed"]
         self._ramp = min(RAMP_TIME, self._cruise)
         self._duration = self._cruise + self._ramp
@@ -91,13 +94,8 @@ class CartesianMove(Primitive):
 
     def _set_point(self, t: float) -> Pose:
         """Set point at time ``t``: constant speed with linear ramps of RAMP_TIME."""
-        assert self._start is not None
-        target, total, ramp, cruise = (
-            self.params["target"],
-            self._duration,
-            self._ramp,
-            self._cruise,
-        )
+        assert self._start is not None and self._target is not None
+        target, total, ramp, cruise = self._target, self._duration, self._ramp, self._cruise
         if cruise <= 0.0:
             return target
         t = min(max(t, 0.0), total)
@@ -143,7 +141,8 @@ class CartesianMove(Primitive):
             if after < CONTACT_SETTLE_TIME:
                 return Status.RUNNING
             return self.fail(f"no contact along the path to {name}")
-        error = float(np.linalg.norm(self.params["target"].position - state.tcp_pose.position))
+        assert self._target is not None
+        error = float(np.linalg.norm(self._target.position - state.tcp_pose.position))
         if error <= TOLERANCE:
             self.outputs["final_pose"] = state.tcp_pose
             return Status.SUCCESS
@@ -156,7 +155,7 @@ class CartesianMove(Primitive):
 
     def terminate(self, status: Status) -> None:
         # leave the robot holding where it is (the impedance set point stays active)
-        if status is not Status.SUCCESS and self.robot is not None:
+        if status is not Status.SUCCESS and hasattr(self, "robot"):
             self.robot.command_impedance(self.robot.state().tcp_pose)
 
 

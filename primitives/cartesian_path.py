@@ -6,10 +6,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from fof_framework.execution.follow import JointFollower
-from fof_framework.execution.trajectory import JointTrajectory
 from fof_framework.geometry import Pose, slerp
-from fof_framework.primitive import Primitive, Status
+from fof_framework.primitive import Primitive, Status, Target
+from fof_framework.primitive_support import JointFollower, JointTrajectory
 
 
 def interpolate(a: Pose, b: Pose, step: float) -> list[Pose]:
@@ -35,7 +34,7 @@ class CartesianPath(Primitive):
     is not collision-checked (approach and departure paths lead into contact by design).
 
     Args:
-        poses: TCP poses in the world.
+        poses: TCP poses, in the world or relative to KB frames (resolved at the start).
         target_name: named in errors.
         step: Cartesian interpolation step in metres.
         velocity_scale: fraction of the joint velocity limits.
@@ -47,11 +46,11 @@ class CartesianPath(Primitive):
 
     def __init__(
         self,
-        poses: Sequence[Pose],
+        poses: Sequence[Target],
         target_name: str = "path",
         step: float = 0.005,
         velocity_scale: float = 0.2,
-    ):
+    ) -> None:
         super().__init__(
             poses=tuple(poses), target_name=target_name, step=step, velocity_scale=velocity_scale
         )
@@ -61,11 +60,11 @@ class CartesianPath(Primitive):
     def initialise(self) -> None:
         from fof_framework.planning import UnreachableError
 
-        model = self.planner.model
+        model = self.motion.model
         q = self.robot.state().joint_positions
         current = model.tcp(q)
         joints = [q]
-        for index, target in enumerate(self.params["poses"]):
+        for index, target in enumerate(self.resolve_all(self.params["poses"])):
             for pose in interpolate(current, target, self.params["step"]):
                 try:
                     q_next = model.ik(

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from fof_framework.constants import HOLDING
-from fof_framework.execution.gripper import GripperMotion
 from fof_framework.primitive import Status
+from fof_framework.primitive_support import GripperMotion
 
 
 class CloseGripper(GripperMotion):
@@ -25,8 +27,8 @@ class CloseGripper(GripperMotion):
     width = 0.0
 
     def __init__(
-        self, expect_object: bool = True, object_name: str = "the object", **params: object
-    ):
+        self, expect_object: bool = True, object_name: str = "the object", **params: Any
+    ) -> None:
         super().__init__(expect_object=expect_object, object_name=object_name, **params)
 
     def update(self) -> Status:

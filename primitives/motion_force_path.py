@@ -41,7 +41,7 @@ class MotionForcePath(Primitive):
         wrenches: ArrayLike,
         rate: float = 100.0,
         stiffness: Sequence[float] | None = None,
-    ):
+    ) -> None:
         poses = tuple(poses)
         wrench_array = np.asarray(wrenches, dtype=float)
         if not poses:
@@ -90,7 +90,7 @@ class MotionForcePath(Primitive):
 
     def terminate(self, status: Status) -> None:
         # hold the last set point without a wrench overlay (a sane resting mode)
-        if self.robot is not None and self._elapsed > 0.0:
+        if self._elapsed > 0.0:
             pose, _ = self.sample(self.duration)
             self.robot.command_impedance(pose, None, self.params["stiffness"])
 

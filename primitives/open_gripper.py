@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from fof_framework.execution.gripper import GripperMotion
+from fof_framework.primitive_support import GripperMotion
 
 
 class OpenGripper(GripperMotion):

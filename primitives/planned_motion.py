@@ -2,17 +2,15 @@
 
 from __future__ import annotations
 
-from fof_framework.execution.follow import JointFollower
-from fof_framework.execution.trajectory import JointTrajectory
-from fof_framework.geometry import Pose
-from fof_framework.primitive import Primitive, Status
+from fof_framework.primitive import Primitive, Status, Target
+from fof_framework.primitive_support import JointFollower, JointTrajectory
 
 
 class PlannedMotion(Primitive):
     """Plan with OMPL around the KB's collision scene, then follow the path.
 
     Args:
-        target: TCP pose in the world.
+        target: TCP pose, in the world or relative to a KB frame (resolved at the start).
         target_name: what the target is (named in errors, e.g. "vw:housing_1 approach").
         velocity_scale: fraction of the joint velocity limits, (0, 1].
     """
@@ -21,7 +19,9 @@ class PlannedMotion(Primitive):
     reads = ("robot joint state", "collision scene")
     writes = ("robot joint positions",)
 
-    def __init__(self, target: Pose, target_name: str = "target", velocity_scale: float = 0.5):
+    def __init__(
+        self, target: Target, target_name: str = "target", velocity_scale: float = 0.5
+    ) -> None:
         super().__init__(target=target, target_name=target_name, velocity_scale=velocity_scale)
         self._follower: JointFollower | None = None
         self._error: str | None = None
@@ -31,8 +31,8 @@ class PlannedMotion(Primitive):
 
         start = self.robot.state().joint_positions
         try:
-            path = self.planner.planner.plan_to_pose(
-                start, self.params["target"], self.params["target_name"]
+            path = self.motion.planner.plan_to_pose(
+                start, self.resolve(self.params["target"]), self.params["target_name"]
             )
         except (PlanningError, UnreachableError) as exc:
             self._error = str(exc)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from fof_framework.constants import FORCE_THRESHOLD
 from fof_framework.geometry import Pose
 from fof_framework.primitive import Primitive, Status
 
@@ -41,7 +42,7 @@ class WaitForPull(Primitive):
     writes = ("impedance set point",)
     timeout = 600.0
 
-    def __init__(self, threshold: float = 5.0, timeout: float = 30.0):
+    def __init__(self, threshold: float = FORCE_THRESHOLD, timeout: float = 30.0) -> None:
         if threshold <= 0.0 or timeout <= 0.0:
             raise ValueError(
                 f"wait_for_pull: threshold and timeout must be positive ({threshold}, {timeout})"

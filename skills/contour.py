@@ -23,15 +23,31 @@ force normal to it is held by the impedance controller's wrench overlay. No worl
 effect. Output: ``max_force`` (largest ‖f‖ while following, N).
 """
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
 
-from fof_framework.geometry import TOOL_DOWN, Pose, quaternion_multiply
-from fof_framework.kb import SkillError
+from fof_framework.geometry import Pose
+from fof_framework.kb import KnowledgeBase, SkillError
 from fof_framework.primitive import PrimitiveCall
-from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
-
-FINGER_FRONT = 0.019
-"""Distance from the TCP to the front of the closed fingers at a side face, m (as push)."""
+from fof_framework.skill import (
+    OutputSpec,
+    ParameterSpec,
+    PrimitiveOutputs,
+    Skill,
+    SkillDeclaration,
+    SkillPlan,
+)
+from fof_framework.skill_support import (
+    FINGER_FRONT,
+    FINGERTIP_REACH,
+    MIN_SIDE_TCP_HEIGHT,
+    PROFILE_RATE,
+    SEARCH_SPEED,
+    force_path,
+    tool_facing,
+)
 
 EDGES = {"+x": (0, 1.0), "-x": (0, -1.0), "+y": (1, 1.0), "-y": (1, -1.0)}
 """Edge name → (box axis of the face normal, sign)."""
@@ -45,41 +61,11 @@ STANDOFF = 0.03
 APPROACH_CLEARANCE = 0.06
 """Height above the standoff pose of the planned approach, m."""
 
-MIN_TCP_HEIGHT = 0.015
-"""Lowest TCP height above the box's bottom (the fingertips reach 1 cm below it), m."""
-
-RAMP_TIME = 0.2
-"""Seconds of the force ramps up and down."""
-
-RATE = 100.0
-"""Sampling rate of the pose and force profile, Hz."""
-
 SOFT = 50.0
 """Stiffness along the normal, N/m: the wrench overlay sets the force."""
 
 
-def tool_towards(direction: np.ndarray) -> np.ndarray:
-    """TCP orientation pointing down with its x axis along the horizontal ``direction``."""
-    angle = float(np.arctan2(direction[1], direction[0]))
-    yaw = np.array([0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
-    return quaternion_multiply(yaw, TOOL_DOWN)
-
-
-def follow_profile(
-    start: np.ndarray, end: np.ndarray, force: np.ndarray, speed: float, q: np.ndarray
-) -> tuple[list[Pose], np.ndarray]:
-    """Set points and (N, 6) wrenches: ramp ``force`` up at start, follow, ramp down."""
-    ramp = np.linspace(0.0, 1.0, max(2, round(RAMP_TIME * RATE) + 1))
-    n = max(2, round(float(np.linalg.norm(end - start)) / speed * RATE) + 1)
-    scale = np.concatenate([ramp, np.ones(n), ramp[::-1]])
-    along = np.concatenate([np.zeros(len(ramp)), np.linspace(0.0, 1.0, n), np.ones(len(ramp))])
-    poses = [Pose(start + a * (end - start), q) for a in along]
-    wrenches = np.zeros((len(scale), 6))
-    wrenches[:, :3] = np.outer(scale, force)
-    return poses, wrenches
-
-
-class Contour(Skill):
+class Contour(Skill[SkillPlan]):
     """Follow a vertical side face of a box keeping a horizontal force normal to it."""
 
     declaration = SkillDeclaration(
@@ -103,16 +89,16 @@ class Contour(Skill):
                 default="-x",
             ),
             ParameterSpec(
-                "force", "float", "Force", "Normal force, N.", required=False, default=5.0
+                "force", "float", "Force", "Normal force.", "N", required=False, default=5.0
             ),
             ParameterSpec(
-                "speed", "float", "Speed", "Following speed, m/s.", required=False, default=0.03
+                "speed", "float", "Speed", "Following speed.", "m/s", required=False, default=0.03
             ),
         ),
-        outputs=(OutputSpec("max_force", "float", "Maximum force", "Largest ‖f‖, N."),),
+        outputs=(OutputSpec("max_force", "float", "Maximum force", "Largest ‖f‖.", "N"),),
     )
 
-    def expand(self, params, kb):
+    def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> SkillPlan:
         target, edge = params["target"], str(params["edge"])
         name = kb.qname(target)
         force, speed = float(params["force"]), float(params["speed"])
@@ -143,23 +129,22 @@ class Contour(Skill):
         if half_length <= 0.0:
             raise SkillError(f"contour: the {edge} face of {name} is too short to follow")
         bottom = float(frame.position[2]) - 0.5 * size[2]
-        z = bottom + max(0.5 * size[2], MIN_TCP_HEIGHT)
+        z = bottom + max(0.5 * size[2], MIN_SIDE_TCP_HEIGHT)
         if z >= bottom + size[2]:
             raise SkillError(
                 f"contour: {name} is {size[2]:.3f} m high; the fingers cannot touch its side "
-                f"above the {MIN_TCP_HEIGHT - 0.01:.3f} m fingertip clearance"
+                f"above the {MIN_SIDE_TCP_HEIGHT - FINGERTIP_REACH:.3f} m fingertip clearance"
             )
         face = frame.position + 0.5 * size[axis] * normal
         face = np.array([face[0], face[1], z]) + FINGER_FRONT * normal
         start, end = face - half_length * tangent, face + half_length * tangent
-        q = tool_towards(-normal)
+        q = tool_facing(-normal)
         out = STANDOFF * normal
         up = np.array([0.0, 0.0, APPROACH_CLEARANCE])
         stiffness = [1500.0, 1500.0, 1500.0, 150.0, 150.0, 150.0]
         stiffness[int(np.argmax(np.abs(normal[:2])))] = SOFT
-        poses, wrenches = follow_profile(start, end, -force * normal, speed, q)
-        self.normal, self.tangent, self.start, self.end = normal, tangent, start, end
-        return [
+        follow = force_path(start, end, -force * normal, speed, q)
+        calls = (
             PrimitiveCall("close_gripper", {"expect_object": False}, "close"),
             PrimitiveCall(
                 "planned_motion",
@@ -176,7 +161,7 @@ class Contour(Skill):
                 {
                     "target": Pose(start - 0.01 * normal, q),
                     "target_name": f"the {edge} face of {name}",
-                    "speed": 0.02,
+                    "speed": SEARCH_SPEED,
                     "stop_on_contact": True,
                     "force_threshold": min(2.0, 0.5 * force),
                 },
@@ -184,7 +169,12 @@ class Contour(Skill):
             ),
             PrimitiveCall(
                 "motion_force_path",
-                {"poses": poses, "wrenches": wrenches, "rate": RATE, "stiffness": stiffness},
+                {
+                    "poses": follow.poses,
+                    "wrenches": follow.wrenches,
+                    "rate": PROFILE_RATE,
+                    "stiffness": stiffness,
+                },
                 "follow",
             ),
             PrimitiveCall(
@@ -195,7 +185,10 @@ class Contour(Skill):
                 },
                 "retreat",
             ),
-        ]
+        )
+        return SkillPlan(params=params, calls=calls)
 
-    def effects(self, params, kb, outputs):
+    def effects(
+        self, plan: SkillPlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
+    ) -> dict[str, Any]:
         return {"max_force": float(outputs["follow"]["max_force"])}

@@ -5,11 +5,14 @@ permanently). Mounting a different tool needs a tool changer, which the shipped 
 backend does not have: the skill then fails with that reason instead of pretending.
 """
 
-from fof_framework.kb import SkillError
-from fof_framework.skill import ParameterSpec, Skill, SkillDeclaration
+from collections.abc import Mapping
+from typing import Any
+
+from fof_framework.kb import KnowledgeBase, SkillError
+from fof_framework.skill import ParameterSpec, Skill, SkillDeclaration, SkillPlan
 
 
-class EquipDevice(Skill):
+class EquipDevice(Skill[SkillPlan]):
     """Declare which tool the following skills use."""
 
     declaration = SkillDeclaration(
@@ -20,11 +23,11 @@ class EquipDevice(Skill):
         parameters=(ParameterSpec("tool", "fof:Tool", "Tool", "The tool to use."),),
     )
 
-    def expand(self, params, kb):
+    def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> SkillPlan:
         mounted = kb.equipped_tool()
         if params["tool"] != mounted:
             raise SkillError(
                 f"equip_device: {kb.qname(params['tool'])} cannot be mounted: the robot carries "
                 f"{kb.qname(mounted)} and has no tool changer"
             )
-        return []
+        return SkillPlan(params=params, calls=())

@@ -15,18 +15,37 @@ has no person to attach it to, and it cannot know where the person puts it. Outp
 ``pull_force`` (the detected external force, N).
 """
 
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 
+from fof_framework.constants import FORCE_THRESHOLD
 from fof_framework.geometry import Pose
-from fof_framework.kb import SkillError
+from fof_framework.kb import IRI, KnowledgeBase, SkillError
 from fof_framework.primitive import PrimitiveCall
-from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
+from fof_framework.skill import (
+    OutputSpec,
+    ParameterSpec,
+    PrimitiveOutputs,
+    Skill,
+    SkillDeclaration,
+    SkillPlan,
+)
 
 RETREAT = 0.05
 """Retreat along the tool's −z axis after the release, m."""
 
 
-class HandOver(Skill):
+@dataclass(frozen=True, kw_only=True)
+class HandOverPlan(SkillPlan):
+    """The artifact that leaves the workcell with the person."""
+
+    artifact: IRI
+
+
+class HandOver(Skill[HandOverPlan]):
     """Hold the grasped object until a person pulls it, then release it and back off."""
 
     declaration = SkillDeclaration(
@@ -44,23 +63,25 @@ class HandOver(Skill):
                 "pull_threshold",
                 "float",
                 "Pull threshold",
-                "External force that counts as the person taking the object, N.",
+                "External force that counts as the person taking the object.",
+                "N",
                 required=False,
-                default=5.0,
+                default=FORCE_THRESHOLD,
             ),
             ParameterSpec(
                 "timeout",
                 "float",
                 "Timeout",
-                "How long to wait for the person, s.",
+                "How long to wait for the person.",
+                "s",
                 required=False,
                 default=30.0,
             ),
         ),
-        outputs=(OutputSpec("pull_force", "float", "Pull force", "Detected force, N."),),
+        outputs=(OutputSpec("pull_force", "float", "Pull force", "Detected force.", "N"),),
     )
 
-    def expand(self, params, kb):
+    def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> HandOverPlan:
         gripper = kb.equipped_tool()
         held = kb.held_artifact(gripper)
         if held is None:
@@ -73,8 +94,7 @@ class HandOver(Skill):
             )
         tcp = kb.world_pose(gripper) @ kb.tcp_transform(gripper)
         back = tcp @ Pose(np.array([0.0, 0.0, -RETREAT]), np.array([0.0, 0.0, 0.0, 1.0]))
-        self.artifact = held
-        return [
+        calls = (
             PrimitiveCall("wait_for_pull", {"threshold": threshold, "timeout": timeout}, "wait"),
             PrimitiveCall("open_gripper", {}, "release"),
             PrimitiveCall(
@@ -82,8 +102,11 @@ class HandOver(Skill):
                 {"target": back, "target_name": f"back from {kb.qname(held)}"},
                 "retreat",
             ),
-        ]
+        )
+        return HandOverPlan(params=params, calls=calls, artifact=held)
 
-    def effects(self, params, kb, outputs):
-        kb.remove_artifact(self.artifact)
+    def effects(
+        self, plan: HandOverPlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
+    ) -> dict[str, Any]:
+        kb.remove_artifact(plan.artifact)
         return {"pull_force": float(outputs["wait"]["pull_force"])}

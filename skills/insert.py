@@ -22,12 +22,25 @@ Effect: the artifact is placed on P (``kb.place_on``). Outputs: ``inserted_at`` 
 place) and ``max_force`` (largest measured ‖f‖ while inserting, N).
 """
 
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 
-from fof_framework.geometry import Pose
-from fof_framework.kb import SkillError, WorldStateError
-from fof_framework.primitive import PrimitiveCall
-from fof_framework.skill import VELOCITY_SCALE, OutputSpec, ParameterSpec, Skill, SkillDeclaration
+from fof_framework.constants import FORCE_THRESHOLD
+from fof_framework.kb import IRI, KnowledgeBase, SkillError, WorldStateError
+from fof_framework.primitive import FramePose, PrimitiveCall
+from fof_framework.skill import (
+    VELOCITY_SCALE,
+    OutputSpec,
+    ParameterSpec,
+    PrimitiveOutputs,
+    Skill,
+    SkillDeclaration,
+    SkillPlan,
+)
+from fof_framework.skill_support import PROFILE_RATE, force_profile, shifted
 
 PRE_INSERTION = 0.03
 """Distance of the pre-insertion pose above the entry along the place axis, m."""
@@ -35,35 +48,22 @@ PRE_INSERTION = 0.03
 DEPARTURE = 0.08
 """Length of the departure opposite to the insertion direction, m."""
 
-RAMP_TIME = 0.2
-"""Seconds of the force ramps up and down."""
-
 HOLD_TIME = 0.5
 """Seconds the full insertion force is held at the final depth."""
-
-RATE = 100.0
-"""Sampling rate of the force profile, Hz."""
 
 INSERT_STIFFNESS = (1500.0, 1500.0, 100.0, 60.0, 60.0, 60.0)
 """Impedance while inserting: soft along world z so that the wrench overlay sets the force."""
 
 
-def force_profile(force: float, hold_time: float = HOLD_TIME) -> np.ndarray:
-    """(N, 6) wrenches: ramp to [0, 0, −force] in RAMP_TIME, hold, ramp back to zero."""
-    ramp = np.linspace(0.0, 1.0, max(2, round(RAMP_TIME * RATE) + 1))
-    hold = np.ones(max(1, round(hold_time * RATE)))
-    scale = np.concatenate([ramp, hold, ramp[::-1]])
-    wrenches = np.zeros((len(scale), 6))
-    wrenches[:, 2] = -force * scale
-    return wrenches
+@dataclass(frozen=True, kw_only=True)
+class InsertPlan(SkillPlan):
+    """The held artifact and the insertion place it ends on."""
+
+    artifact: IRI
+    place: IRI
 
 
-def shifted(pose: Pose, offset: np.ndarray) -> Pose:
-    """``pose`` translated by ``offset`` (world axes), orientation unchanged."""
-    return Pose(pose.position + offset, pose.quaternion)
-
-
-class Insert(Skill):
+class Insert(Skill[InsertPlan]):
     """Insert the held artifact into a place (e.g. a bore) with force (peg in hole)."""
 
     declaration = SkillDeclaration(
@@ -87,21 +87,23 @@ class Insert(Skill):
                 "its z axis the insertion axis pointing out of the hole.",
             ),
             ParameterSpec(
-                "force", "float", "Force", "Insertion force, N.", required=False, default=10.0
+                "force", "float", "Force", "Insertion force.", "N", required=False, default=10.0
             ),
             ParameterSpec(
                 "depth",
                 "float",
                 "Depth",
-                "Insertion depth from the entry to the final pose along the axis, m; when "
+                "Insertion depth from the entry to the final pose along the axis; when "
                 "omitted twice the placement's offset along the axis.",
+                "m",
                 required=False,
             ),
             ParameterSpec(
                 "speed",
                 "float",
                 "Speed",
-                "Speed of the motion until the first contact, m/s.",
+                "Speed of the motion until the first contact.",
+                "m/s",
                 required=False,
                 default=0.01,
             ),
@@ -109,11 +111,11 @@ class Insert(Skill):
         ),
         outputs=(
             OutputSpec("inserted_at", "fof:Place", "Insertion place"),
-            OutputSpec("max_force", "float", "Maximum force", "Largest ‖f‖ reached, N."),
+            OutputSpec("max_force", "float", "Maximum force", "Largest ‖f‖ reached.", "N"),
         ),
     )
 
-    def expand(self, params, kb):
+    def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> InsertPlan:
         place = params["place"]
         where = kb.qname(place)
         force, speed = float(params["force"]), float(params["speed"])
@@ -130,6 +132,8 @@ class Insert(Skill):
                 "(pick the artifact first)"
             )
         design = kb.design_of(held)
+        if design is None:
+            raise SkillError(f"insert into {where}: the held {kb.qname(held)} has no design")
         try:
             placement = kb.placement(design, place)
         except WorldStateError:
@@ -148,15 +152,15 @@ class Insert(Skill):
             raise SkillError(f"insert into {where}: depth must be positive (got {depth} m)")
         tcp_world = kb.world_pose(gripper) @ kb.tcp_transform(gripper)
         tcp_in_object = kb.world_pose(held).inverse() @ tcp_world
-        final = frame @ placement @ tcp_in_object
-        pre = shifted(final, (depth + PRE_INSERTION) * axis)
-        departure = shifted(final, DEPARTURE * axis)
-        wrenches = force_profile(force)
-        wrenches[:, :3] = np.outer(-wrenches[:, 2], -axis)  # along the insertion direction
-        self.artifact, self.place = held, place
-        self.final_pose, self.pre_pose = final, pre
+        final_in_place = placement @ tcp_in_object
+        final = frame @ final_in_place
+        # The pre-insertion pose and the departure lie on the place's z axis above the final
+        # pose: as poses in the place frame they are shifted along its z.
+        pre = FramePose(place, shifted(final_in_place, [0, 0, depth + PRE_INSERTION]), "entry")
+        departure = FramePose(place, shifted(final_in_place, [0, 0, DEPARTURE]), "departure")
+        wrenches = force_profile(-force * axis, HOLD_TIME)  # along the insertion direction
         name = f"{kb.qname(held)} into {where}"
-        return [
+        calls = (
             PrimitiveCall(
                 "planned_motion",
                 {
@@ -169,11 +173,11 @@ class Insert(Skill):
             PrimitiveCall(
                 "cartesian_move",
                 {
-                    "target": final,
+                    "target": FramePose(place, final_in_place, "final"),
                     "target_name": name,
                     "speed": speed,
                     "stop_on_contact": True,
-                    "force_threshold": min(5.0, 0.5 * force),
+                    "force_threshold": min(FORCE_THRESHOLD, 0.5 * force),
                 },
                 "contact",
             ),
@@ -182,7 +186,7 @@ class Insert(Skill):
                 {
                     "poses": [final] * len(wrenches),
                     "wrenches": wrenches,
-                    "rate": RATE,
+                    "rate": PROFILE_RATE,
                     "stiffness": INSERT_STIFFNESS,
                 },
                 "insert",
@@ -193,8 +197,11 @@ class Insert(Skill):
                 {"target": departure, "target_name": f"{name} departure"},
                 "depart",
             ),
-        ]
+        )
+        return InsertPlan(params=params, calls=calls, artifact=held, place=place)
 
-    def effects(self, params, kb, outputs):
-        kb.place_on(self.artifact, self.place)
-        return {"inserted_at": self.place, "max_force": float(outputs["insert"]["max_force"])}
+    def effects(
+        self, plan: InsertPlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
+    ) -> dict[str, Any]:
+        kb.place_on(plan.artifact, plan.place)
+        return {"inserted_at": plan.place, "max_force": float(outputs["insert"]["max_force"])}

@@ -4,14 +4,18 @@ Expansion: one ``planned_motion`` to the target frame's position raised by
 ``height_offset`` along world z, with the tool pointing down.
 """
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
 
 from fof_framework.geometry import TOOL_DOWN, Pose
+from fof_framework.kb import KnowledgeBase
 from fof_framework.primitive import PrimitiveCall
-from fof_framework.skill import VELOCITY_SCALE, ParameterSpec, Skill, SkillDeclaration
+from fof_framework.skill import VELOCITY_SCALE, ParameterSpec, Skill, SkillDeclaration, SkillPlan
 
 
-class Move(Skill):
+class Move(Skill[SkillPlan]):
     """Move the TCP above a target frame of the knowledge base."""
 
     declaration = SkillDeclaration(
@@ -30,7 +34,8 @@ class Move(Skill):
                 "height_offset",
                 "float",
                 "Height offset",
-                "Offset above the target along world z, in metres.",
+                "Offset above the target along world z.",
+                unit="m",
                 required=False,
                 default=0.1,
             ),
@@ -38,17 +43,18 @@ class Move(Skill):
         ),
     )
 
-    def expand(self, params, kb):
+    def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> SkillPlan:
+        # The tool points down whatever the target frame's orientation: the target is a
+        # point above the frame, not the frame itself, so this is a world pose.
         frame = kb.world_pose(params["target"])
         target = Pose(frame.position + np.array([0.0, 0.0, params["height_offset"]]), TOOL_DOWN)
-        return [
-            PrimitiveCall(
-                "planned_motion",
-                {
-                    "target": target,
-                    "target_name": f"above {kb.qname(params['target'])}",
-                    "velocity_scale": params["velocity_scale"],
-                },
-                "move",
-            )
-        ]
+        call = PrimitiveCall(
+            "planned_motion",
+            {
+                "target": target,
+                "target_name": f"above {kb.qname(params['target'])}",
+                "velocity_scale": params["velocity_scale"],
+            },
+            "move",
+        )
+        return SkillPlan(params=params, calls=(call,))

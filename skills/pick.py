@@ -17,12 +17,33 @@ Effect: the artifact is attached to the gripper in the KB (its occupation ends).
 Output: ``picked_artifact``.
 """
 
-from fof_framework.kb import SkillError
-from fof_framework.primitive import PrimitiveCall
-from fof_framework.skill import VELOCITY_SCALE, OutputSpec, ParameterSpec, Skill, SkillDeclaration
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from fof_framework.geometry import Pose
+from fof_framework.kb import IRI, Grasp, KnowledgeBase, SkillError
+from fof_framework.primitive import FramePose, PrimitiveCall
+from fof_framework.skill import (
+    VELOCITY_SCALE,
+    OutputSpec,
+    ParameterSpec,
+    PrimitiveOutputs,
+    Skill,
+    SkillDeclaration,
+    SkillPlan,
+)
 
 
-class Pick(Skill):
+@dataclass(frozen=True, kw_only=True)
+class PickPlan(SkillPlan):
+    """The artifact to pick and the grasp of its design that the plan uses."""
+
+    artifact: IRI
+    grasp: Grasp
+
+
+class Pick(Skill[PickPlan]):
     """Pick the next artifact of a design, optionally only from one storage."""
 
     declaration = SkillDeclaration(
@@ -61,43 +82,54 @@ class Pick(Skill):
         outputs=(OutputSpec("picked_artifact", "fof:Artifact", "Picked artifact"),),
     )
 
-    def expand(self, params, kb):
+    def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> PickPlan:
         artifact, design = _choose(kb, params)
         grasps = kb.grasp_set(design)
         if not grasps:
             raise SkillError(f"pick: design {kb.qname(design)} has no grasp")
         grasp = grasps[0]
-        self.artifact, self.grasp = artifact, grasp
-        obj = kb.world_pose(artifact)
         name = kb.qname(artifact)
-        approach = [obj @ w for w in grasp.approach] or [obj @ grasp.pose]
-        speed = params["velocity_scale"]
-        return [
+
+        def on_object(pose: Pose, what: str) -> FramePose:
+            return FramePose(artifact, pose, what)
+
+        approach = [on_object(w, f"approach {i}") for i, w in enumerate(grasp.approach)]
+        approach = approach or [on_object(grasp.pose, "grasp")]
+        departure = [on_object(w, f"departure {i}") for i, w in enumerate(grasp.departure)]
+        calls = (
             PrimitiveCall("open_gripper", {}, "open"),
             PrimitiveCall(
                 "planned_motion",
-                {"target": approach[0], "target_name": f"{name} approach", "velocity_scale": speed},
+                {
+                    "target": approach[0],
+                    "target_name": f"{name} approach",
+                    "velocity_scale": params["velocity_scale"],
+                },
                 "approach",
             ),
             PrimitiveCall(
                 "cartesian_path",
-                {"poses": [*approach[1:], obj @ grasp.pose], "target_name": f"{name} grasp"},
+                {
+                    "poses": [*approach[1:], on_object(grasp.pose, "grasp")],
+                    "target_name": f"{name} grasp",
+                },
                 "descend",
             ),
             PrimitiveCall("close_gripper", {"object_name": name}, "grasp"),
             PrimitiveCall(
-                "cartesian_path",
-                {"poses": [obj @ w for w in grasp.departure], "target_name": f"{name} departure"},
-                "lift",
+                "cartesian_path", {"poses": departure, "target_name": f"{name} departure"}, "lift"
             ),
-        ]
+        )
+        return PickPlan(params=params, calls=calls, artifact=artifact, grasp=grasp)
 
-    def effects(self, params, kb, outputs):
-        kb.attach_to_gripper(self.artifact, kb.equipped_tool(), self.grasp.pose)
-        return {"picked_artifact": self.artifact}
+    def effects(
+        self, plan: PickPlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
+    ) -> dict[str, Any]:
+        kb.attach_to_gripper(plan.artifact, kb.equipped_tool(), plan.grasp.pose)
+        return {"picked_artifact": plan.artifact}
 
 
-def _choose(kb, params):
+def _choose(kb: KnowledgeBase, params: Mapping[str, Any]) -> tuple[IRI, IRI]:
     """The artifact to pick and its design, from ``artifact`` or ``object`` (+ ``storage``)."""
     artifact, design, storage = params.get("artifact"), params.get("object"), params.get("storage")
     if artifact is not None:

@@ -14,12 +14,32 @@ Effect: the artifact gets the place as spatial parent with the placement transfo
 an occupation of the place. Output: ``placed_at``.
 """
 
-from fof_framework.kb import SkillError, WorldStateError
-from fof_framework.primitive import PrimitiveCall
-from fof_framework.skill import VELOCITY_SCALE, OutputSpec, ParameterSpec, Skill, SkillDeclaration
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from fof_framework.kb import IRI, KnowledgeBase, SkillError, WorldStateError
+from fof_framework.primitive import FramePose, PrimitiveCall
+from fof_framework.skill import (
+    VELOCITY_SCALE,
+    OutputSpec,
+    ParameterSpec,
+    PrimitiveOutputs,
+    Skill,
+    SkillDeclaration,
+    SkillPlan,
+)
 
 
-class Place(Skill):
+@dataclass(frozen=True, kw_only=True)
+class PlacePlan(SkillPlan):
+    """The held artifact and the free place it goes to."""
+
+    artifact: IRI
+    place: IRI
+
+
+class Place(Skill[PlacePlan]):
     """Place the held artifact on a given place, or the first free place of a storage."""
 
     declaration = SkillDeclaration(
@@ -45,12 +65,14 @@ class Place(Skill):
         outputs=(OutputSpec("placed_at", "fof:Place", "Place used"),),
     )
 
-    def expand(self, params, kb):
+    def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> PlacePlan:
         gripper = kb.equipped_tool()
         held = kb.held_artifact(gripper)
         if held is None:
             raise SkillError(f"place: {kb.qname(gripper)} holds nothing")
         design = kb.design_of(held)
+        if design is None:
+            raise SkillError(f"place: the held {kb.qname(held)} has no design, so no placement")
         storage, place = params["storage"], params.get("place")
         free = kb.free_places(storage)
         if place is None:
@@ -62,17 +84,22 @@ class Place(Skill):
             place = candidates[0]
         elif place not in free:
             raise SkillError(f"place: {kb.qname(place)} is not a free place of {kb.qname(storage)}")
-        target = kb.world_pose(place) @ kb.placement(design, place)
+        placement = kb.placement(design, place)
         tcp_world = kb.world_pose(gripper) @ kb.tcp_transform(gripper)
         tcp_in_object = kb.world_pose(held).inverse() @ tcp_world
         grasps = kb.grasp_set(design)
-        approach = [target @ w for w in grasps[0].approach] if grasps else []
-        departure = [target @ w for w in grasps[0].departure] if grasps else []
-        if not approach:
-            approach = [target @ tcp_in_object]
-        self.artifact, self.place = held, place
+        approach = [
+            FramePose(place, placement @ w, f"approach {i}")
+            for i, w in enumerate(grasps[0].approach if grasps else ())
+        ]
+        departure = [
+            FramePose(place, placement @ w, f"departure {i}")
+            for i, w in enumerate(grasps[0].departure if grasps else ())
+        ]
+        release = FramePose(place, placement @ tcp_in_object, "release")
+        approach = approach or [release]
         name = f"{kb.qname(held)} on {kb.qname(place)}"
-        return [
+        calls = (
             PrimitiveCall(
                 "planned_motion",
                 {
@@ -84,7 +111,7 @@ class Place(Skill):
             ),
             PrimitiveCall(
                 "cartesian_path",
-                {"poses": [*approach[1:], target @ tcp_in_object], "target_name": name},
+                {"poses": [*approach[1:], release], "target_name": name},
                 "descend",
             ),
             PrimitiveCall("open_gripper", {}, "release"),
@@ -93,14 +120,17 @@ class Place(Skill):
                 {"poses": departure, "target_name": f"{name} departure"},
                 "retreat",
             ),
-        ]
+        )
+        return PlacePlan(params=params, calls=calls, artifact=held, place=place)
 
-    def effects(self, params, kb, outputs):
-        kb.place_on(self.artifact, self.place)
-        return {"placed_at": self.place}
+    def effects(
+        self, plan: PlacePlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
+    ) -> dict[str, Any]:
+        kb.place_on(plan.artifact, plan.place)
+        return {"placed_at": plan.place}
 
 
-def _accepts(kb, place, design) -> bool:
+def _accepts(kb: KnowledgeBase, place: IRI, design: IRI) -> bool:
     try:
         kb.placement(design, place)
     except WorldStateError:

@@ -15,48 +15,44 @@ cartesian_move     back up to 5 cm above P
 No world-state effect. Output: ``max_force`` (largest measured ‖f‖ while pressing, N).
 """
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
 
-from fof_framework.execution.contact import (
+from fof_framework.geometry import TOOL_DOWN, Pose
+from fof_framework.kb import IRI, KnowledgeBase, SkillError
+from fof_framework.primitive import PrimitiveCall
+from fof_framework.skill import (
+    OutputSpec,
+    ParameterSpec,
+    PrimitiveOutputs,
+    Skill,
+    SkillDeclaration,
+    SkillPlan,
+)
+from fof_framework.skill_support import (
+    PROFILE_RATE,
     approach_and_touch_down,
+    force_profile,
     half_height,
     tool_reach,
 )
-from fof_framework.geometry import TOOL_DOWN, Pose
-from fof_framework.kb import SkillError
-from fof_framework.primitive import PrimitiveCall
-from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
 
 CLEARANCE = 0.05
 """Height above the pressing point of the approach and the retreat, m."""
-
-RAMP_TIME = 0.2
-"""Seconds of the force ramps up and down."""
-
-RATE = 100.0
-"""Sampling rate of the force profile, Hz."""
 
 PRESS_STIFFNESS = (1500.0, 1500.0, 100.0, 60.0, 60.0, 60.0)
 """Impedance while pressing: soft along world z so that the wrench overlay sets the force."""
 
 
-def top_face(kb, target) -> float:
+def top_face(kb: KnowledgeBase, target: IRI) -> float:
     """World z of the top face of ``target`` (its frame height when it has no design)."""
     frame = kb.world_pose(target)
     return float(frame.position[2]) + half_height(kb, kb.design_of(target))
 
 
-def force_profile(force: float, hold_time: float) -> np.ndarray:
-    """(N, 6) wrenches: ramp to [0, 0, -force] in RAMP_TIME, hold, ramp back to zero."""
-    ramp = np.linspace(0.0, 1.0, max(2, round(RAMP_TIME * RATE) + 1))
-    hold = np.ones(max(1, round(hold_time * RATE)))
-    scale = np.concatenate([ramp, hold, ramp[::-1]])
-    wrenches = np.zeros((len(scale), 6))
-    wrenches[:, 2] = -force * scale
-    return wrenches
-
-
-class Press(Skill):
+class Press(Skill[SkillPlan]):
     """Press on the top face of a target frame with a desired force for a while."""
 
     declaration = SkillDeclaration(
@@ -74,13 +70,14 @@ class Press(Skill):
                 "target", "fof:SpatialThing", "Target", "Frame to press on (its top face)."
             ),
             ParameterSpec(
-                "force", "float", "Force", "Pressing force, N.", required=False, default=10.0
+                "force", "float", "Force", "Pressing force.", "N", required=False, default=10.0
             ),
             ParameterSpec(
                 "hold_time",
                 "float",
                 "Hold time",
-                "How long the force is held, s.",
+                "How long the force is held.",
+                "s",
                 required=False,
                 default=0.5,
             ),
@@ -88,15 +85,16 @@ class Press(Skill):
                 "height_offset",
                 "float",
                 "Height offset",
-                "Pressing point above the target's top face, m.",
+                "Pressing point above the target's top face.",
+                "m",
                 required=False,
                 default=0.0,
             ),
         ),
-        outputs=(OutputSpec("max_force", "float", "Maximum force", "Largest ‖f‖ reached, N."),),
+        outputs=(OutputSpec("max_force", "float", "Maximum force", "Largest ‖f‖ reached.", "N"),),
     )
 
-    def expand(self, params, kb):
+    def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> SkillPlan:
         force, hold_time = float(params["force"]), float(params["hold_time"])
         if force <= 0.0 or hold_time < 0.0:
             raise SkillError(
@@ -108,17 +106,16 @@ class Press(Skill):
         z = top_face(kb, target) + params["height_offset"] + tool_reach(kb)
         press = np.array([frame.position[0], frame.position[1], z])
         above = press + np.array([0.0, 0.0, CLEARANCE])
-        wrenches = force_profile(force, hold_time)
+        wrenches = force_profile([0.0, 0.0, -force], hold_time)
         name = kb.qname(target)
-        self.press_point = press
-        return [
+        calls = (
             *approach_and_touch_down(press, name, force, CLEARANCE),
             PrimitiveCall(
                 "motion_force_path",
                 {
                     "poses": [Pose(press, TOOL_DOWN)] * len(wrenches),
                     "wrenches": wrenches,
-                    "rate": RATE,
+                    "rate": PROFILE_RATE,
                     "stiffness": PRESS_STIFFNESS,
                 },
                 "press",
@@ -128,7 +125,10 @@ class Press(Skill):
                 {"target": Pose(above, TOOL_DOWN), "target_name": f"above {name}"},
                 "retreat",
             ),
-        ]
+        )
+        return SkillPlan(params=params, calls=calls)
 
-    def effects(self, params, kb, outputs):
+    def effects(
+        self, plan: SkillPlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
+    ) -> dict[str, Any]:
         return {"max_force": float(outputs["press"]["max_force"])}

@@ -22,18 +22,33 @@ No world-state effect. Outputs: ``max_force`` (largest ‖f‖ while sliding, N)
 contact at the end probe, m; the probe fails when the tool lost the surface at E).
 """
 
-import numpy as np
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
 
-from fof_framework.execution.contact import (
+import numpy as np
+from numpy.typing import NDArray
+
+from fof_framework.geometry import TOOL_DOWN, Pose
+from fof_framework.kb import KnowledgeBase, SkillError
+from fof_framework.primitive import PrimitiveCall
+from fof_framework.skill import (
+    OutputSpec,
+    ParameterSpec,
+    PrimitiveOutputs,
+    Skill,
+    SkillDeclaration,
+    SkillPlan,
+)
+from fof_framework.skill_support import (
+    FINGERTIP_REACH,
+    PROFILE_RATE,
     SEARCH_SPEED,
     approach_and_touch_down,
+    force_path,
     half_height,
     tool_reach,
 )
-from fof_framework.geometry import TOOL_DOWN, Pose
-from fof_framework.kb import SkillError
-from fof_framework.primitive import PrimitiveCall
-from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
 
 CLEARANCE = 0.05
 """Height above the slide of the approach and the retreat, m."""
@@ -44,40 +59,21 @@ PROBE_DEPTH = 0.01
 PROBE_THRESHOLD = 0.3
 """Contact force of the end probe, N (the force was ramped down; a light touch)."""
 
-RAMP_TIME = 0.2
-"""Seconds of the force ramps up and down."""
-
-RATE = 100.0
-"""Sampling rate of the pose and force profile, Hz."""
-
 SLIDE_STIFFNESS = (1500.0, 1500.0, 100.0, 150.0, 150.0, 150.0)
 """Impedance while sliding: soft along world z so that the wrench overlay sets the force;
 stiffer in rotation than the default (60 Nm/rad), which lets the fingers stick-slip."""
 
-FINGERTIP_REACH = 0.01
-"""How far the closed fingertips reach below the TCP, m (measured on the table)."""
+
+@dataclass(frozen=True, kw_only=True)
+class SlidePlan(SkillPlan):
+    """The slide's start and end for the TCP and its unit direction (world)."""
+
+    start: NDArray
+    end: NDArray
+    direction: NDArray
 
 
-def slide_profile(
-    start: np.ndarray, end: np.ndarray, force: float, speed: float
-) -> tuple[list[Pose], np.ndarray, slice]:
-    """Set points, (N, 6) wrenches and the slice of the samples that slide.
-
-    Ramp the force up at ``start`` over RAMP_TIME, slide to ``end`` at ``speed`` with the
-    full force, ramp it down at ``end``.
-    """
-    ramp = np.linspace(0.0, 1.0, max(2, round(RAMP_TIME * RATE) + 1))
-    slide_n = max(2, round(float(np.linalg.norm(end - start)) / speed * RATE) + 1)
-    s = np.linspace(0.0, 1.0, slide_n)
-    scale = np.concatenate([ramp, np.ones(slide_n), ramp[::-1]])
-    along = np.concatenate([np.zeros(len(ramp)), s, np.ones(len(ramp))])
-    poses = [Pose(start + a * (end - start), TOOL_DOWN) for a in along]
-    wrenches = np.zeros((len(scale), 6))
-    wrenches[:, 2] = -force * scale
-    return poses, wrenches, slice(len(ramp), len(ramp) + slide_n)
-
-
-class PressAndSlide(Skill):
+class PressAndSlide(Skill[SlidePlan]):
     """Press on a surface with a normal force and slide along a straight line on it."""
 
     declaration = SkillDeclaration(
@@ -98,7 +94,8 @@ class PressAndSlide(Skill):
                 "length",
                 "float",
                 "Length",
-                "Length of the slide, centred on the target's frame, m.",
+                "Length of the slide, centred on the target's frame.",
+                "m",
                 required=False,
                 default=0.1,
             ),
@@ -106,26 +103,27 @@ class PressAndSlide(Skill):
                 "direction_deg",
                 "float",
                 "Direction",
-                "Slide direction in the target's x-y plane from its x axis, degrees.",
+                "Slide direction in the target's x-y plane from its x axis.",
+                "deg",
                 required=False,
                 default=0.0,
             ),
             ParameterSpec(
-                "force", "float", "Force", "Normal force, N.", required=False, default=10.0
+                "force", "float", "Force", "Normal force.", "N", required=False, default=10.0
             ),
             ParameterSpec(
-                "speed", "float", "Speed", "Sliding speed, m/s.", required=False, default=0.03
+                "speed", "float", "Speed", "Sliding speed.", "m/s", required=False, default=0.03
             ),
         ),
         outputs=(
-            OutputSpec("max_force", "float", "Maximum force", "Largest ‖f‖ while sliding, N."),
+            OutputSpec("max_force", "float", "Maximum force", "Largest ‖f‖ while sliding.", "N"),
             OutputSpec(
-                "slide_length", "float", "Slide length", "Measured TCP travel in contact, m."
+                "slide_length", "float", "Slide length", "Measured TCP travel in contact.", "m"
             ),
         ),
     )
 
-    def expand(self, params, kb):
+    def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> SlidePlan:
         force, speed, length = (float(params[k]) for k in ("force", "speed", "length"))
         if force <= 0.0 or speed <= 0.0 or length <= 0.0:
             raise SkillError(
@@ -146,21 +144,22 @@ class PressAndSlide(Skill):
         centre = np.array([frame.position[0], frame.position[1], z])
         start, end = centre - 0.5 * length * direction, centre + 0.5 * length * direction
         up = np.array([0.0, 0.0, CLEARANCE])
-        poses, wrenches, sliding = slide_profile(start, end, force, speed)
-        self.start, self.end, self.direction, self.sliding = start, end, direction, sliding
+        slide = force_path(start, end, [0.0, 0.0, -force], speed, TOOL_DOWN)
         name = kb.qname(target)
-        calls = []
-        if held is None:
-            calls.append(PrimitiveCall("close_gripper", {"expect_object": False}, "close"))
-        return [
-            *calls,
+        close = (
+            ()
+            if held is not None
+            else (PrimitiveCall("close_gripper", {"expect_object": False}, "close"),)
+        )
+        calls = (
+            *close,
             *approach_and_touch_down(start, name, force, CLEARANCE),
             PrimitiveCall(
                 "motion_force_path",
                 {
-                    "poses": poses,
-                    "wrenches": wrenches,
-                    "rate": RATE,
+                    "poses": slide.poses,
+                    "wrenches": slide.wrenches,
+                    "rate": PROFILE_RATE,
                     "stiffness": SLIDE_STIFFNESS,
                 },
                 "slide",
@@ -181,12 +180,15 @@ class PressAndSlide(Skill):
                 {"target": Pose(end + up, TOOL_DOWN), "target_name": f"above {name}"},
                 "retreat",
             ),
-        ]
+        )
+        return SlidePlan(params=params, calls=calls, start=start, end=end, direction=direction)
 
-    def effects(self, params, kb, outputs):
+    def effects(
+        self, plan: SlidePlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
+    ) -> dict[str, Any]:
         first = outputs["contact"]["contact_pose"].position
         last = outputs["probe"]["contact_pose"].position
-        travel = float((last - first)[:2] @ self.direction[:2])
+        travel = float((last - first)[:2] @ plan.direction[:2])
         return {
             "max_force": float(outputs["slide"]["max_force"]),
             "slide_length": max(0.0, travel),

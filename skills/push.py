@@ -22,22 +22,35 @@ the push; the object's KB pose is translated by it along d, its spatial parent k
 (kb.set_pose). Output: ``pushed_distance`` (m).
 """
 
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
+from numpy.typing import NDArray
 
-from fof_framework.geometry import TOOL_DOWN, Pose, quaternion_multiply
-from fof_framework.kb import SkillError
+from fof_framework.geometry import Pose
+from fof_framework.kb import IRI, KnowledgeBase, SkillError
 from fof_framework.primitive import PrimitiveCall
-from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
-
-FINGER_FRONT = 0.019
-"""Distance from the TCP to the front of the closed Panda fingers where they meet a side
-2 cm above the table, m (measured in the sim; touch uses 0.011 nearer the fingertips)."""
+from fof_framework.skill import (
+    OutputSpec,
+    ParameterSpec,
+    PrimitiveOutputs,
+    Skill,
+    SkillDeclaration,
+    SkillPlan,
+)
+from fof_framework.skill_support import (
+    FINGER_FRONT,
+    MIN_SIDE_TCP_HEIGHT,
+    SEARCH_OVERSHOOT,
+    half_extent,
+    tool_facing,
+    vertical_extent,
+)
 
 START_CLEARANCE = 0.03
 """Gap between the finger front and the object's side at the pre-push pose, m."""
-
-SEARCH_OVERSHOOT = 0.02
-"""How far past the expected contact the contact search may go, m."""
 
 APPROACH_CLEARANCE = 0.06
 """Height above the pre-push pose of the planned approach, m."""
@@ -45,34 +58,31 @@ APPROACH_CLEARANCE = 0.06
 RETREAT = (0.03, 0.05)
 """Retreat back along −d and up, m."""
 
-MIN_TCP_HEIGHT = 0.015
-"""Lowest TCP height above the object's bottom (the fingertips reach 1 cm below it), m."""
+MAX_SEARCH_SPEED = 0.03
+"""Fastest approach to the object's side, m/s (a faster touch would shove it)."""
 
 
-def tool_towards(angle: float) -> np.ndarray:
-    """TCP orientation pointing down with its x axis along (cos angle, sin angle, 0)."""
-    yaw = np.array([0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
-    return quaternion_multiply(yaw, TOOL_DOWN)
-
-
-def extent(kb, artifact, direction: np.ndarray) -> tuple[float, float]:
+def extent(kb: KnowledgeBase, artifact: IRI, direction: NDArray) -> tuple[float, float]:
     """``(half extent along direction, height)`` of an upright artifact from its design."""
     design = kb.design_of(artifact)
     if design is None:
         raise SkillError(f"push: {kb.qname(artifact)} has no design (unknown size)")
     geometry = kb.design(design).geometry
-    if geometry.kind == "cylinder":
-        return float(geometry.radius), float(geometry.height)
-    if geometry.kind == "box":
-        axes = kb.world_pose(artifact).rotation_matrix
-        size = [float(v) for v in geometry.size]
-        half = 0.5 * sum(abs(float(direction @ axes[:, i])) * size[i] for i in range(3))
-        height = sum(abs(float(axes[2, i])) * size[i] for i in range(3))
-        return half, height
-    raise SkillError(f"push: {kb.qname(artifact)} needs box or cylinder geometry")
+    if geometry.kind not in ("box", "cylinder"):
+        raise SkillError(f"push: {kb.qname(artifact)} needs box or cylinder geometry")
+    axes = kb.world_pose(artifact).rotation_matrix
+    return half_extent(geometry, axes, direction), vertical_extent(geometry, axes)
 
 
-class Push(Skill):
+@dataclass(frozen=True, kw_only=True)
+class PushPlan(SkillPlan):
+    """The unit push direction d (world) and the expected TCP contact position."""
+
+    direction: NDArray
+    expected_contact: NDArray
+
+
+class Push(Skill[PushPlan]):
     """Shift an object over the table by pushing its side with the closed fingers."""
 
     declaration = SkillDeclaration(
@@ -91,7 +101,8 @@ class Push(Skill):
                 "distance",
                 "float",
                 "Distance",
-                "How far to push the object, m.",
+                "How far to push the object.",
+                "m",
                 required=False,
                 default=0.05,
             ),
@@ -99,26 +110,28 @@ class Push(Skill):
                 "direction_deg",
                 "float",
                 "Direction",
-                "Push direction, rotation about world z from world x, degrees.",
+                "Push direction, rotation about world z from world x.",
+                "deg",
                 required=False,
                 default=0.0,
             ),
             ParameterSpec(
-                "speed", "float", "Speed", "Pushing speed, m/s.", required=False, default=0.03
+                "speed", "float", "Speed", "Pushing speed.", "m/s", required=False, default=0.03
             ),
             ParameterSpec(
                 "force_threshold",
                 "float",
                 "Force threshold",
-                "Contact force that ends the approach, N (a light object slides below 1 N).",
+                "Contact force that ends the approach (a light object slides below 1 N).",
+                "N",
                 required=False,
                 default=0.3,
             ),
         ),
-        outputs=(OutputSpec("pushed_distance", "float", "Pushed distance", "Measured push, m."),),
+        outputs=(OutputSpec("pushed_distance", "float", "Pushed distance", "Measured push.", "m"),),
     )
 
-    def expand(self, params, kb):
+    def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> PushPlan:
         distance, speed = float(params["distance"]), float(params["speed"])
         if distance <= 0.0 or speed <= 0.0:
             raise SkillError(
@@ -133,15 +146,14 @@ class Push(Skill):
         centre = kb.world_pose(artifact).position
         half, height = extent(kb, artifact, d)
         bottom = float(centre[2]) - 0.5 * height
-        z = bottom + max(height / 3.0, MIN_TCP_HEIGHT)
+        z = bottom + max(height / 3.0, MIN_SIDE_TCP_HEIGHT)
         contact = np.array([centre[0], centre[1], z]) - (half + FINGER_FRONT) * d
         pre = contact - START_CLEARANCE * d
-        q = tool_towards(angle)
+        q = tool_facing(d)
         up = np.array([0.0, 0.0, APPROACH_CLEARANCE])
         end = contact + distance * d
         back = end - RETREAT[0] * d + np.array([0.0, 0.0, RETREAT[1]])
-        self.direction, self.expected_contact = d, contact
-        return [
+        calls = (
             PrimitiveCall("close_gripper", {"expect_object": False}, "close"),
             PrimitiveCall(
                 "planned_motion",
@@ -158,7 +170,7 @@ class Push(Skill):
                 {
                     "target": Pose(contact + SEARCH_OVERSHOOT * d, q),
                     "target_name": f"the side of {name}",
-                    "speed": min(speed, 0.03),
+                    "speed": min(speed, MAX_SEARCH_SPEED),
                     "stop_on_contact": True,
                     "force_threshold": params["force_threshold"],
                 },
@@ -172,15 +184,18 @@ class Push(Skill):
             PrimitiveCall(
                 "cartesian_move", {"target": Pose(back, q), "target_name": "retreat"}, "retreat"
             ),
-        ]
+        )
+        return PushPlan(params=params, calls=calls, direction=d, expected_contact=contact)
 
-    def effects(self, params, kb, outputs):
-        artifact = params["object"]
+    def effects(
+        self, plan: PushPlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
+    ) -> dict[str, Any]:
+        artifact = plan.params["object"]
         first = outputs["contact"]["contact_pose"].position
         last = outputs["push"]["final_pose"].position
-        pushed = max(0.0, float((last - first) @ self.direction))
+        pushed = max(0.0, float((last - first) @ plan.direction))
         parent, _ = kb.local_pose(artifact)
         world = kb.world_pose(artifact)
-        moved = Pose(world.position + pushed * self.direction, world.quaternion)
+        moved = Pose(world.position + pushed * plan.direction, world.quaternion)
         kb.set_pose(artifact, parent, kb.world_pose(parent).inverse() @ moved)
         return {"pushed_distance": pushed}

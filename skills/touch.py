@@ -23,12 +23,25 @@ without contact are not there: they are removed from the KB (their location is u
 Outputs: ``touched_artifact``, ``contact_point`` ("x y z" of the TCP at contact, m).
 """
 
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
+from numpy.typing import NDArray
 
 from fof_framework.geometry import TOOL_DOWN, Pose
-from fof_framework.kb import SkillError
+from fof_framework.kb import IRI, KnowledgeBase, SkillError
 from fof_framework.primitive import PrimitiveCall
-from fof_framework.skill import OutputSpec, ParameterSpec, Skill, SkillDeclaration
+from fof_framework.skill import (
+    OutputSpec,
+    ParameterSpec,
+    PrimitiveOutputs,
+    Skill,
+    SkillDeclaration,
+    SkillPlan,
+)
+from fof_framework.skill_support import FINGER_HALF_THICKNESS, half_extent
 
 APPROACH_CLEARANCE = 0.06
 """Height above the start of the line the planned motion goes to, m."""
@@ -36,15 +49,34 @@ APPROACH_CLEARANCE = 0.06
 RETREAT_HEIGHT = 0.05
 """Height of the retreat above the exploration line, m."""
 
-FINGER_HALF_THICKNESS = 0.011
-"""Distance from the TCP to the front face of the closed Panda fingers, m (measured)."""
-
 START_CLEARANCE = 0.03
 """Minimum gap between the first object's face and the TCP at the start of the line, m."""
 
 
-def exploration_line(kb, storage) -> tuple[np.ndarray, np.ndarray, list, np.ndarray]:
-    """``(centroid, unit direction, places, positions (N, 3))`` of the storage's places.
+@dataclass(frozen=True)
+class ExplorationLine:
+    """The SVD best-fit line through a storage's places (thesis 8.2.1).
+
+    Attributes:
+        centroid: mean of the place positions (3,), world.
+        direction: unit direction from the first place to the last (3,).
+        places: the storage's places in place order.
+        positions: their world positions (N, 3).
+    """
+
+    centroid: NDArray
+    direction: NDArray
+    places: tuple[IRI, ...]
+    positions: NDArray
+
+    @property
+    def coordinates(self) -> NDArray:
+        """Each place's coordinate along the line (N,), m from the centroid."""
+        return np.asarray((self.positions - self.centroid) @ self.direction)
+
+
+def exploration_line(kb: KnowledgeBase, storage: IRI) -> ExplorationLine:
+    """The best-fit line through the places of ``storage``.
 
     The direction is the principal right-singular vector of the centred place positions,
     signed to point from the first place to the last.
@@ -60,22 +92,27 @@ def exploration_line(kb, storage) -> tuple[np.ndarray, np.ndarray, list, np.ndar
     direction = vt[0] / np.linalg.norm(vt[0])
     if float(direction @ (positions[-1] - positions[0])) < 0.0:
         direction = -direction
-    return centroid, direction, places, positions
+    return ExplorationLine(centroid, direction, tuple(places), positions)
 
 
-def half_extent_along(kb, design, place, direction: np.ndarray) -> float:
-    """Half the width of an artifact of ``design`` on ``place`` along ``direction``."""
-    geometry = kb.design(design).geometry
-    if geometry.kind == "cylinder":
-        return float(geometry.radius)
-    if geometry.kind == "box":
-        pose = kb.world_pose(place) @ kb.placement(design, place)
-        axes = pose.rotation_matrix
-        return 0.5 * float(sum(abs(direction @ axes[:, i]) * geometry.size[i] for i in range(3)))
-    return 0.0
+@dataclass(frozen=True, kw_only=True)
+class TouchPlan(SkillPlan):
+    """The exploration line, the line's height and half the object's width along it."""
+
+    line: ExplorationLine
+    height: float
+    half_width: float
+
+    def touched_place(self, contact: NDArray) -> tuple[int, IRI]:
+        """Index and IRI of the place nearest to the object centre a TCP contact implies."""
+        line = self.line
+        at = float((contact - line.centroid) @ line.direction)
+        at += FINGER_HALF_THICKNESS + self.half_width
+        index = int(np.argmin(np.abs(line.coordinates - at)))
+        return index, line.places[index]
 
 
-class Touch(Skill):
+class Touch(Skill[TouchPlan]):
     """Explore along the storage's places until contact; correct the KB's belief."""
 
     declaration = SkillDeclaration(
@@ -96,7 +133,8 @@ class Touch(Skill):
                 "approach_height",
                 "float",
                 "Approach height",
-                "Height of the exploration line above the object's centre, m.",
+                "Height of the exploration line above the object's centre.",
+                "m",
                 required=False,
                 default=0.0,
             ),
@@ -104,7 +142,8 @@ class Touch(Skill):
                 "speed",
                 "float",
                 "Speed",
-                "Exploration speed, m/s.",
+                "Exploration speed.",
+                "m/s",
                 required=False,
                 default=0.03,
             ),
@@ -112,41 +151,42 @@ class Touch(Skill):
                 "force_threshold",
                 "float",
                 "Force threshold",
-                "Contact force that ends the exploration, N. A touch is a slight, brief "
+                "Contact force that ends the exploration. A touch is a slight, brief "
                 "contact (thesis 4.1.3): a free-standing 0.15 kg housing starts to slide "
                 "below 1 N, so the default stays well under the 5 N contact threshold that "
                 "segments demonstrations (4.2.2).",
+                "N",
                 required=False,
                 default=0.3,
             ),
         ),
         outputs=(
             OutputSpec("touched_artifact", "fof:Artifact", "Touched artifact"),
-            OutputSpec("contact_point", "str", "Contact point", "TCP at contact, 'x y z' in m."),
+            OutputSpec(
+                "contact_point", "str", "Contact point", "TCP at contact, 'x y z' in metres."
+            ),
         ),
     )
 
-    def expand(self, params, kb):
+    def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> TouchPlan:
         storage, design = params["storage"], params["object"]
-        centroid, direction, places, positions = exploration_line(kb, storage)
-        centre = kb.world_pose(places[0]) @ kb.placement(design, places[0])
+        line = exploration_line(kb, storage)
+        first = line.places[0]
+        centre = kb.world_pose(first) @ kb.placement(design, first)
         height = float(centre.position[2]) + params["approach_height"]
-        s = (positions - centroid) @ direction
-        pitch = float(s[-1] - s[0]) / (len(places) - 1)
-        half = half_extent_along(kb, design, places[0], direction)
+        s = line.coordinates
+        pitch = float(s[-1] - s[0]) / (len(line.places) - 1)
+        half = half_extent(kb.design(design).geometry, centre.rotation_matrix, line.direction)
         lead = max(pitch / 2, half + FINGER_HALF_THICKNESS + START_CLEARANCE)
 
-        def point(at: float) -> np.ndarray:
-            p = centroid + at * direction
-            return p + np.array([0.0, 0.0, height - float(p[2])])
+        def point(at: float) -> NDArray:
+            p = line.centroid + at * line.direction
+            return np.asarray(p + np.array([0.0, 0.0, height - float(p[2])]))
 
         start, end = point(s[0] - lead), point(s[-1] + pitch / 2)
         up = np.array([0.0, 0.0, APPROACH_CLEARANCE])
-        self.line = (centroid, direction, height)
-        self.places, self.s, self.half = places, s, half
-        self.start, self.end = start, end
         name = kb.qname(storage)
-        return [
+        calls = (
             PrimitiveCall("close_gripper", {"expect_object": False}, "close"),
             PrimitiveCall(
                 "planned_motion",
@@ -177,20 +217,17 @@ class Touch(Skill):
                 },
                 "retreat",
             ),
-        ]
+        )
+        return TouchPlan(params=params, calls=calls, line=line, height=height, half_width=half)
 
-    def touched_place(self, contact: np.ndarray):
-        """The place nearest to the object centre implied by a TCP contact position."""
-        centroid, direction, _ = self.line
-        at = float((contact - centroid) @ direction) + FINGER_HALF_THICKNESS + self.half
-        index = int(np.argmin(np.abs(self.s - at)))
-        return index, self.places[index]
-
-    def effects(self, params, kb, outputs):
+    def effects(
+        self, plan: TouchPlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
+    ) -> dict[str, Any]:
+        params = plan.params
         contact = outputs["explore"]["contact_pose"].position
-        index, place = self.touched_place(contact)
+        index, place = plan.touched_place(contact)
         stored = kb.artifacts_of_design(params["object"], params["storage"])
-        order = {p: i for i, p in enumerate(self.places)}
+        order = {p: i for i, p in enumerate(plan.line.places)}
         occupant = next((a.artifact for a in stored if a.place == place), None)
         passed = [a.artifact for a in stored if a.place in order and order[a.place] < index]
         if occupant is not None:
@@ -206,6 +243,5 @@ class Touch(Skill):
         for artifact in passed:
             if artifact != touched:
                 kb.remove_artifact(artifact)
-        self.removed = [a for a in passed if a != touched]
         x, y, z = (float(v) for v in contact)
         return {"touched_artifact": touched, "contact_point": f"{x:.4f} {y:.4f} {z:.4f}"}

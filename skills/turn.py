@@ -21,16 +21,26 @@ measured one: the KB has no sensor for the joint, so a slipping grasp would go u
 Output: ``turned_angle`` (the commanded relative turn, rad).
 """
 
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
+from numpy.typing import NDArray
 
 from fof_framework.geometry import Pose
-from fof_framework.kb import SkillError
-from fof_framework.planning.collision import handle_pose
-from fof_framework.primitive import PrimitiveCall
-from fof_framework.skill import VELOCITY_SCALE, OutputSpec, ParameterSpec, Skill, SkillDeclaration
-
-RATE = 100.0
-"""Sampling rate of the turning path, Hz."""
+from fof_framework.kb import KnowledgeBase, SkillError
+from fof_framework.primitive import FramePose, PrimitiveCall
+from fof_framework.skill import (
+    VELOCITY_SCALE,
+    OutputSpec,
+    ParameterSpec,
+    PrimitiveOutputs,
+    Skill,
+    SkillDeclaration,
+    SkillPlan,
+)
+from fof_framework.skill_support import PROFILE_RATE
 
 HOLD_TIME = 0.3
 """Seconds the final pose is held so that the impedance controller settles."""
@@ -40,19 +50,27 @@ TURN_STIFFNESS = (2000.0, 2000.0, 2000.0, 150.0, 150.0, 150.0)
 150 Nm/rad in rotation, i.e. about 1.3 mrad lag against a 0.2 Nm joint friction."""
 
 
-def rotation_about(point: np.ndarray, axis: np.ndarray, angle: float) -> Pose:
+@dataclass(frozen=True, kw_only=True)
+class TurnPlan(SkillPlan):
+    """The mechanism's angle before the turn and the commanded relative angle (rad)."""
+
+    old_position: float
+    angle: float
+
+
+def rotation_about(point: NDArray, axis: NDArray, angle: float) -> Pose:
     """Rotation by ``angle`` (rad) about the unit ``axis`` through ``point`` (world)."""
     q = np.array([*(np.sin(angle / 2) * axis), np.cos(angle / 2)])
     identity = np.array([0.0, 0.0, 0.0, 1.0])
     return Pose(point, identity) @ Pose(np.zeros(3), q) @ Pose(-point, identity)
 
 
-def turning_poses(grasp: Pose, point: np.ndarray, axis: np.ndarray, angle: float, n: int):
+def turning_poses(grasp: Pose, point: NDArray, axis: NDArray, angle: float, n: int) -> list[Pose]:
     """``n`` TCP poses R(φ) ∘ grasp for φ evenly from 0 to ``angle``."""
     return [rotation_about(point, axis, phi) @ grasp for phi in np.linspace(0.0, angle, n)]
 
 
-class Turn(Skill):
+class Turn(Skill[TurnPlan]):
     """Grasp a mechanism's handle and turn it by a relative angle about its axis."""
 
     declaration = SkillDeclaration(
@@ -69,23 +87,24 @@ class Turn(Skill):
             ParameterSpec(
                 "mechanism", "fof:RevoluteMechanism", "Mechanism", "Knob, lever or valve."
             ),
-            ParameterSpec("angle", "float", "Angle", "Relative turn about the joint axis, rad."),
+            ParameterSpec("angle", "float", "Angle", "Relative turn about the joint axis.", "rad"),
             ParameterSpec(
                 "speed",
                 "float",
                 "Speed",
-                "Turning speed, rad/s.",
+                "Turning speed.",
+                "rad/s",
                 required=False,
                 default=0.5,
             ),
             VELOCITY_SCALE,
         ),
         outputs=(
-            OutputSpec("turned_angle", "float", "Turned angle", "Commanded relative turn, rad."),
+            OutputSpec("turned_angle", "float", "Turned angle", "Commanded relative turn.", "rad"),
         ),
     )
 
-    def expand(self, params, kb):
+    def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> TurnPlan:
         mechanism = params["mechanism"]
         angle, speed = float(params["angle"]), float(params["speed"])
         name = kb.qname(mechanism)
@@ -102,33 +121,44 @@ class Turn(Skill):
         if not grasps:
             raise SkillError(f"turn: handle design {kb.qname(info.handle_design)} has no grasp")
         grasp = grasps[0]
-        handle = handle_pose(kb, mechanism)
+        handle = kb.handle_pose(mechanism)
         base = kb.world_pose(mechanism)
         axis = base.rotation_matrix @ np.asarray(info.axis, dtype=float)
         grasp_pose = handle @ grasp.pose
-        n = max(2, int(np.ceil(abs(angle) / speed * RATE)) + 1)
+        n = max(2, int(np.ceil(abs(angle) / speed * PROFILE_RATE)) + 1)
         poses = turning_poses(grasp_pose, handle.position, axis, angle, n)
-        poses += [poses[-1]] * max(1, round(HOLD_TIME * RATE))
-        after = handle_pose(kb, mechanism, target)
-        approach = [handle @ w for w in grasp.approach] or [grasp_pose]
-        velocity = params["velocity_scale"]
-        self.old_position, self.angle, self.axis = info.position, angle, axis
-        self.pivot = handle.position
+        poses += [poses[-1]] * max(1, round(HOLD_TIME * PROFILE_RATE))
+        # The handle frames before and after the turn, relative to the mechanism's frame,
+        # so that the grasp and departure paths name the KB frame they hang on.
+        handle_now = base.inverse() @ handle
+        handle_after = base.inverse() @ kb.handle_pose(mechanism, target)
+
+        def on_handle(handle_frame: Pose, ways: Sequence[Pose], what: str) -> list[FramePose]:
+            return [
+                FramePose(mechanism, handle_frame @ w, f"handle {what} {i}")
+                for i, w in enumerate(ways)
+            ]
+
+        grasp_target = FramePose(mechanism, handle_now @ grasp.pose, "handle grasp")
+        approach = on_handle(handle_now, grasp.approach, "approach") or [grasp_target]
+        departure = on_handle(handle_after, grasp.departure, "departure") or [
+            FramePose(mechanism, handle_after @ grasp.pose, "handle grasp after the turn")
+        ]
         handle_name = f"{name}/handle"
-        return [
+        calls = (
             PrimitiveCall("open_gripper", {}, "open"),
             PrimitiveCall(
                 "planned_motion",
                 {
                     "target": approach[0],
                     "target_name": f"{handle_name} approach",
-                    "velocity_scale": velocity,
+                    "velocity_scale": params["velocity_scale"],
                 },
                 "approach",
             ),
             PrimitiveCall(
                 "cartesian_path",
-                {"poses": [*approach[1:], grasp_pose], "target_name": f"{handle_name} grasp"},
+                {"poses": [*approach[1:], grasp_target], "target_name": f"{handle_name} grasp"},
                 "descend",
             ),
             PrimitiveCall("close_gripper", {"object_name": handle_name}, "grasp"),
@@ -137,7 +167,7 @@ class Turn(Skill):
                 {
                     "poses": poses,
                     "wrenches": np.zeros((len(poses), 6)),
-                    "rate": RATE,
+                    "rate": PROFILE_RATE,
                     "stiffness": TURN_STIFFNESS,
                 },
                 "turn",
@@ -145,14 +175,14 @@ class Turn(Skill):
             PrimitiveCall("open_gripper", {}, "release"),
             PrimitiveCall(
                 "cartesian_path",
-                {
-                    "poses": [after @ w for w in grasp.departure] or [after @ grasp.pose],
-                    "target_name": f"{handle_name} departure",
-                },
+                {"poses": departure, "target_name": f"{handle_name} departure"},
                 "depart",
             ),
-        ]
+        )
+        return TurnPlan(params=params, calls=calls, old_position=info.position, angle=angle)
 
-    def effects(self, params, kb, outputs):
-        kb.set_joint_position(params["mechanism"], self.old_position + self.angle)
-        return {"turned_angle": float(self.angle)}
+    def effects(
+        self, plan: TurnPlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
+    ) -> dict[str, Any]:
+        kb.set_joint_position(plan.params["mechanism"], plan.old_position + plan.angle)
+        return {"turned_angle": float(plan.angle)}

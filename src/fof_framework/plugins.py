@@ -55,16 +55,24 @@ def import_file(path: Path, prefix: str) -> ModuleType:
 
 
 def classes_in(module: ModuleType, base: type[T]) -> Iterator[type[T]]:
-    """Concrete subclasses of ``base`` defined in ``module`` (not merely imported)."""
+    """Public subclasses of ``base`` defined in ``module`` (not merely imported).
+
+    Abstract classes are included: the registry tells a base class meant for others
+    (skipped) from a library class that forgot to implement a method (an error).
+    """
     for _, obj in inspect.getmembers(module, inspect.isclass):
         if (
             issubclass(obj, base)
             and obj is not base
             and obj.__module__ == module.__name__
-            and not inspect.isabstract(obj)
             and not obj.__name__.startswith("_")
         ):
             yield obj
+
+
+def missing_methods(cls: type) -> list[str]:
+    """Names of the abstract methods ``cls`` leaves unimplemented (sorted)."""
+    return sorted(getattr(cls, "__abstractmethods__", ()))
 
 
 def library_files(directory: Path) -> list[Path]:
@@ -144,8 +152,27 @@ class Registry(Generic[T]):
         """The name a class registers under; raise :class:`PluginError` when it has none."""
         raise PluginError(f"{origin}: {type(self).__name__} cannot name {item.__name__}")
 
+    def declares(self, item: type[T]) -> bool:
+        """Whether a class carries what registration needs (its name or declaration).
+
+        An abstract class that does is a library class with a method missing (an error);
+        one that does not is a base class for others (skipped during discovery).
+        """
+        return False
+
     def register(self, item: type[T], origin: str = "<code>") -> None:
-        """Add a class; a second one with the same name is an error naming both origins."""
+        """Add a class; a second one with the same name is an error naming both origins.
+
+        Raises:
+            PluginError: no name, an abstract method left unimplemented, or a name
+                already taken.
+        """
+        missing = missing_methods(item)
+        if missing:
+            raise PluginError(
+                f"{origin}: {self.kind} class {item.__name__} is abstract: it does not "
+                f"implement {', '.join(f'{m}()' for m in missing)}"
+            )
         name = self.name_of(item, origin)
         if name in self._items:
             raise PluginError(
@@ -168,6 +195,8 @@ class Registry(Generic[T]):
             directories=directories,
             entry_point_group=cls.entry_point_group,
         ):
+            if missing_methods(item) and not registry.declares(item):
+                continue  # an abstract base class for other library classes
             registry.register(item, origin)
         return registry
 

@@ -1,16 +1,28 @@
-"""Skill declarations and the skill registry (thesis 8.1.1–8.1.3).
+"""The skill contract and the skill registry (thesis 8.1.1–8.1.3).
 
-A skill is declared once, in one file under ``skills/``: its name, a human label, typed
-parameters with defaults and the knowledge-base class each ranges over, and its outputs.
-The declaration is plain data (no RDF here): :mod:`fof_framework.kb` exports it into the
-knowledge base so that SPARQL and the editor can list the skill library, and validates
-skill instances against it. A skill's behaviour (expansion into primitives,
-θ_p = f_p(θ), and parameterisation from a demonstration, θ = f(X)) is added to the same
-class by the executor work.
+A skill is written once, in one file under ``skills/``, and that file holds all of it:
+
+``declaration``
+    A :class:`SkillDeclaration`: name, label, comment, the KB class, typed parameters
+    with defaults and units, and outputs. It is plain data and the single source of the
+    skill library: :mod:`fof_framework.kb` generates the skill classes of the KB from it
+    (SPARQL and the editor read them there) and validates skill instances against it.
+``expand(params, kb) -> plan``
+    θ_p = f_p(θ) (8.1.3): the primitive calls the skill runs in the current world, plus
+    whatever its effects will need, returned as a :class:`SkillPlan` value. A skill keeps
+    no state between calls: one instance may expand any number of skill instances.
+``effects(plan, kb, outputs) -> outputs``
+    After every primitive of the plan succeeded: the world-state changes in the KB and
+    the skill's declared outputs, from the plan and the primitives' outputs.
+``parameterize(segment, kb) -> params``
+    θ = f(X) (8.1.1): the skill's parameters from a demonstration segment and the KB.
+    Skills that cannot be learnt from a demonstration keep the base method, which raises
+    :class:`NotParameterizableError`; :meth:`Skill.parameterizable` tells which.
 
 Parameter types are either a literal type (``"float"``, ``"int"``, ``"str"``, ``"bool"``)
 or a knowledge-base class given as a prefixed name (``"fof:Design"``); a value of a
-class-typed parameter must be an individual of that class in the current world.
+class-typed parameter must be an individual of that class in the current world. Skill
+code sees such values as IRIs (:data:`fof_framework.kb.IRI`) and asks the KB about them.
 """
 
 from __future__ import annotations
@@ -19,10 +31,14 @@ import re
 from abc import ABC, abstractmethod
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, Generic, TypeVar
 
 from . import plugins
 from .primitive import PrimitiveCall
+
+if TYPE_CHECKING:
+    from .demo.model import Demonstration
+    from .kb import KnowledgeBase
 
 LITERAL_TYPES: dict[str, type] = {"float": float, "int": int, "str": str, "bool": bool}
 """Literal parameter types and the Python type of their values."""
@@ -41,7 +57,8 @@ class ParameterSpec:
         name: short name used in task files (``snake_case``).
         type: ``"float" | "int" | "str" | "bool"`` or a KB class as a prefixed name.
         label: human label shown by the editor.
-        comment: what the parameter means, with its unit.
+        comment: what the parameter means (the unit goes into ``unit``).
+        unit: unit of a numeric value (``"N"``, ``"m/s"``, ``"rad"``…); empty when none.
         required: whether every skill instance must give a value.
         default: value used when an optional parameter is omitted (literal types only).
     """
@@ -50,6 +67,7 @@ class ParameterSpec:
     type: str
     label: str
     comment: str = ""
+    unit: str = ""
     required: bool = True
     default: Any = None
 
@@ -63,6 +81,8 @@ class ParameterSpec:
             )
         if self.required and self.default is not None:
             raise ValueError(f"parameter {self.name!r}: a required parameter takes no default")
+        if self.unit and self.type not in ("float", "int"):
+            raise ValueError(f"parameter {self.name!r}: only numeric parameters have a unit")
         if self.default is not None:
             if not self.is_literal:
                 raise ValueError(f"parameter {self.name!r}: only literal parameters take defaults")
@@ -82,6 +102,16 @@ class OutputSpec:
     type: str
     label: str
     comment: str = ""
+    unit: str = ""
+
+    def __post_init__(self) -> None:
+        if not _NAME.match(self.name):
+            raise ValueError(f"output name {self.name!r} must be snake_case")
+        if self.type not in LITERAL_TYPES and ":" not in self.type:
+            raise ValueError(
+                f"output {self.name!r}: type {self.type!r} must be one of "
+                f"{sorted(LITERAL_TYPES)} or a KB class as a prefixed name"
+            )
 
 
 @dataclass(frozen=True)
@@ -107,10 +137,13 @@ class SkillDeclaration:
     def __post_init__(self) -> None:
         if not _NAME.match(self.name):
             raise ValueError(f"skill name {self.name!r} must be snake_case")
-        names = [p.name for p in self.parameters]
-        duplicates = sorted({n for n in names if names.count(n) > 1})
-        if duplicates:
-            raise ValueError(f"skill {self.name!r} declares parameters twice: {duplicates}")
+        for what, names in (
+            ("parameters", [p.name for p in self.parameters]),
+            ("outputs", [o.name for o in self.outputs]),
+        ):
+            duplicates = sorted({n for n in names if names.count(n) > 1})
+            if duplicates:
+                raise ValueError(f"skill {self.name!r} declares {what} twice: {duplicates}")
 
     def parameter(self, name: str) -> ParameterSpec:
         """The parameter called ``name``; ``KeyError`` lists the declared ones."""
@@ -151,39 +184,117 @@ VELOCITY_SCALE = ParameterSpec(
 """The speed parameter every motion skill shares."""
 
 
-class Skill(ABC):
-    """Base class of every skill in a skill library.
+@dataclass(frozen=True, kw_only=True)
+class SkillPlan:
+    """What :meth:`Skill.expand` returns: the primitive calls and what the effects need.
 
-    Subclasses set :attr:`declaration` and implement :meth:`expand`.
+    A skill whose effects need more than its parameters and the primitives' outputs (the
+    grasp it chose, the place it aimed at…) subclasses this as a frozen, keyword-only
+    dataclass with those fields, so that the contract between ``expand`` and ``effects``
+    is written down and type-checked instead of hidden in attributes of the skill.
+
+    Attributes:
+        params: the parameter values the skill was expanded with (defaults filled in).
+        calls: the primitives in execution order (θ_p as data; see
+            :class:`~fof_framework.primitive.PrimitiveCall`).
+    """
+
+    params: Mapping[str, Any]
+    calls: tuple[PrimitiveCall, ...]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "calls", tuple(self.calls))
+        labels = [c.label or c.name for c in self.calls]
+        duplicates = sorted({n for n in labels if labels.count(n) > 1})
+        if duplicates:
+            # the effects read primitive outputs by label: two calls with one label clash
+            raise ValueError(f"plan has two primitive calls labelled {duplicates}")
+
+    def call(self, label: str) -> PrimitiveCall:
+        """The call with ``label``; ``KeyError`` lists the labels."""
+        for call in self.calls:
+            if (call.label or call.name) == label:
+                return call
+        raise KeyError(
+            f"no primitive call labelled {label!r}; labels: "
+            f"{', '.join(c.label or c.name for c in self.calls) or 'none'}"
+        )
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """The calls' labels in order (the keys of the outputs :meth:`Skill.effects` gets)."""
+        return tuple(c.label or c.name for c in self.calls)
+
+
+PrimitiveOutputs = Mapping[str, Mapping[str, Any]]
+"""The outputs of a plan's primitives by call label: ``outputs["explore"]["contact_pose"]``."""
+
+PlanT = TypeVar("PlanT", bound=SkillPlan)
+
+
+class NotParameterizableError(Exception):
+    """A skill has no parameterization from a demonstration (θ = f(X), thesis 8.1.1)."""
+
+
+class Skill(ABC, Generic[PlanT]):
+    """Base class of every skill of a skill library: see the module docstring.
+
+    Subclasses set :attr:`declaration` and implement :meth:`expand`; they override
+    :meth:`effects` when the skill changes the world or has outputs, and
+    :meth:`parameterize` when it can be learnt from a demonstration. Skills are
+    stateless: the executor may reuse one instance for every skill instance.
     """
 
     declaration: ClassVar[SkillDeclaration]
 
     @abstractmethod
-    def expand(self, params: Mapping[str, Any], kb: Any) -> list[PrimitiveCall]:
-        """The primitives this skill runs, configured for the current world (θ_p = f_p(θ)).
+    def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> PlanT:
+        """The plan for the current world: primitive calls (θ_p = f_p(θ), thesis 8.1.3).
 
-        Called when the skill starts, so frames come from the KB as it is then.
+        Called when the skill starts, so frames come from the KB as it is then. Must not
+        change the KB or the skill (the conformance check verifies both).
 
         Args:
-            params: parameter values with defaults filled in; IRI values as ``URIRef``.
-            kb: the :class:`~fof_framework.kb.KnowledgeBase`.
+            params: parameter values with defaults filled in; IRI values as
+                :data:`~fof_framework.kb.IRI`.
+            kb: the knowledge base.
 
         Raises:
             SkillError: the parameters do not fit the world (e.g. nothing to pick).
         """
 
-    def effects(
-        self, params: Mapping[str, Any], kb: Any, outputs: Mapping[str, Any]
-    ) -> dict[str, Any]:
-        """World-state changes after all primitives succeeded; returns the skill's outputs.
+    def effects(self, plan: PlanT, kb: KnowledgeBase, outputs: PrimitiveOutputs) -> dict[str, Any]:
+        """World-state changes after every primitive of ``plan`` succeeded; the outputs.
 
-        ``outputs`` holds each primitive's outputs by primitive label. Default: none.
+        Args:
+            plan: what :meth:`expand` returned.
+            kb: the knowledge base, inside the skill's transaction.
+            outputs: each primitive's outputs by call label.
+
+        Returns:
+            The skill's declared outputs by name. Default: none, and no change.
         """
         return {}
 
+    def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
+        """θ = f(X) (thesis 8.1.1): parameters from a demonstration segment and the KB.
 
-class SkillRegistry(plugins.Registry[Skill]):
+        Raises:
+            NotParameterizableError: always, in the base class: the skill declares no
+                mapping from a demonstration to its parameters.
+        """
+        raise NotParameterizableError(
+            f"skill {self.declaration.name!r} declares no parameterization from a "
+            "demonstration (thesis 8.1.1); give its parameters explicitly"
+        )
+
+    @classmethod
+    def parameterizable(cls) -> bool:
+        """Whether the skill overrides :meth:`parameterize`."""
+        return cls.parameterize is not Skill.parameterize
+
+
+class SkillRegistry(plugins.Registry[Skill[Any]]):
     """The skill library: skill declarations by name, discovered from directories.
 
     Sources: the shipped ``skills/``, ``$FOF_SKILL_PATH``, extra directories and the
@@ -201,13 +312,16 @@ class SkillRegistry(plugins.Registry[Skill]):
     path_env = SKILL_PATH_ENV
     entry_point_group = SKILL_ENTRY_POINTS
 
-    def name_of(self, item: type[Skill], origin: str) -> str:
+    def name_of(self, item: type[Skill[Any]], origin: str) -> str:
         declaration = getattr(item, "declaration", None)
         if not isinstance(declaration, SkillDeclaration):
             raise plugins.PluginError(
                 f"{origin}: skill class {item.__name__} has no SkillDeclaration 'declaration'"
             )
         return declaration.name
+
+    def declares(self, item: type[Skill[Any]]) -> bool:
+        return isinstance(getattr(item, "declaration", None), SkillDeclaration)
 
     @classmethod
     def default(cls) -> SkillRegistry:
@@ -221,7 +335,7 @@ class SkillRegistry(plugins.Registry[Skill]):
         """Declaration of skill ``name``; :class:`KeyError` lists the known skills."""
         return self.item(name).declaration
 
-    def skill_class(self, name: str) -> type[Skill]:
+    def skill_class(self, name: str) -> type[Skill[Any]]:
         """The Python class implementing skill ``name``."""
         return self.item(name)
 

@@ -105,7 +105,7 @@ def test_touch_corrects_the_believed_place(tmp_path: Path, validated) -> None:
         real = world.body_of("vw:housing_2")
         world.set_pose(world.body_of("vw:housing_1"), _far_away())
         kb.remove_artifact("vw:housing_2")  # the KB does not know about it ...
-        session.services.refresh(kb)
+        session.motion.refresh(kb)
         report = session.run()
         assert report.success, report.reason
         step = report.steps[0]

@@ -193,8 +193,8 @@ def test_planning_timeout_is_a_clean_skill_failure(tmp_path: Path, validated) ->
     # With a 1 µs budget no planner can find a path.
     task = _task(tmp_path, "  - skill: move\n    params: {target: vw:paper, height_offset: 0.1}\n")
     with open_session(task) as session:
-        session.services.timeout = 1e-6
-        session.services.refresh(session.kb)
+        session.motion.timeout = 1e-6
+        session.motion.refresh(session.kb)
         before = session.robot.state().joint_positions.copy()
         report = session.run()
         assert not report.success

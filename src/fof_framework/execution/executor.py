@@ -15,12 +15,13 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
-from rdflib import URIRef
 
 from ..constants import SAMPLE_RATE
-from ..kb import KBError, KnowledgeBase
+from ..kb import IRI, KBError, KnowledgeBase
+from ..planning import MotionServices
 from ..primitive import Primitive, PrimitiveCall, PrimitiveRegistry, Status
 from ..robot import RobotInterface
+from ..skill import Skill, SkillPlan
 from ..tasks import OutputRef
 
 
@@ -89,7 +90,8 @@ class Executor:
     Args:
         kb: the knowledge base holding the task and the world.
         robot: the robot backend.
-        services: motion services handed to primitives (:class:`MotionServices`).
+        motion: the motion services handed to primitives (robot model, collision scene,
+            planner).
         primitives: the primitive library (default: discovered).
         on_step: called with each finished :class:`StepRecord` (progress display).
         on_tick: called after every control period with the running primitive's call
@@ -100,7 +102,7 @@ class Executor:
         self,
         kb: KnowledgeBase,
         robot: RobotInterface,
-        services: Any,
+        motion: MotionServices,
         *,
         primitives: PrimitiveRegistry | None = None,
         on_step: Callable[[StepRecord], None] | None = None,
@@ -108,8 +110,9 @@ class Executor:
     ) -> None:
         self.kb = kb
         self.robot = robot
-        self.services = services
+        self.motion = motion
         self.primitives = primitives or PrimitiveRegistry.discover()
+        self._skills: dict[str, Skill[Any]] = {}
         self.on_step = on_step
         self.on_tick = on_tick
         self.samples: list[np.ndarray] = []
@@ -129,35 +132,30 @@ class Executor:
 
     pause = request_stop
 
-    def run(self, task: str | URIRef, *, start_step: int = 0) -> ExecutionReport:
+    def run(self, task: str | IRI, *, start_step: int = 0) -> ExecutionReport:
         """Run the task's steps from ``start_step`` on; stop at the first failure."""
         self._stop_requested = False
         task_iri = self.kb.iri(task)
-        steps = self.kb.named_query("task_steps", task=task_iri)
+        steps = self.kb.task_steps(task_iri)
         start_time, wall = self.robot.state().time, time.perf_counter()
         records: list[StepRecord] = []
         outcome, reason, next_step = "success", None, None
-        for row in steps:
-            index = int(row["index"].toPython())  # type: ignore[union-attr]
-            if index < start_step:
+        for step in steps:
+            if step.index < start_step:
                 continue
             if self._stop_requested:
-                outcome, next_step = "stopped", index
-                reason = f"stopped before step {index}"
+                outcome, next_step = "stopped", step.index
+                reason = f"stopped before step {step.index}"
                 break
             record = self.run_step(
-                row["step"],  # type: ignore[arg-type]
-                index,
-                str(row["name"]),
-                None if row["label"] is None else str(row["label"]),
-                steps=[r["step"] for r in steps],  # type: ignore[misc]
+                step.iri, step.index, step.skill, step.label, steps=[s.iri for s in steps]
             )
             records.append(record)
             if self.on_step is not None:
                 self.on_step(record)
             if record.outcome != "success":
-                outcome, next_step = "failure", index
-                reason = f"step {index} ({record.skill}): {record.reason}"
+                outcome, next_step = "failure", step.index
+                reason = f"step {step.index} ({record.skill}): {record.reason}"
                 break
         report = ExecutionReport(
             task=str(task_iri),
@@ -176,12 +174,12 @@ class Executor:
 
     def run_step(
         self,
-        step: URIRef,
+        step: IRI,
         index: int,
         skill_name: str,
         label: str | None,
         *,
-        steps: list[URIRef] | None = None,
+        steps: list[IRI] | None = None,
     ) -> StepRecord:
         """Run one skill instance as a transaction on the KB.
 
@@ -194,13 +192,18 @@ class Executor:
         start = self.robot.state().time
         record = StepRecord(index, str(step), skill_name, label, "success", start, start)
         try:
-            skill = self.kb.skill_registry.skill_class(skill_name)()
+            skill = self.skill(skill_name)
             params = self._resolve(self.kb.skill_parameters(step), steps or [])
-            calls = skill.expand(params, self.kb)
+            plan = skill.expand(params, self.kb)
+            if not isinstance(plan, SkillPlan):
+                raise KBError(
+                    f"skill {skill_name!r} returned {type(plan).__name__} from expand(); "
+                    "the contract is a SkillPlan"
+                )
         except (KBError, KeyError, ValueError) as exc:
             return self._failed(record, transaction, f"cannot expand: {_message(exc)}")
         outputs: dict[str, dict[str, Any]] = {}
-        for call in calls:
+        for call in plan.calls:
             primitive_record, primitive = self.run_primitive(call)
             record.primitives.append(primitive_record)
             if primitive_record.outcome != "success":
@@ -208,20 +211,33 @@ class Executor:
                 return self._failed(record, transaction, primitive_record.reason or "failed")
             outputs[call.label or call.name] = primitive.outputs
         try:
-            produced = skill.effects(params, self.kb, outputs)
+            produced = skill.effects(plan, self.kb, outputs)
+            declared = {o.name for o in skill.declaration.outputs}
+            undeclared = sorted(set(produced) - declared)
+            if undeclared:
+                raise KBError(
+                    f"skill {skill_name!r} produced undeclared output(s) {undeclared}; "
+                    f"declared: {sorted(declared) or 'none'}"
+                )
             self.sync_tool_pose()
-            self.services.refresh(self.kb)
+            self.motion.refresh(self.kb)
         except KBError as exc:
             return self._failed(record, transaction, f"effects: {_message(exc)}")
         self.kb.set_skill_outputs(step, produced)
         record.outputs = {
-            k: self.kb.qname(v) if isinstance(v, URIRef) else str(v) for k, v in produced.items()
+            k: self.kb.qname(v) if isinstance(v, IRI) else str(v) for k, v in produced.items()
         }
         record.end_time = self.robot.state().time
         self.kb.commit(transaction)
         return record
 
-    def _resolve(self, params: dict[str, Any], steps: list[URIRef]) -> dict[str, Any]:
+    def skill(self, name: str) -> Skill[Any]:
+        """The (stateless) skill implementing ``name``, one instance per executor."""
+        if name not in self._skills:
+            self._skills[name] = self.kb.skill_registry.skill_class(name)()
+        return self._skills[name]
+
+    def _resolve(self, params: dict[str, Any], steps: list[IRI]) -> dict[str, Any]:
         resolved = dict(params)
         for name, value in params.items():
             if not isinstance(value, OutputRef):
@@ -241,7 +257,7 @@ class Executor:
 
     def _failed(self, record: StepRecord, transaction: Any, reason: str) -> StepRecord:
         self.kb.rollback(transaction)
-        self.services.refresh(self.kb)
+        self.motion.refresh(self.kb)
         record.outcome, record.reason = "failure", reason
         record.end_time = self.robot.state().time
         return record
@@ -252,7 +268,7 @@ class Executor:
         label = call.label or call.name
         try:
             primitive = self.primitives.get(call.name)(**call.params)
-            primitive.setup(self.robot, self.kb, self.services)
+            primitive.setup(self.robot, self.kb, self.motion)
             primitive.initialise()
         except (KeyError, TypeError, ValueError, KBError) as exc:
             record = PrimitiveRecord(call.name, label, "failure", start, start, _message(exc))

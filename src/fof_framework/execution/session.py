@@ -10,8 +10,8 @@ from typing import Any
 from ..constants import EXECUTION_TIME_STEP
 from ..kb import KnowledgeBase
 from ..kb.taskfiles import load_task, world_for_task
+from ..planning import MotionServices
 from .executor import ExecutionReport, Executor, StepRecord
-from .services import MotionServices
 
 
 @dataclass
@@ -22,7 +22,7 @@ class Session:
     task: Any
     world: Any
     robot: Any
-    services: MotionServices
+    motion: MotionServices
     executor: Executor
 
     def run(self) -> ExecutionReport:
@@ -65,10 +65,10 @@ def open_session(
     try:
         robot = PybulletRobot(world, dt=time_step)
         robot.reset()
-        services = MotionServices.for_kb(kb, seed=seed)
-        executor = Executor(kb, robot, services, on_step=on_step)
+        motion = MotionServices.for_kb(kb, seed=seed)
+        executor = Executor(kb, robot, motion, on_step=on_step)
         executor.sync_tool_pose()
     except Exception:
         world.close()
         raise
-    return Session(kb, task, world, robot, services, executor)
+    return Session(kb, task, world, robot, motion, executor)

@@ -32,15 +32,17 @@ from .knowledge_base import (
     MechanismInfo,
     QueryResult,
     StoredArtifact,
+    TaskStep,
     atomic_write_text,
     guess_format,
 )
-from .namespaces import CORA, DEMO, FOF, PREFIXES, VW
+from .namespaces import CORA, DEMO, FOF, IRI, PREFIXES, VW
 
 __all__ = [
     "CORA",
     "DEMO",
     "FOF",
+    "IRI",
     "PREFIXES",
     "VW",
     "Backend",
@@ -61,6 +63,7 @@ __all__ = [
     "ReasonerUnavailableError",
     "SkillError",
     "StoredArtifact",
+    "TaskStep",
     "UnknownEntityError",
     "UnknownPrefixError",
     "WorldStateError",

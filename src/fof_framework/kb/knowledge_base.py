@@ -164,6 +164,16 @@ class MechanismInfo:
 
 
 @dataclass(frozen=True)
+class TaskStep:
+    """A skill instance of a task: its IRI, position, skill name and label."""
+
+    iri: URIRef
+    index: int
+    skill: str
+    label: str | None
+
+
+@dataclass(frozen=True)
 class FrameNode:
     """An entity of the frame tree with its local pose and children."""
 
@@ -690,6 +700,18 @@ class KnowledgeBase:
             friction=number(FOF.jointFriction, 0.0),
         )
 
+    def handle_pose(self, mechanism: str | URIRef, angle: float | None = None) -> Pose:
+        """World pose of a revolute mechanism's handle frame.
+
+        base ∘ (offset along the axis) ∘ (rotation by ``angle`` about the axis); ``angle``
+        is the KB's ``fof:jointPosition`` when omitted.
+        """
+        info = self.mechanism(mechanism)
+        axis = np.asarray(info.axis, dtype=float)
+        theta = info.position if angle is None else float(angle)
+        quaternion = np.array([*(np.sin(theta / 2) * axis), np.cos(theta / 2)])
+        return self.world_pose(info.iri) @ Pose(axis * info.handle_offset, quaternion)
+
     def set_joint_position(self, artifact: str | URIRef, position: float) -> None:
         """Record a mechanism's new angle (rad); it must lie within the joint limits."""
         info = self.mechanism(artifact)
@@ -1064,13 +1086,16 @@ class KnowledgeBase:
 
     def export_skill_library(self, registry: Any) -> None:
         """Write skill declarations into the KB (class, label, parameters, outputs)."""
-        from .library import skill_library_triples
+        from .library import described_class_patterns, skill_library_triples
 
         self._skill_registry = registry
         graph = Graph()
         for triple in skill_library_triples(self, registry):
             graph.add(triple)
-        self.backend.apply(add=iter(graph))
+        replaced = described_class_patterns(self, registry)
+        self.backend.apply(remove=replaced, add=iter(graph))
+        for pattern in replaced:
+            self._builtin.remove(pattern)
         for triple in graph:
             self._builtin.add(triple)
         self._invalidate()
@@ -1129,6 +1154,19 @@ class KnowledgeBase:
 
         return read_task(self, self._require(task, FOF.Task))
 
+    def task_steps(self, task: str | URIRef) -> list[TaskStep]:
+        """The skill instances of a task in step order."""
+        rows = self.named_query("task_steps", task=self._require(task, FOF.Task))
+        return [
+            TaskStep(
+                row["step"],  # type: ignore[arg-type]
+                int(_python(row["index"])),
+                str(row["name"]),
+                None if row["label"] is None else str(row["label"]),
+            )
+            for row in rows
+        ]
+
     def record_execution(self, task: str | URIRef, report: Mapping[str, Any]) -> URIRef:
         """Store an execution trace of a task (see :mod:`fof_framework.execution`)."""
         from .library import execution_triples
@@ -1158,14 +1196,14 @@ class KnowledgeBase:
                 name = str(value)
         if name is None:
             raise UnknownEntityError(f"{self.qname(step_iri)} is not an instance of a known skill")
-        declaration = self.skill_registry.get(name)
-        params: dict[str, Any] = {}
-        for spec in declaration.parameters:
-            if spec.name in explicit:
-                value = explicit[spec.name]
-                params[spec.name] = URIRef(value) if isinstance(value, Ref) else value
-            elif spec.default is not None:
-                params[spec.name] = spec.default
+        # Defaults as the KB declares them (the exported skill library), the same values
+        # SPARQL and the editor see.
+        params: dict[str, Any] = {
+            str(row["name"]): _python(row["default"])
+            for row in self.named_query("parameter_defaults", skillName=name)
+        }
+        for key, value in explicit.items():
+            params[key] = URIRef(value) if isinstance(value, Ref) else value
         return params
 
     def set_skill_outputs(self, step: str | URIRef, outputs: Mapping[str, Any]) -> None:
@@ -1207,6 +1245,16 @@ class KnowledgeBase:
             key=str,
         )
 
+    def unimplemented_skill_types(self) -> list[str]:
+        """Names of skill types the KB declares (``fof:skillName``) that no skill implements.
+
+        E.g. a thesis skill type the ontology names before the library has it; a task
+        step of such a type cannot be added.
+        """
+        implemented = set(self.skill_registry.names())
+        declared = {str(name) for _, _, name in self.backend.triples((None, FOF.skillName, None))}
+        return sorted(declared - implemented)
+
     def skill_library(self) -> list[dict[str, Any]]:
         """Skill types in the KB with their parameters (the named query ``skill_library``)."""
         skills: dict[URIRef, dict[str, Any]] = {}
@@ -1228,6 +1276,7 @@ class KnowledgeBase:
                     "type": row["datatype"] if row["range"] is None else row["range"],
                     "default": _python(row["default"]),
                     "required": bool(_python(row["required"])),
+                    "unit": None if row["unit"] is None else str(row["unit"]),
                 }
         return sorted(skills.values(), key=lambda s: s["name"])
 

@@ -15,7 +15,7 @@ from rdflib.term import Node
 
 from ..skill import LITERAL_TYPES, SkillDeclaration, check_literal
 from ..tasks import OutputRef, Ref, StepSpec, TaskSpec
-from .backend import Triple
+from .backend import Pattern, Triple
 from .errors import SkillError, UnknownPrefixError
 from .namespaces import FOF, OWL, RDF, RDFS, TASK, XSD
 
@@ -56,6 +56,8 @@ def skill_library_triples(kb: KnowledgeBase, registry: Any) -> Iterator[Triple]:
                 yield node, RDFS.comment, Literal(spec.comment)
             yield node, FOF.required, Literal(spec.required)
             yield node, FOF.sequenceIndex, Literal(order)
+            if spec.unit:
+                yield node, FOF.unit, Literal(spec.unit)
             if spec.is_literal:
                 yield node, FOF.parameterDatatype, LITERAL_DATATYPES[spec.type]
                 if spec.default is not None:
@@ -71,6 +73,8 @@ def skill_library_triples(kb: KnowledgeBase, registry: Any) -> Iterator[Triple]:
             yield node, FOF.sequenceIndex, Literal(order)
             if output.comment:
                 yield node, RDFS.comment, Literal(output.comment)
+            if output.unit:
+                yield node, FOF.unit, Literal(output.unit)
             if output.type in LITERAL_DATATYPES:
                 yield node, FOF.parameterDatatype, LITERAL_DATATYPES[output.type]
             else:
@@ -80,20 +84,32 @@ def skill_library_triples(kb: KnowledgeBase, registry: Any) -> Iterator[Triple]:
 def _class_triples(
     kb: KnowledgeBase, skill_class: URIRef, declaration: SkillDeclaration
 ) -> Iterator[Triple]:
-    yield skill_class, RDF.type, OWL.Class
-    yield skill_class, RDFS.subClassOf, kb.iri(declaration.kind)
-    # The TBox already names and describes the thesis' skill types; only add what is missing.
-    if kb.backend.value(skill_class, FOF.skillName) is None:
-        yield skill_class, FOF.skillName, Literal(declaration.name)
-    elif str(kb.backend.value(skill_class, FOF.skillName)) != declaration.name:
+    # The declaration is the one source of a skill type's description: label and comment
+    # come from it (replace_described_classes drops any a loaded ontology carried).
+    named = kb.backend.value(skill_class, FOF.skillName)
+    if named is not None and str(named) != declaration.name:
         raise SkillError(
             f"skill {declaration.name!r} uses class {kb.qname(skill_class)}, whose "
-            f"fof:skillName is {kb.backend.value(skill_class, FOF.skillName)!s}"
+            f"fof:skillName is {named!s}"
         )
-    if kb.backend.value(skill_class, RDFS.label) is None:
-        yield skill_class, RDFS.label, Literal(declaration.label, lang="en")
-    if kb.backend.value(skill_class, RDFS.comment) is None:
-        yield skill_class, RDFS.comment, Literal(declaration.comment, lang="en")
+    yield skill_class, RDF.type, OWL.Class
+    yield skill_class, RDFS.subClassOf, kb.iri(declaration.kind)
+    yield skill_class, FOF.skillName, Literal(declaration.name)
+    yield skill_class, RDFS.label, Literal(declaration.label, lang="en")
+    yield skill_class, RDFS.comment, Literal(declaration.comment, lang="en")
+
+
+def described_class_patterns(kb: KnowledgeBase, registry: Any) -> list[Pattern]:
+    """Labels and comments a loaded ontology gave the skill classes ``registry`` declares.
+
+    They are removed before the library is exported, so that a skill type is described
+    by its declaration only (an ontology that also describes it is overridden).
+    """
+    patterns: list[Pattern] = []
+    for declaration in registry:
+        skill_class = kb.iri(declaration.kb_class)
+        patterns += [(skill_class, RDFS.label, None), (skill_class, RDFS.comment, None)]
+    return patterns
 
 
 def _step_iri(task: URIRef, index: int) -> URIRef:

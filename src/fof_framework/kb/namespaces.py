@@ -2,7 +2,15 @@
 
 from __future__ import annotations
 
-from rdflib import OWL, RDF, RDFS, SH, XSD, Namespace
+from rdflib import OWL, RDF, RDFS, SH, XSD, Namespace, URIRef
+
+IRI = URIRef
+"""The type of an entity's IRI as the KB hands it out (a ``str`` subclass).
+
+Code outside :mod:`fof_framework.kb` holds IRIs it got from the KB, compares them and
+passes them back; it does not build RDF terms. Use it in annotations and for telling an
+IRI value from a string literal (``isinstance(value, IRI)``).
+"""
 
 FOF = Namespace("https://w3id.org/fof_framework/ontology#")
 """The fof_framework TBox (``ontology/fof.ttl``)."""
@@ -33,4 +41,17 @@ PREFIXES: dict[str, Namespace] = {
 }
 """Prefixes accepted for prefixed names on the CLI and bound in every KB graph."""
 
-__all__ = ["CORA", "DEMO", "FOF", "OWL", "PREFIXES", "RDF", "RDFS", "SH", "TASK", "VW", "XSD"]
+__all__ = [
+    "CORA",
+    "DEMO",
+    "FOF",
+    "IRI",
+    "OWL",
+    "PREFIXES",
+    "RDF",
+    "RDFS",
+    "SH",
+    "TASK",
+    "VW",
+    "XSD",
+]

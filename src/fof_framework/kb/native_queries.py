@@ -169,17 +169,18 @@ def skill_library(graph: Graph, b: Mapping[str, Node]) -> Rows:
                             graph.value(param, FOF.parameterRange),
                             graph.value(param, FOF.defaultValue),
                             graph.value(param, FOF.required),
+                            graph.value(param, FOF.unit),
                             graph.value(param, FOF.sequenceIndex),
                         )
                     )
             for label in labels:
                 for comment in comments:
-                    for param_row in params or [(None,) * 8]:
+                    for param_row in params or [(None,) * 9]:
                         rows.append((skill, name, label, comment, kind, *param_row))
-    rows.sort(key=lambda r: _order_key(r[1], r[12], r[6]))
+    rows.sort(key=lambda r: _order_key(r[1], r[13], r[6]))
     variables = (
         "skill", "name", "label", "comment", "kind", "param", "paramName", "paramLabel",
-        "datatype", "range", "default", "required", "order",
+        "datatype", "range", "default", "required", "unit", "order",
     )  # fmt: skip
     return variables, rows
 

@@ -86,7 +86,7 @@ SELECT ?grasp ?width ?pathKind ?waypoint ?seq WHERE {
 
 SKILL_LIBRARY = """
 SELECT ?skill ?name ?label ?comment ?kind ?param ?paramName ?paramLabel ?datatype ?range
-       ?default ?required ?order WHERE {
+       ?default ?required ?unit ?order WHERE {
     ?skill fof:skillName ?name ;
            rdfs:subClassOf ?kind .
     FILTER (?kind IN (fof:ContactSkill, fof:ManipulationSkill, fof:Skill))
@@ -100,11 +100,22 @@ SELECT ?skill ?name ?label ?comment ?kind ?param ?paramName ?paramLabel ?datatyp
         OPTIONAL { ?param fof:parameterRange ?range }
         OPTIONAL { ?param fof:defaultValue ?default }
         OPTIONAL { ?param fof:required ?required }
+        OPTIONAL { ?param fof:unit ?unit }
         OPTIONAL { ?param fof:sequenceIndex ?order }
     }
 } ORDER BY ?name ?order ?paramName
 """
 """Skill types with their declared parameters (one row per parameter)."""
+
+PARAMETER_DEFAULTS = """
+SELECT ?name ?default WHERE {
+    ?skill fof:skillName ?skillName ;
+           fof:declaresParameter ?param .
+    ?param fof:parameterName ?name ;
+           fof:defaultValue ?default .
+} ORDER BY ?name
+"""
+"""Default values of the optional parameters of the skill type named ``?skillName``."""
 
 TASK_STEPS = """
 SELECT ?step ?index ?skill ?name ?label WHERE {
@@ -146,6 +157,7 @@ NAMED_QUERIES: dict[str, str] = {
     "next_artifact": NEXT_ARTIFACT,
     "grasp_set": GRASP_SET,
     "skill_library": SKILL_LIBRARY,
+    "parameter_defaults": PARAMETER_DEFAULTS,
     "task_steps": TASK_STEPS,
     "step_parameters": STEP_PARAMETERS,
     "instance_of": INSTANCES_OF,

@@ -201,7 +201,7 @@ class CollisionScene:
             if kb.is_instance(a, "fof:RevoluteMechanism"):  # the handle at its current angle
                 info = kb.mechanism(a)
                 handle = coal_geometry(_kb_mesh_path(kb, kb.design(info.handle_design).geometry))
-                scene.add_object(f"{name}/handle", handle, handle_pose(kb, a), rebuild=False)
+                scene.add_object(f"{name}/handle", handle, kb.handle_pose(a), rebuild=False)
                 scene._parts.add(f"{name}/handle")
         scene._rebuild()
         for name, geometry, pose in held[:1]:
@@ -551,19 +551,6 @@ def _broadphase(model: pin.Model, gm: pin.GeometryModel, gd: pin.GeometryData) -
     return pin.BroadPhaseManager_NaiveCollisionManager(model, gm, gd)
 
 
-def handle_pose(kb: Any, mechanism: Any, angle: float | None = None) -> Pose:
-    """World pose of a revolute mechanism's handle frame.
-
-    base ∘ (offset along the axis) ∘ (rotation by ``angle`` about the axis); ``angle`` is
-    the KB's ``fof:jointPosition`` when omitted.
-    """
-    info = kb.mechanism(mechanism)
-    axis = np.asarray(info.axis, dtype=float)
-    theta = info.position if angle is None else float(angle)
-    quaternion = np.array([*(np.sin(theta / 2) * axis), np.cos(theta / 2)])
-    return kb.world_pose(mechanism) @ Pose(axis * info.handle_offset, quaternion)
-
-
 def _below(kb: Any, entity: Any, ancestor: Any) -> bool:
     """True if ``ancestor`` is in the spatial-parent chain of ``entity``."""
     node = entity
@@ -585,6 +572,5 @@ __all__ = [
     "CollisionScene",
     "coal_geometry",
     "convex_hull",
-    "handle_pose",
     "mesh_hull",
 ]

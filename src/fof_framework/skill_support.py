@@ -1,0 +1,183 @@
+"""What the shipped skills share: the Panda hand's geometry, force profiles, contact searches.
+
+Skills import these helpers and the KB; they do not reach into the executor or the
+planner. Every profile here is sampled at :data:`PROFILE_RATE` for the
+``motion_force_path`` primitive (impedance with a wrench overlay, thesis Eq. 7.1); wrenches
+are the wrench the tool exerts on the environment, world axes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .constants import FORCE_THRESHOLD
+from .geometry import TOOL_DOWN, Pose, quaternion_multiply
+from .primitive import PrimitiveCall
+
+if TYPE_CHECKING:
+    from .kb import IRI, Geometry, KnowledgeBase
+
+PROFILE_RATE = 100.0
+"""Sampling rate of the pose and force profiles of the contact skills, Hz."""
+
+FORCE_RAMP_TIME = 0.2
+"""Seconds over which a contact force is ramped up and down (no step in the wrench)."""
+
+SEARCH_SPEED = 0.02
+"""Speed of a contact search, m/s (slow: the contact spike stays near the threshold)."""
+
+SEARCH_OVERSHOOT = 0.02
+"""How far past the expected surface a contact search aims, m."""
+
+FINGER_FRONT = 0.019
+"""Distance from the TCP to the front of the closed Panda fingers where they meet a side
+2 cm above the table, m (measured in the simulation)."""
+
+FINGER_HALF_THICKNESS = 0.011
+"""Distance from the TCP to the front face of the closed fingers near the fingertips, m
+(measured; the fingers taper towards their tips)."""
+
+FINGERTIP_REACH = 0.01
+"""How far the closed fingertips reach below the TCP, m (measured on the table)."""
+
+MIN_SIDE_TCP_HEIGHT = 0.015
+"""Lowest TCP height above an object's bottom when the fingers meet its side, m (the
+fingertips reach 1 cm below the TCP and must stay clear of the table)."""
+
+
+def half_height(kb: KnowledgeBase, design: IRI | None) -> float:
+    """Half the vertical extent of an upright artifact of ``design`` (0 without a design)."""
+    return 0.0 if design is None else kb.design(design).geometry.half_height()
+
+
+def half_extent(geometry: Geometry, axes: NDArray, direction: NDArray) -> float:
+    """Half the width along the unit ``direction`` of a shape whose frame has ``axes``.
+
+    ``axes`` is the rotation matrix of the shape's frame in the world (columns = its axes);
+    meshes count as points (0: their extent is not in the KB).
+    """
+    if geometry.kind == "cylinder" and geometry.radius is not None:
+        return float(geometry.radius)
+    if geometry.kind == "box" and geometry.size is not None:
+        size = np.asarray(geometry.size, dtype=float)
+        return 0.5 * float(np.abs(direction @ axes) @ size)
+    return 0.0
+
+
+def vertical_extent(geometry: Geometry, axes: NDArray) -> float:
+    """Height of a box or cylinder in a frame with ``axes`` (0 for meshes), m."""
+    if geometry.kind == "cylinder" and geometry.height is not None:
+        return float(geometry.height)
+    if geometry.kind == "box" and geometry.size is not None:
+        return float(np.abs(axes[2]) @ np.asarray(geometry.size, dtype=float))
+    return 0.0
+
+
+def tool_reach(kb: KnowledgeBase) -> float:
+    """How far the held artifact reaches below the TCP (0 when nothing is held), m."""
+    gripper = kb.equipped_tool()
+    held = kb.held_artifact(gripper)
+    if held is None:
+        return 0.0
+    tcp = kb.world_pose(gripper) @ kb.tcp_transform(gripper)
+    bottom = float(kb.world_pose(held).position[2]) - half_height(kb, kb.design_of(held))
+    return max(0.0, float(tcp.position[2]) - bottom)
+
+
+def tool_facing(direction: ArrayLike) -> NDArray:
+    """TCP orientation pointing down with the tool x axis along the horizontal ``direction``.
+
+    The closed fingers' front face looks along the tool x axis: this is how the hand
+    meets a side face (push, contour).
+    """
+    d = np.asarray(direction, dtype=float)
+    angle = float(np.arctan2(d[1], d[0]))
+    yaw = np.array([0.0, 0.0, np.sin(angle / 2), np.cos(angle / 2)])
+    return quaternion_multiply(yaw, TOOL_DOWN)
+
+
+def _ramp() -> NDArray:
+    return np.linspace(0.0, 1.0, max(2, round(FORCE_RAMP_TIME * PROFILE_RATE) + 1))
+
+
+def force_profile(force: ArrayLike, hold_time: float) -> NDArray:
+    """(N, 6) wrenches: ramp to the force vector (3,) in FORCE_RAMP_TIME, hold, ramp to 0."""
+    ramp = _ramp()
+    hold = np.ones(max(1, round(hold_time * PROFILE_RATE)))
+    scale = np.concatenate([ramp, hold, ramp[::-1]])
+    wrenches = np.zeros((len(scale), 6))
+    wrenches[:, :3] = np.outer(scale, np.asarray(force, dtype=float))
+    return wrenches
+
+
+@dataclass(frozen=True)
+class ForcePath:
+    """Set points and wrenches of a contact motion, and which samples move.
+
+    Attributes:
+        poses: TCP set points (N), world.
+        wrenches: (N, 6) desired wrenches.
+        moving: the slice of the samples between the two ramps (the full force).
+    """
+
+    poses: tuple[Pose, ...]
+    wrenches: NDArray
+    moving: slice
+
+
+def force_path(
+    start: ArrayLike, end: ArrayLike, force: ArrayLike, speed: float, orientation: ArrayLike
+) -> ForcePath:
+    """Ramp the force vector (3,) up at ``start``, move to ``end`` at ``speed``, ramp down.
+
+    Used for sliding on a surface (press_and_slide) and following a face (contour).
+    """
+    a, b = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+    ramp = _ramp()
+    n = max(2, round(float(np.linalg.norm(b - a)) / speed * PROFILE_RATE) + 1)
+    scale = np.concatenate([ramp, np.ones(n), ramp[::-1]])
+    along = np.concatenate([np.zeros(len(ramp)), np.linspace(0.0, 1.0, n), np.ones(len(ramp))])
+    q = np.asarray(orientation, dtype=float)
+    poses = tuple(Pose(a + s * (b - a), q) for s in along)
+    wrenches = np.zeros((len(scale), 6))
+    wrenches[:, :3] = np.outer(scale, np.asarray(force, dtype=float))
+    return ForcePath(poses, wrenches, slice(len(ramp), len(ramp) + n))
+
+
+def approach_and_touch_down(
+    point: NDArray, name: str, force: float, clearance: float
+) -> list[PrimitiveCall]:
+    """Planned motion to ``clearance`` above ``point``, then a slow move down until contact.
+
+    The contact threshold is half the force to be applied, at most the thesis' 5 N
+    (4.2.2). Labels: ``approach``, ``contact`` (its ``contact_pose`` output is where the
+    tool met the surface).
+    """
+    up = np.array([0.0, 0.0, clearance])
+    return [
+        PrimitiveCall(
+            "planned_motion",
+            {"target": Pose(point + up, TOOL_DOWN), "target_name": f"above {name}"},
+            "approach",
+        ),
+        PrimitiveCall(
+            "cartesian_move",
+            {
+                "target": Pose(point - np.array([0.0, 0.0, SEARCH_OVERSHOOT]), TOOL_DOWN),
+                "target_name": name,
+                "speed": SEARCH_SPEED,
+                "stop_on_contact": True,
+                "force_threshold": min(FORCE_THRESHOLD, 0.5 * force),
+            },
+            "contact",
+        ),
+    ]
+
+
+def shifted(pose: Pose, offset: ArrayLike) -> Pose:
+    """``pose`` translated by ``offset`` (world axes), orientation unchanged."""
+    return Pose(pose.position + np.asarray(offset, dtype=float), pose.quaternion)
