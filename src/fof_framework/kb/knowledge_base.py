@@ -1196,15 +1196,29 @@ class KnowledgeBase:
                 name = str(value)
         if name is None:
             raise UnknownEntityError(f"{self.qname(step_iri)} is not an instance of a known skill")
-        # Defaults as the KB declares them (the exported skill library), the same values
-        # SPARQL and the editor see.
-        params: dict[str, Any] = {
-            str(row["name"]): _python(row["default"])
-            for row in self.named_query("parameter_defaults", skillName=name)
-        }
+        params = self.parameter_defaults(name)
         for key, value in explicit.items():
             params[key] = URIRef(value) if isinstance(value, Ref) else value
         return params
+
+    def parameter_defaults(self, skill: str) -> dict[str, Any]:
+        """Default values of a skill type's optional parameters, as the KB declares them.
+
+        They come from the exported skill library, so they are the values SPARQL and the
+        editor see.
+        """
+        return {
+            str(row["name"]): _python(row["default"])
+            for row in self.named_query("parameter_defaults", skillName=skill)
+        }
+
+    def instances_of(self, cls: str | URIRef) -> list[URIRef]:
+        """Individuals of a class or of one of its subclasses, sorted by IRI."""
+        rows = self.query(
+            "SELECT DISTINCT ?x WHERE { ?x a/rdfs:subClassOf* ?class . FILTER(isIRI(?x)) }",
+            **{"class": self.iri(cls)},
+        )
+        return sorted((r["x"] for r in rows if isinstance(r["x"], URIRef)), key=str)
 
     def set_skill_outputs(self, step: str | URIRef, outputs: Mapping[str, Any]) -> None:
         """Record the outputs an executed skill instance produced (replacing earlier ones)."""

@@ -288,6 +288,20 @@ class CollisionScene:
         """World pose of a world object."""
         return self._objects[self._name(name)].pose
 
+    def objects_near(self, point: ArrayLike, radius: float) -> list[str]:
+        """World objects (and handles) closer than ``radius`` (m) to a world point, by name."""
+        sphere = coal.Sphere(1e-4)
+        at = coal.Transform3s(np.eye(3), np.asarray(point, dtype=float))
+        request = coal.DistanceRequest()
+        near = []
+        for name, obj in sorted(self._objects.items()):
+            result = coal.DistanceResult()
+            pose = obj.pose
+            placement = coal.Transform3s(pose.rotation_matrix, np.asarray(pose.position))
+            if coal.distance(sphere, at, obj.geometry, placement, request, result) < radius:
+                near.append(name)
+        return near
+
     def _name(self, entity: Any) -> str:
         text = str(entity)
         if text in self._objects or text in self._link_names:
