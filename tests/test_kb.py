@@ -22,7 +22,7 @@ from fof_framework.kb import (
     available_backends,
     create_backend,
 )
-from fof_framework.kb import knowledge_base as kb_module
+from fof_framework.kb import core as kb_module
 from fof_framework.resources import example_workcell
 
 

@@ -18,6 +18,7 @@ from rdflib import RDF, RDFS, Graph, URIRef
 from rdflib.compare import to_isomorphic
 
 from fof_framework import resources
+from fof_framework.kb import KnowledgeBase
 from fof_framework.kb.namespaces import SH
 from fof_framework.kb.validation import (
     ValidationReport,
@@ -47,7 +48,8 @@ def _expand(name: str) -> str:
 
 @cache
 def _tbox() -> Graph:
-    return Graph().parse(resources.ontology_file(), format="turtle")
+    """The TBox with the skill library generated from the shipped skill declarations."""
+    return KnowledgeBase().abox(include_builtin=True)
 
 
 def _load(fixture: str) -> Graph:

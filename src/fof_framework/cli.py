@@ -174,28 +174,6 @@ def validate(
 # ---------------------------------------------------------------------------- query
 
 
-def _cell(kb: KnowledgeBase, value: Any) -> str:
-    if value is None:
-        return ""
-    return (
-        kb.qname(value) if hasattr(value, "n3") and type(value).__name__ == "URIRef" else str(value)
-    )
-
-
-def _json_term(value: Any) -> dict[str, str]:
-    kind = type(value).__name__
-    if kind == "URIRef":
-        return {"type": "uri", "value": str(value)}
-    if kind == "BNode":
-        return {"type": "bnode", "value": str(value)}
-    term: dict[str, str] = {"type": "literal", "value": str(value)}
-    if getattr(value, "language", None):
-        term["xml:lang"] = value.language
-    elif getattr(value, "datatype", None):
-        term["datatype"] = str(value.datatype)
-    return term
-
-
 @app.command()
 def query(
     sparql: Annotated[
@@ -229,37 +207,22 @@ def query(
         result = kb.query(sparql)
     except KBQueryError as exc:
         raise _fail(str(exc), EXIT_MALFORMED) from None
-    if result.boolean is not None:
-        if fmt == "json":
-            out.print_json(json.dumps({"head": {}, "boolean": result.boolean}))
-        else:
-            out.print("true" if result.boolean else "false")
-        return
     if fmt == "json":
-        bindings = [
-            {
-                var: _json_term(val)
-                for var, val in zip(result.variables, row, strict=True)
-                if val is not None
-            }
-            for row in result.rows
-        ]
-        out.print_json(
-            json.dumps(
-                {"head": {"vars": list(result.variables)}, "results": {"bindings": bindings}}
-            )
-        )
-    elif fmt == "csv":
+        out.print_json(json.dumps(result.to_json()))
+        return
+    if result.boolean is not None:
+        out.print("true" if result.boolean else "false")
+        return
+    if fmt == "csv":
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
         writer.writerow(result.variables)
-        for row in result.rows:
-            writer.writerow(["" if v is None else str(v) for v in row])
+        writer.writerows(result.text_rows())
         sys.stdout.write(buffer.getvalue())
     else:
         table = Table(*result.variables, show_lines=False)
-        for row in result.rows:
-            table.add_row(*(escape(_cell(kb, v)) for v in row))
+        for row in result.text_rows(kb.qname):
+            table.add_row(*(escape(cell) for cell in row))
         out.print(table)
         out.print(f"{len(result)} row(s)")
 

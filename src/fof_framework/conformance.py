@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import inspect
 import itertools
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -51,7 +51,7 @@ MIN_CONTACT_FORCE = 1.0
 """Force the kinematic robot reads at the first touch of a surface, N."""
 
 GRASP_RADIUS = 0.03
-"""A closing gripper holds an object when a world object is this close to the TCP, m."""
+"""A closing gripper holds an object when a graspable one is this close to the TCP, m."""
 
 HELD_OPENING = 0.3
 """Normalised opening at which the kinematic fingers stop on a held object."""
@@ -70,7 +70,7 @@ MAX_CANDIDATES_PER_PARAMETER = 6
 MAX_EXPANSIONS = 300
 """At most this many parameter combinations are tried per skill and world state."""
 
-MAX_RUNS = 3
+MAX_RUNS = 6
 """At most this many fitting expansions are ticked per skill, looking for one whose
 primitives all succeed on the kinematic robot (so that the effects are checked too)."""
 
@@ -88,19 +88,27 @@ class KinematicRobot(RobotInterface):
     :data:`CONTACT_STIFFNESS` × depth (at least :data:`MIN_CONTACT_FORCE`) along the last
     TCP motion; with a wrench overlay in contact the environment pushes back with exactly
     the desired wrench (ideal force control). A closing gripper stops on an object when a
-    world object is within :data:`GRASP_RADIUS` of the TCP.
+    graspable scene object is within :data:`GRASP_RADIUS` of the TCP.
 
     Args:
         motion: the workcell's motion services; their scene is read anew every tick, so
             the executor's refresh after a skill is seen.
+        graspable: names of the scene objects the fingers can close on (see
+            :func:`graspable_objects`); the table under the hand is not one of them.
         dt: control period, s.
         q: initial joint positions (default: the planner's home configuration).
     """
 
     def __init__(
-        self, motion: MotionServices, *, dt: float = 0.02, q: ArrayLike | None = None
+        self,
+        motion: MotionServices,
+        *,
+        graspable: Sequence[str] = (),
+        dt: float = 0.02,
+        q: ArrayLike | None = None,
     ) -> None:
         self.motion = motion
+        self.graspable = frozenset(graspable)
         self.dt = float(dt)
         self._q = np.array(Q_HOME if q is None else q, dtype=float)
         self._dq = np.zeros_like(self._q)
@@ -160,7 +168,7 @@ class KinematicRobot(RobotInterface):
             self._width, self._grasp = width, NO_OBJECT
             return
         tcp = self.motion.model.tcp(self._q).position
-        if self.motion.scene.objects_near(tcp, GRASP_RADIUS):
+        if self.graspable & set(self.motion.scene.objects_near(tcp, GRASP_RADIUS)):
             self._width, self._grasp = max(width, HELD_OPENING), HOLDING
         else:
             self._width, self._grasp = width, NO_OBJECT
@@ -178,6 +186,19 @@ class KinematicRobot(RobotInterface):
         wrench = np.zeros(6)
         wrench[:3] = max(MIN_CONTACT_FORCE, CONTACT_STIFFNESS * depth) * direction
         return wrench
+
+
+def graspable_objects(kb: KnowledgeBase) -> list[str]:
+    """Scene names of what a gripper can close on: artifacts whose design has a grasp set,
+    and mechanism handles (``"<mechanism>/handle"``)."""
+    names = []
+    for artifact in kb.artifacts():
+        design = kb.design_of(artifact)
+        if design is not None and kb.grasp_set(design):
+            names.append(kb.qname(artifact))
+        if kb.is_instance(artifact, "fof:RevoluteMechanism"):
+            names.append(f"{kb.qname(artifact)}/handle")
+    return names
 
 
 # --------------------------------------------------------------------- static checks
@@ -517,6 +538,8 @@ def check_skill(
             runs.append(run)
             if run.problems or run.effects_checked or len(runs) >= MAX_RUNS:
                 break
+            if len(runs) > 1 and run.notes[-1] == runs[-2].notes[-1]:
+                break  # the same primitive failed for the same reason: more tries won't help
         if report.problems or (runs and (runs[-1].problems or runs[-1].effects_checked)):
             break
         if len(runs) >= MAX_RUNS:
@@ -550,7 +573,7 @@ def _run(
 ) -> None:
     motion = motion or MotionServices.for_kb(kb)
     motion.refresh(kb)  # the scene of the world state the plan was made in
-    robot = KinematicRobot(motion)
+    robot = KinematicRobot(motion, graspable=graspable_objects(kb))
     outputs: dict[str, dict[str, Any]] = {}
     for call in plan.calls:
         primitive = _tick(call, primitives, robot, kb, motion, report)

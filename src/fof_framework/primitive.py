@@ -80,6 +80,13 @@ Target = Pose | FramePose
 """A target pose of a primitive: in the world, or relative to a KB frame."""
 
 
+def resolve_target(kb: KnowledgeBase, target: Target) -> Pose:
+    """World pose of a target: a :class:`FramePose` through the KB's frames as they are now."""
+    if isinstance(target, FramePose):
+        return kb.world_pose(target.frame) @ target.pose
+    return target
+
+
 @dataclass(frozen=True)
 class PrimitiveCall:
     """A configured primitive as data: its name and θ_p (thesis 8.1.3, θ_p = f_p(θ)).
@@ -138,10 +145,8 @@ class Primitive:
         return Status.FAILURE
 
     def resolve(self, target: Target) -> Pose:
-        """World pose of a target: a :class:`FramePose` through the KB's frames, now."""
-        if isinstance(target, FramePose):
-            return self.kb.world_pose(target.frame) @ target.pose
-        return target
+        """World pose of a target (:func:`resolve_target` in the primitive's KB)."""
+        return resolve_target(self.kb, target)
 
     def resolve_all(self, targets: Sequence[Target]) -> list[Pose]:
         """:meth:`resolve` of every target, in order."""

@@ -30,8 +30,8 @@ from typing import Any
 
 import yaml
 
-from .kb.namespaces import PREFIXES
 from .skill import LITERAL_TYPES, ParameterSpec, SkillRegistry, check_literal
+from .vocabulary import PREFIXES
 
 TASK_KEYS = {"task", "label", "comment", "workcell", "prefixes", "steps"}
 STEP_KEYS = {"skill", "label", "params"}
@@ -202,7 +202,7 @@ def used_prefixes(steps: tuple[StepSpec, ...], prefixes: Mapping[str, str]) -> d
 
 def default_prefixes() -> dict[str, str]:
     """Prefixes every task file may use without declaring them."""
-    return {p: str(ns) for p, ns in PREFIXES.items()}
+    return dict(PREFIXES)
 
 
 def _output_ref(

@@ -10,6 +10,7 @@ Examples:
 """
 
 from .backend import Backend, MemoryBackend, available_backends, create_backend, register_backend
+from .core import QueryResult, atomic_write_text, guess_format
 from .errors import (
     CyclicFrameError,
     DanglingParentError,
@@ -23,20 +24,11 @@ from .errors import (
     UnknownPrefixError,
     WorldStateError,
 )
-from .knowledge_base import (
-    DesignInfo,
-    FrameNode,
-    Geometry,
-    Grasp,
-    KnowledgeBase,
-    MechanismInfo,
-    QueryResult,
-    StoredArtifact,
-    TaskStep,
-    atomic_write_text,
-    guess_format,
-)
+from .frames import FrameNode
+from .knowledge_base import KnowledgeBase
+from .library import TaskStep
 from .namespaces import CORA, DEMO, FOF, IRI, PREFIXES, VW
+from .world import DesignInfo, Geometry, Grasp, MechanismInfo, StoredArtifact
 
 __all__ = [
     "CORA",

@@ -8,15 +8,17 @@ skill class; tasks (:mod:`fof_framework.tasks`) become ``fof:Task`` individuals 
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from rdflib import Literal, URIRef
+from rdflib import Graph, Literal, URIRef
 from rdflib.term import Node
 
 from ..skill import LITERAL_TYPES, SkillDeclaration, check_literal
 from ..tasks import OutputRef, Ref, StepSpec, TaskSpec
 from .backend import Pattern, Triple
-from .errors import SkillError, UnknownPrefixError
+from .core import KBCore, _python
+from .errors import SkillError, UnknownEntityError, UnknownPrefixError
 from .namespaces import FOF, OWL, RDF, RDFS, TASK, XSD
 
 if TYPE_CHECKING:
@@ -389,3 +391,222 @@ def execution_triples(
         if step.get("failed_primitive"):
             triples.append((node, FOF.failedPrimitive, Literal(step["failed_primitive"])))
     return run, triples
+
+
+@dataclass(frozen=True)
+class TaskStep:
+    """A skill instance of a task: its IRI, position, skill name and label."""
+
+    iri: URIRef
+    index: int
+    skill: str
+    label: str | None
+
+
+class SkillLibrary(KBCore):
+    """The skill library, tasks of skill instances, their outputs and execution traces
+    (part of :class:`~fof_framework.kb.KnowledgeBase`)."""
+
+    _skill_registry: Any = None
+
+    def export_skill_library(self, registry: Any) -> None:
+        """Write skill declarations into the KB (class, label, parameters, outputs)."""
+        from .library import described_class_patterns, skill_library_triples
+
+        self._skill_registry = registry
+        graph = Graph()
+        for triple in skill_library_triples(self, registry):
+            graph.add(triple)
+        replaced = described_class_patterns(self, registry)
+        self.backend.apply(remove=replaced, add=iter(graph))
+        for pattern in replaced:
+            self._builtin.remove(pattern)
+        for triple in graph:
+            self._builtin.add(triple)
+        self._invalidate()
+
+    @property
+    def skill_registry(self) -> Any:
+        """The skill library exported into this KB."""
+        if self._skill_registry is None:
+            from ..skill import SkillRegistry
+
+            self._skill_registry = SkillRegistry()
+        return self._skill_registry
+
+    def add_task(self, spec: Any, *, check_world: bool = True) -> URIRef:
+        """Add a task (a :class:`~fof_framework.tasks.TaskSpec`) with all its skill instances.
+
+        Every step is checked against its skill declaration and, with ``check_world``,
+        against the current world (IRI values must name existing individuals of the
+        parameter's class). Nothing is written if any step is invalid.
+        """
+        from .library import task_triples
+
+        iri, triples = task_triples(self, spec, check_world=check_world)
+        self.backend.apply(add=triples)
+        self._invalidate()
+        return iri
+
+    def add_skill_instance(
+        self,
+        task: str | URIRef,
+        skill: str,
+        params: Mapping[str, Any],
+        *,
+        label: str | None = None,
+    ) -> URIRef:
+        """Append a skill instance to an existing task.
+
+        Raises:
+            SkillError: unknown skill, unknown/missing parameters, wrong types, or IRI
+                values that do not name an individual of the declared class.
+        """
+        from .library import skill_instance_triples
+
+        task_iri = self._require(task, FOF.Task)
+        earlier = [s.skill for s in self.read_task(task_iri).steps]
+        step, triples = skill_instance_triples(
+            self, task_iri, len(earlier), skill, params, label, earlier=earlier
+        )
+        self.backend.apply(add=triples)
+        self._invalidate()
+        return step
+
+    def read_task(self, task: str | URIRef) -> Any:
+        """The task as a :class:`~fof_framework.tasks.TaskSpec` (inverse of :meth:`add_task`)."""
+        from .library import read_task
+
+        return read_task(self, self._require(task, FOF.Task))
+
+    def task_steps(self, task: str | URIRef) -> list[TaskStep]:
+        """The skill instances of a task in step order."""
+        rows = self.named_query("task_steps", task=self._require(task, FOF.Task))
+        return [
+            TaskStep(
+                row["step"],  # type: ignore[arg-type]
+                int(_python(row["index"])),
+                str(row["name"]),
+                None if row["label"] is None else str(row["label"]),
+            )
+            for row in rows
+        ]
+
+    def record_execution(self, task: str | URIRef, report: Mapping[str, Any]) -> URIRef:
+        """Store an execution trace of a task (see :mod:`fof_framework.execution`)."""
+        from .library import execution_triples
+
+        run, triples = execution_triples(self, self._require(task, FOF.Task), report)
+        self.backend.apply(add=triples)
+        self._invalidate()
+        return run
+
+    def skill_parameters(self, step: str | URIRef) -> dict[str, Any]:
+        """Parameter values of a skill instance with the declaration's defaults filled in.
+
+        IRI values are ``URIRef``, literals Python values, and values wired from an earlier
+        step's output :class:`~fof_framework.tasks.OutputRef` (the executor resolves them).
+        """
+        from .library import parameter_value
+
+        step_iri = self._require(step, FOF.Skill)
+        explicit = {
+            str(r["name"]): parameter_value(r)
+            for r in self.named_query("step_parameters", step=step_iri)
+        }
+        name = None
+        for cls in self.types(step_iri):
+            value = self.backend.value(cls, FOF.skillName)
+            if value is not None:
+                name = str(value)
+        if name is None:
+            raise UnknownEntityError(f"{self.qname(step_iri)} is not an instance of a known skill")
+        params = self.parameter_defaults(name)
+        for key, value in explicit.items():
+            params[key] = URIRef(value) if isinstance(value, Ref) else value
+        return params
+
+    def parameter_defaults(self, skill: str) -> dict[str, Any]:
+        """Default values of a skill type's optional parameters, as the KB declares them.
+
+        They come from the exported skill library, so they are the values SPARQL and the
+        editor see.
+        """
+        return {
+            str(row["name"]): _python(row["default"])
+            for row in self.named_query("parameter_defaults", skillName=skill)
+        }
+
+    def set_skill_outputs(self, step: str | URIRef, outputs: Mapping[str, Any]) -> None:
+        """Record the outputs an executed skill instance produced (replacing earlier ones)."""
+        step_iri = self._require(step, FOF.Skill)
+        remove: list[Pattern] = [(step_iri, FOF.hasOutput, None)]
+        for _, _, old in self.backend.triples((step_iri, FOF.hasOutput, None)):
+            remove.append((old, None, None))
+        add: list[Triple] = []
+        for name, value in sorted(outputs.items()):
+            node = URIRef(f"{step_iri}_output_{name}")
+            add += [
+                (step_iri, FOF.hasOutput, node),
+                (node, RDF.type, FOF.Output),
+                (node, FOF.parameterName, Literal(name)),
+                (node, FOF.value, value if isinstance(value, URIRef) else Literal(value)),
+            ]
+        self.backend.apply(remove=remove, add=add)
+        self._invalidate()
+
+    def skill_outputs(self, step: str | URIRef) -> dict[str, Any]:
+        """Outputs recorded for a skill instance (IRIs as ``URIRef``, literals as Python values)."""
+        outputs: dict[str, Any] = {}
+        for _, _, node in self.backend.triples((self.iri(step), FOF.hasOutput, None)):
+            name = self.backend.value(node, FOF.parameterName)
+            value = self.backend.value(node, FOF.value)
+            if name is not None and value is not None:
+                outputs[str(name)] = value.toPython() if isinstance(value, Literal) else value
+        return outputs
+
+    def tasks(self) -> list[URIRef]:
+        """IRIs of all tasks in the KB."""
+        return sorted(
+            (
+                s
+                for s, _, _ in self.backend.triples((None, RDF.type, FOF.Task))
+                if isinstance(s, URIRef)
+            ),
+            key=str,
+        )
+
+    def unimplemented_skill_types(self) -> list[str]:
+        """Names of skill types the KB declares (``fof:skillName``) that no skill implements.
+
+        E.g. a thesis skill type the ontology names before the library has it; a task
+        step of such a type cannot be added.
+        """
+        implemented = set(self.skill_registry.names())
+        declared = {str(name) for _, _, name in self.backend.triples((None, FOF.skillName, None))}
+        return sorted(declared - implemented)
+
+    def skill_library(self) -> list[dict[str, Any]]:
+        """Skill types in the KB with their parameters (the named query ``skill_library``)."""
+        skills: dict[URIRef, dict[str, Any]] = {}
+        for row in self.named_query("skill_library"):
+            entry = skills.setdefault(
+                row["skill"],  # type: ignore[arg-type]
+                {
+                    "iri": row["skill"],
+                    "name": str(row["name"]),
+                    "label": None if row["label"] is None else str(row["label"]),
+                    "comment": None if row["comment"] is None else str(row["comment"]),
+                    "kind": row["kind"],
+                    "parameters": {},
+                },
+            )
+            if row["param"] is not None:
+                entry["parameters"][str(row["paramName"])] = {
+                    "label": None if row["paramLabel"] is None else str(row["paramLabel"]),
+                    "type": row["datatype"] if row["range"] is None else row["range"],
+                    "default": _python(row["default"]),
+                    "required": bool(_python(row["required"])),
+                    "unit": None if row["unit"] is None else str(row["unit"]),
+                }
+        return sorted(skills.values(), key=lambda s: s["name"])

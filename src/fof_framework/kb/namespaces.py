@@ -1,8 +1,10 @@
-"""Every IRI namespace fof_framework uses, in one place."""
+"""The IRI namespaces of :mod:`fof_framework.vocabulary` as rdflib terms."""
 
 from __future__ import annotations
 
 from rdflib import OWL, RDF, RDFS, SH, XSD, Namespace, URIRef
+
+from .. import vocabulary
 
 IRI = URIRef
 """The type of an entity's IRI as the KB hands it out (a ``str`` subclass).
@@ -12,33 +14,22 @@ passes them back; it does not build RDF terms. Use it in annotations and for tel
 IRI value from a string literal (``isinstance(value, IRI)``).
 """
 
-FOF = Namespace("https://w3id.org/fof_framework/ontology#")
+FOF = Namespace(vocabulary.FOF)
 """The fof_framework TBox (``ontology/fof.ttl``)."""
 
-CORA = Namespace("http://purl.org/ieee1872-owl/cora-bare#")
+CORA = Namespace(vocabulary.CORA)
 """IEEE 1872-2015 CORA, OWL rendering ``cora-bare.owl`` of the IEEE1872-owl project."""
 
-VW = Namespace("https://w3id.org/fof_framework/workcells/variable_workstation#")
+VW = Namespace(vocabulary.VW)
 """Individuals of the shipped example workcell."""
 
-TASK = Namespace("https://w3id.org/fof_framework/tasks/")
+TASK = Namespace(vocabulary.TASK)
 """Base for task individuals: ``TASK[f"{task_name}#{local}"]``."""
 
-DEMO = Namespace("https://w3id.org/fof_framework/demonstrations/")
+DEMO = Namespace(vocabulary.DEMO)
 """Base for recorded demonstrations: ``DEMO[f"{file_stem}/{index}"]``."""
 
-PREFIXES: dict[str, Namespace] = {
-    "fof": FOF,
-    "demo": DEMO,
-    "cora": CORA,
-    "vw": VW,
-    "task": TASK,
-    "rdf": Namespace(str(RDF)),
-    "rdfs": Namespace(str(RDFS)),
-    "owl": Namespace(str(OWL)),
-    "xsd": Namespace(str(XSD)),
-    "sh": Namespace(str(SH)),
-}
+PREFIXES: dict[str, Namespace] = {p: Namespace(ns) for p, ns in vocabulary.PREFIXES.items()}
 """Prefixes accepted for prefixed names on the CLI and bound in every KB graph."""
 
 __all__ = [

@@ -20,12 +20,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from rdflib import Literal, URIRef
 from rdflib.term import Node
 
+from ..constants import SAMPLE_RATE
 from .backend import Pattern, Triple
+from .core import KBCore
 from .errors import KBError, UnknownEntityError, WorldStateError
 from .namespaces import FOF, OWL, RDF, RDFS
 
@@ -295,3 +297,113 @@ def recognition_results(kb: KnowledgeBase, demonstration: URIRef) -> list[Segmen
             )
         )
     return sorted(results, key=lambda r: (r.start, r.end, str(r.iri)))
+
+
+class RecognitionResults(KBCore):
+    """Demonstrations and their recognized segments in the KB (thesis 4.2.5; part of
+    :class:`~fof_framework.kb.KnowledgeBase`)."""
+
+    def add_demonstration(
+        self,
+        iri: str | URIRef,
+        *,
+        data_file: str,
+        index: int,
+        num_samples: int,
+        sample_rate: float = SAMPLE_RATE,
+        label: str | None = None,
+    ) -> URIRef:
+        """Record a demonstration whose skills are recognized (thesis 4.2.5).
+
+        Args:
+            iri: IRI of the new ``fof:Demonstration`` (full or prefixed).
+            data_file: file holding the N x 15 samples (thesis Eq. 3.3).
+            index: index (>= 0) of the demonstration within ``data_file``.
+            num_samples: number of samples N (>= 1).
+            sample_rate: samples per second (50 Hz in the thesis).
+            label: ``rdfs:label``; by default derived from file and index.
+
+        Raises:
+            WorldStateError: ``iri`` is already in the KB.
+            ValueError: an out-of-range argument.
+        """
+        from .recognition import demonstration_triples
+
+        demo = self.iri(iri)
+        triples = demonstration_triples(
+            self,
+            demo,
+            data_file=data_file,
+            index=index,
+            num_samples=num_samples,
+            sample_rate=sample_rate,
+            label=label,
+        )
+        self.backend.apply(add=triples)
+        self._invalidate()
+        return demo
+
+    def add_segment(
+        self,
+        demonstration: str | URIRef,
+        start: int,
+        end: int,
+        scores: Sequence[tuple[str, float]],
+        *,
+        accepted: str | None = None,
+    ) -> URIRef:
+        """Record a contact segment with the classifier's ranked scores (thesis 4.2.5).
+
+        Args:
+            demonstration: a ``fof:Demonstration`` of the KB.
+            start: first sample (inclusive, >= 0).
+            end: last sample (exclusive, ``start < end <= numSamples``).
+            scores: ``(skill name, decision score)`` of the skill types, best first;
+                the position gives ``fof:rank`` (1-based) and the first skill becomes
+                ``fof:recognizedSkill``. Skill names are the library's (``"touch"``...);
+                skill class IRIs (``"fof:TouchSkill"``) are accepted too.
+            accepted: skill the user already accepted or corrected to, if any.
+
+        Returns:
+            The segment IRI, ``<demonstration>_segment_<k>`` for the k-th segment added.
+
+        Raises:
+            UnknownEntityError: not a demonstration, or an unknown skill name (the
+                message lists the known skills).
+            ValueError: bad ``start``/``end`` (also: overlapping an existing segment),
+                empty, non-finite, unordered or duplicate scores.
+        """
+        from .recognition import segment_triples
+
+        demo = self._require(demonstration, FOF.Demonstration)
+        segment, triples = segment_triples(self, demo, start, end, scores, accepted)
+        self.backend.apply(add=triples)
+        self._invalidate()
+        return segment
+
+    def set_accepted_skill(self, segment: str | URIRef, skill: str | None) -> None:
+        """Record the user's accept/correct of a segment's skill (thesis 4.2.5).
+
+        Replaces any earlier ``fof:acceptedSkill``; ``None`` clears it.
+
+        Raises:
+            UnknownEntityError: not a segment, or an unknown skill name.
+        """
+        from .recognition import accepted_skill_change
+
+        segment_iri = self._require(segment, FOF.Segment)
+        remove, add = accepted_skill_change(self, segment_iri, skill)
+        self.backend.apply(remove=remove, add=add)
+        self._invalidate()
+
+    def recognition_results(self, demonstration: str | URIRef) -> list[Any]:
+        """Recognition results of a demonstration, one per segment in start order.
+
+        Returns:
+            :class:`~fof_framework.kb.recognition.SegmentResult` s (iri, start, end,
+            recognized, accepted, scores as ``(skill, score, rank)`` best first); skills
+            are skill names (thesis 4.2.5).
+        """
+        from .recognition import recognition_results
+
+        return recognition_results(self, self._require(demonstration, FOF.Demonstration))

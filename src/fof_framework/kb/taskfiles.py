@@ -21,8 +21,9 @@ from ..tasks import (
     task_to_yaml,
     used_prefixes,
 )
+from .core import atomic_write_text, guess_format
 from .errors import KBError, KBParseError, SkillError
-from .knowledge_base import KnowledgeBase, atomic_write_text, guess_format
+from .knowledge_base import KnowledgeBase
 from .library import task_triples
 from .serializer import serializer_format
 

@@ -28,11 +28,9 @@ import numpy as np
 import pybullet as pb
 import pybullet_data
 from numpy.typing import NDArray
-from rdflib import URIRef
 
 from ..geometry import Pose
-from ..kb.knowledge_base import KnowledgeBase
-from ..kb.namespaces import FOF
+from ..kb import IRI, KnowledgeBase
 
 GRAVITY = -9.81
 """Gravity along the world z axis, m/s²."""
@@ -180,16 +178,16 @@ class SimWorld:
         pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=c)
         pb.setGravity(0.0, 0.0, GRAVITY, physicsClientId=c)
         pb.setTimeStep(self.time_step, physicsClientId=c)
-        self._body_of: dict[URIRef, int] = {}
-        self._artifact_of: dict[int, URIRef] = {}
+        self._body_of: dict[IRI, int] = {}
+        self._artifact_of: dict[int, IRI] = {}
         self._mass: dict[int, float] = {}
         self._inertial_cache: dict[int, Any] = {}
         self.robot_id: int | None = None
-        self.robot_iri: URIRef | None = None
+        self.robot_iri: IRI | None = None
         self.link_index: dict[str, int] = {}
         """Link name → link index of the robot."""
         for artifact in kb.artifacts():
-            if kb.is_instance(artifact, FOF.Robot):
+            if kb.is_instance(artifact, "fof:Robot"):
                 if self.robot_id is None:
                     self._load_robot(artifact)
                 continue
@@ -242,13 +240,13 @@ class SimWorld:
             raise ValueError(f"unsupported geometry kind {geom.kind!r}")
         return col, vis
 
-    def _create_body(self, artifact: URIRef) -> int:
+    def _create_body(self, artifact: IRI) -> int:
         c = self.client
         design_iri = self.kb.design_of(artifact)
         assert design_iri is not None
         design = self.kb.design(design_iri)
         geom = design.geometry
-        if self.kb.is_instance(artifact, FOF.RevoluteMechanism):
+        if self.kb.is_instance(artifact, "fof:RevoluteMechanism"):
             return self._create_mechanism(artifact, design)
         col, vis = self._shapes(design)
         if col < 0:
@@ -273,7 +271,7 @@ class SimWorld:
         self._mass[body] = design.mass
         return body
 
-    def _create_mechanism(self, artifact: URIRef, design: Any) -> int:
+    def _create_mechanism(self, artifact: IRI, design: Any) -> int:
         """A fof:RevoluteMechanism as one multibody: static base + revolute handle link.
 
         The base is the artifact's design (mass 0); link 0 is the handle design's geometry
@@ -335,7 +333,7 @@ class SimWorld:
         self._mass[body] = 0.0
         return body
 
-    def joint_angle(self, iri: str | URIRef) -> float:
+    def joint_angle(self, iri: str | IRI) -> float:
         """Current angle of a revolute mechanism's handle in the simulation, rad."""
         body = self.body_of(iri)
         if pb.getNumJoints(body, physicsClientId=self.client) < 1:
@@ -365,14 +363,14 @@ class SimWorld:
         searched = ", ".join(str(c) for c in candidates)
         raise FileNotFoundError(f"mesh file {mesh_file!r} not found (looked at {searched})")
 
-    def _register(self, artifact: URIRef, body: int) -> None:
+    def _register(self, artifact: IRI, body: int) -> None:
         self._body_of[artifact] = body
         self._artifact_of[body] = artifact
 
-    def _robot_urdf(self, robot: URIRef) -> str:
+    def _robot_urdf(self, robot: IRI) -> str:
         return self.kb.robot_urdf(robot) or DEFAULT_URDF
 
-    def _load_robot(self, robot: URIRef) -> None:
+    def _load_robot(self, robot: IRI) -> None:
         c = self.client
         pose = self.kb.world_pose(robot)
         urdf = self._robot_urdf(robot)
@@ -419,7 +417,7 @@ class SimWorld:
 
     # ------------------------------------------------------------------ queries
 
-    def body_of(self, iri: str | URIRef) -> int:
+    def body_of(self, iri: str | IRI) -> int:
         """pybullet body id of an artifact (or the robot).
 
         Raises:
@@ -431,12 +429,12 @@ class SimWorld:
         except KeyError:
             raise KeyError(f"{self.kb.qname(key)} has no body in the simulation") from None
 
-    def artifact_of(self, body: int) -> URIRef | None:
+    def artifact_of(self, body: int) -> IRI | None:
         """Artifact IRI of a body id (``None`` for bodies not from the KB)."""
         return self._artifact_of.get(body)
 
     @property
-    def bodies(self) -> dict[URIRef, int]:
+    def bodies(self) -> dict[IRI, int]:
         """Artifact IRI → body id of every body built from the KB (including the robot)."""
         return dict(self._body_of)
 
@@ -457,7 +455,7 @@ class SimWorld:
             self._inertial_cache[body] = None if identity else (pos, orn)
         return self._inertial_cache[body]
 
-    def pose_of(self, iri: str | URIRef | int) -> Pose:
+    def pose_of(self, iri: str | IRI | int) -> Pose:
         """World pose of an artifact's body frame (or of a body id), from pybullet.
 
         pybullet reports the base's centre-of-mass frame; this is converted back to the
@@ -494,7 +492,7 @@ class SimWorld:
         skip = set(exclude)
         current = set()
         for artifact in self.kb.artifacts():
-            if self.kb.is_instance(artifact, FOF.Robot):
+            if self.kb.is_instance(artifact, "fof:Robot"):
                 if artifact == self.robot_iri and self.robot_id not in skip:
                     self.set_pose_fixed_base(self.kb.world_pose(artifact))
                 current.add(artifact)

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fof_framework.execution.trajectory import PANDA_MAX_JOINT_VELOCITY, JointTrajectory
+from fof_framework.primitive_support import PANDA_MAX_JOINT_VELOCITY, JointTrajectory
 
 angles = st.lists(st.floats(-2.5, 2.5, allow_nan=False), min_size=7, max_size=7)
 

@@ -9,21 +9,12 @@ import numpy as np
 import pytest
 
 from fof_framework.kb import SkillError
-from fof_framework.planning.collision import handle_pose
-from fof_framework.skill import SkillRegistry
 
 
-def _expand(kb, **params):
-    registry = SkillRegistry.default()
-    skill = registry.skill_class("turn")()
-    declaration = registry.get("turn")
-    values = {p.name: p.default for p in declaration.parameters if p.default is not None}
-    values.update({k: kb.iri(v) if isinstance(v, str) else v for k, v in params.items()})
-    return skill, skill.expand(values, kb)
-
-
-def test_turn_expands_to_grasp_rotate_release(kb) -> None:
-    _, calls = _expand(kb, mechanism="vw:valve", angle=math.pi / 2)
+def test_turn_expands_to_grasp_rotate_release(kb, expand, world) -> None:
+    _, plan = expand("turn", mechanism="vw:valve", angle=math.pi / 2)
+    calls = plan.calls
+    assert plan.old_position == pytest.approx(0.0) and plan.angle == pytest.approx(math.pi / 2)
     assert [c.name for c in calls] == [
         "open_gripper",
         "planned_motion",
@@ -33,10 +24,10 @@ def test_turn_expands_to_grasp_rotate_release(kb) -> None:
         "open_gripper",
         "cartesian_path",
     ]
-    handle = handle_pose(kb, "vw:valve")
-    grasp = calls[2].params["poses"][-1]
+    handle = kb.handle_pose("vw:valve")
+    grasp = world(calls[2].params["poses"][-1])
     assert np.allclose(grasp.position, handle.position + np.array([0.0, 0.0, 0.01]))
-    assert calls[1].params["target"].position[2] > grasp.position[2] + 0.05
+    assert world(calls[1].params["target"]).position[2] > grasp.position[2] + 0.05
     turn = calls[4].params
     poses, wrenches = turn["poses"], turn["wrenches"]
     assert np.all(wrenches == 0.0)
@@ -45,10 +36,11 @@ def test_turn_expands_to_grasp_rotate_release(kb) -> None:
     assert len(poses) == pytest.approx(math.pi / 2 / 0.5 * 100 + 1 + 30, abs=2)
 
 
-def test_rotated_poses_keep_the_tcp_on_a_circle_about_the_axis(kb) -> None:
-    skill, calls = _expand(kb, mechanism="vw:valve", angle=math.pi / 2)
-    poses = calls[4].params["poses"]
-    pivot, axis = skill.pivot, skill.axis
+def test_rotated_poses_keep_the_tcp_on_a_circle_about_the_axis(kb, expand) -> None:
+    skill, plan = expand("turn", mechanism="vw:valve", angle=math.pi / 2)
+    poses = plan.calls[4].params["poses"]
+    pivot = kb.handle_pose("vw:valve").position
+    axis = kb.world_pose("vw:valve").rotation_matrix @ np.asarray(kb.mechanism("vw:valve").axis)
     radii, heights = [], []
     for pose in poses:
         offset = pose.position - pivot
@@ -68,19 +60,19 @@ def test_rotated_poses_keep_the_tcp_on_a_circle_about_the_axis(kb) -> None:
         assert moved[2] == pytest.approx(point[2])
 
 
-def test_departure_follows_the_turned_handle(kb) -> None:
-    _, calls = _expand(kb, mechanism="vw:valve", angle=math.pi / 2)
-    turned = calls[4].params["poses"][-1]
-    depart = calls[6].params["poses"]
+def test_departure_follows_the_turned_handle(expand, world) -> None:
+    _, plan = expand("turn", mechanism="vw:valve", angle=math.pi / 2)
+    turned = plan.calls[4].params["poses"][-1]
+    depart = [world(t) for t in plan.calls[6].params["poses"]]
     assert abs(float(depart[0].quaternion @ turned.quaternion)) == pytest.approx(1.0, abs=1e-6)
     assert depart[-1].position[2] > turned.position[2] + 0.05
 
 
-def test_turn_beyond_the_limits_is_rejected(kb) -> None:
+def test_turn_beyond_the_limits_is_rejected(expand) -> None:
     with pytest.raises(SkillError, match=r"vw:valve.*outside its limits"):
-        _expand(kb, mechanism="vw:valve", angle=4.0)
+        expand("turn", mechanism="vw:valve", angle=4.0)
     with pytest.raises(SkillError, match="outside its limits"):
-        _expand(kb, mechanism="vw:valve", angle=-3.5)
+        expand("turn", mechanism="vw:valve", angle=-3.5)
 
 
 def test_collision_scene_holds_the_handle_at_its_angle(kb) -> None:
@@ -91,6 +83,6 @@ def test_collision_scene_holds_the_handle_at_its_angle(kb) -> None:
     assert scene.part_names == ["vw:valve/handle"]
     assert "vw:valve" in scene.object_names
     pose = scene.object_pose("vw:valve/handle")
-    assert pose.is_close(handle_pose(kb, "vw:valve"), atol=1e-9)
+    assert pose.is_close(kb.handle_pose("vw:valve"), atol=1e-9)
     assert pose.position[2] == pytest.approx(kb.world_pose("vw:valve").position[2] + 0.035)
     assert 2 * math.atan2(pose.quaternion[2], pose.quaternion[3]) == pytest.approx(1.0)

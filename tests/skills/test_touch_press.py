@@ -6,16 +6,6 @@ import numpy as np
 import pytest
 
 from fof_framework.kb import SkillError
-from fof_framework.skill import SkillRegistry
-
-
-def _expand(kb, name: str, **params):
-    registry = SkillRegistry.default()
-    skill = registry.skill_class(name)()
-    declaration = registry.get(name)
-    values = {p.name: p.default for p in declaration.parameters if p.default is not None}
-    values.update({k: kb.iri(v) if isinstance(v, str) else v for k, v in params.items()})
-    return skill, skill.expand(values, kb)
 
 
 def _horizontal_distance_to_line(point, centroid, direction) -> float:
@@ -24,8 +14,9 @@ def _horizontal_distance_to_line(point, centroid, direction) -> float:
     return float(np.linalg.norm(perpendicular[:2]))
 
 
-def test_touch_line_runs_through_the_storage_places(kb) -> None:
-    skill, calls = _expand(kb, "touch", storage="vw:housing_storage", object="vw:HousingDesign")
+def test_touch_line_runs_through_the_storage_places(kb, expand) -> None:
+    _, plan = expand("touch", storage="vw:housing_storage", object="vw:HousingDesign")
+    calls = plan.calls
     assert [c.name for c in calls] == [
         "close_gripper",
         "planned_motion",
@@ -34,7 +25,7 @@ def test_touch_line_runs_through_the_storage_places(kb) -> None:
         "cartesian_move",
     ]
     assert calls[0].params["expect_object"] is False
-    centroid, direction, height = skill.line
+    centroid, direction, height = plan.line.centroid, plan.line.direction, plan.height
     assert np.linalg.norm(direction) == pytest.approx(1.0)
     first = kb.world_pose("vw:hs_place_1").position
     last = kb.world_pose("vw:hs_place_5").position
@@ -54,23 +45,24 @@ def test_touch_line_runs_through_the_storage_places(kb) -> None:
     assert calls[1].params["target"].position[2] > height + 0.05  # approach from above
 
 
-def test_touch_maps_contacts_to_places(kb) -> None:
-    skill, _ = _expand(kb, "touch", storage="vw:housing_storage", object="vw:HousingDesign")
+def test_touch_maps_contacts_to_places(kb, expand) -> None:
+    _, plan = expand("touch", storage="vw:housing_storage", object="vw:HousingDesign")
     place_2 = kb.world_pose("vw:hs_place_2").position
     # TCP 1.1 cm (finger) + 2.5 cm (half housing) before the housing centre
     contact = place_2 - np.array([0.036, 0.0, 0.0])
-    index, place = skill.touched_place(contact)
+    index, place = plan.touched_place(contact)
     assert kb.qname(place) == "vw:hs_place_2" and index == 1
 
 
-def test_touch_needs_a_storage_with_places(kb) -> None:
+def test_touch_needs_a_storage_with_places(expand) -> None:
     with pytest.raises(SkillError, match="at least two places"):
-        _expand(kb, "touch", storage="vw:stamp_holder", object="vw:StampDesign")
+        expand("touch", storage="vw:stamp_holder", object="vw:StampDesign")
 
 
 @pytest.mark.parametrize(("target", "top"), [("vw:paper", 0.751), ("vw:ink_pad", 0.765)])
-def test_press_targets_above_the_top_face(kb, target: str, top: float) -> None:
-    _, calls = _expand(kb, "press", target=target, height_offset=0.002)
+def test_press_targets_above_the_top_face(kb, expand, target: str, top: float) -> None:
+    _, plan = expand("press", target=target, height_offset=0.002)
+    calls = plan.calls
     assert [c.name for c in calls] == [
         "planned_motion",
         "cartesian_move",
@@ -91,10 +83,10 @@ def test_press_targets_above_the_top_face(kb, target: str, top: float) -> None:
     assert calls[3].params["target"].position[2] == pytest.approx(approach[2])
 
 
-def test_press_accounts_for_the_held_stamp(kb) -> None:
+def test_press_accounts_for_the_held_stamp(kb, expand) -> None:
     grasp = kb.grasp_set("vw:StampDesign")[0]
     kb.attach_to_gripper("vw:stamp", kb.equipped_tool(), grasp.pose)
-    _, calls = _expand(kb, "press", target="vw:paper")
-    press = calls[2].params["poses"][0].position
+    _, plan = expand("press", target="vw:paper")
+    press = plan.calls[2].params["poses"][0].position
     # TCP 2.5 cm above the stamp centre, rubber face 4 cm below it
     assert press[2] == pytest.approx(0.751 + 0.065, abs=1e-6)

@@ -10,16 +10,23 @@ import pytest
 from fof_framework.kb import FOF, KnowledgeBase, SkillError
 from fof_framework.plugins import PluginError
 from fof_framework.primitive import Primitive, PrimitiveRegistry, Status
-from fof_framework.skill import ParameterSpec, SkillDeclaration, SkillRegistry
+from fof_framework.skill import (
+    NotParameterizableError,
+    OutputSpec,
+    ParameterSpec,
+    SkillDeclaration,
+    SkillPlan,
+    SkillRegistry,
+)
 from fof_framework.tasks import TaskSpec
 
 GLUE = """
-from fof_framework.skill import ParameterSpec, Skill, SkillDeclaration
+from fof_framework.skill import ParameterSpec, Skill, SkillDeclaration, SkillPlan
 
 
-class Glue(Skill):
+class Glue(Skill[SkillPlan]):
     def expand(self, params, kb):
-        return []
+        return SkillPlan(params=params, calls=())
 
     declaration = SkillDeclaration(
         name="glue",
@@ -77,6 +84,77 @@ def test_declaration_validation() -> None:
         ParameterSpec("x", "float", "x", required=False, default="fast")
     with pytest.raises(ValueError, match="declares parameters twice"):
         SkillDeclaration("s", "S", "", "fof:S", parameters=(ParameterSpec("a", "int", "a"),) * 2)
+    with pytest.raises(ValueError, match="declares outputs twice"):
+        SkillDeclaration("s", "S", "", "fof:S", outputs=(OutputSpec("a", "int", "a"),) * 2)
+    with pytest.raises(ValueError, match="only numeric parameters have a unit"):
+        ParameterSpec("x", "str", "x", unit="m")
+    assert ParameterSpec("f", "float", "Force", "Pressing force.", "N").unit == "N"
+
+
+def test_an_abstract_skill_class_is_an_error_not_dropped(tmp_path: Path) -> None:
+    # A skill file with a declaration but no expand() used to vanish from the library.
+    (tmp_path / "lazy.py").write_text(GLUE.replace("def expand", "def expanded"))
+    with pytest.raises(PluginError, match=r"skill class Glue is abstract: .* expand\(\)"):
+        SkillRegistry.discover([tmp_path], include_shipped=False)
+    # a base class without a declaration is a base for others: skipped quietly
+    bases = tmp_path / "bases"
+    bases.mkdir()
+    (bases / "base.py").write_text(
+        "from fof_framework.skill import Skill\n\nclass Base(Skill):\n    pass\n"
+    )
+    assert SkillRegistry.discover([bases], include_shipped=False).names() == []
+
+
+def test_plans_name_their_calls_uniquely() -> None:
+    from fof_framework.primitive import PrimitiveCall
+
+    with pytest.raises(ValueError, match=r"two primitive calls labelled \['open'\]"):
+        SkillPlan(params={}, calls=(PrimitiveCall("open_gripper", {}, "open"),) * 2)
+    plan = SkillPlan(
+        params={}, calls=[PrimitiveCall("open_gripper"), PrimitiveCall("move", {}, "go")]
+    )
+    assert plan.labels == ("open_gripper", "go") and plan.call("go").name == "move"
+    with pytest.raises(KeyError, match="labels: open_gripper, go"):
+        plan.call("nope")
+
+
+def test_parameterize_says_when_a_skill_has_no_mapping(kb: KnowledgeBase) -> None:
+    registry = SkillRegistry.default()
+    pick = registry.skill_class("pick")()
+    assert not type(pick).parameterizable()
+    with pytest.raises(NotParameterizableError, match="'pick' declares no parameterization"):
+        pick.parameterize(None, kb)  # type: ignore[arg-type]
+
+
+def test_skill_library_in_the_kb_comes_from_the_declarations(kb: KnowledgeBase) -> None:
+    registry = SkillRegistry.default()
+    library = {entry["name"]: entry for entry in kb.skill_library()}
+    for declaration in registry:
+        entry = library[declaration.name]
+        assert entry["label"] == declaration.label  # one source: the skill file
+        assert entry["comment"] == declaration.comment
+        for spec in declaration.parameters:
+            assert entry["parameters"][spec.name]["unit"] == (spec.unit or None)
+            assert entry["parameters"][spec.name]["default"] == spec.default
+    assert library["press"]["parameters"]["force"]["unit"] == "N"
+    # declared in the ontology, not implemented: reported, not silent
+    assert kb.unimplemented_skill_types() == ["haptic_exploration"]
+
+
+def test_a_loaded_ontology_cannot_redescribe_a_declared_skill(tmp_path: Path) -> None:
+    ontology = tmp_path / "mine.ttl"
+    ontology.write_text(
+        "@prefix fof: <https://w3id.org/fof_framework/ontology#> .\n"
+        "@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .\n"
+        'fof:PressSkill rdfs:label "stamp"@en .\n'
+    )
+    kb = KnowledgeBase(skills=False)
+    kb.load(ontology)
+    kb.export_skill_library(SkillRegistry.default())
+    labels = [
+        str(r["label"]) for r in kb.query("SELECT ?label { fof:PressSkill rdfs:label ?label }")
+    ]
+    assert labels == ["Press"]
 
 
 def _task(kb: KnowledgeBase) -> object:
@@ -139,7 +217,7 @@ def test_primitive_registry_and_lifecycle(tmp_path: Path) -> None:
     with pytest.raises(PluginError, match="defined twice"):
         registry.register(_Wave)
     wave = registry.get("wave")(times=0)
-    wave.setup(robot=None, kb=None)
+    wave.setup(None, None, None)  # type: ignore[arg-type]
     assert wave.update() is Status.FAILURE and wave.failure_reason == "no waving"
     with pytest.raises(KeyError, match="unknown primitive 'nope'"):
         registry.get("nope")
