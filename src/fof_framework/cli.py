@@ -12,7 +12,7 @@ import io
 import json
 import sys
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.console import Console
@@ -21,13 +21,18 @@ from rich.table import Table
 from rich.tree import Tree
 
 from . import __version__
-from .geometry import Pose
-from .kb import KBError, KBParseError, KBQueryError, KnowledgeBase, atomic_write_text
-from .kb.taskfiles import check_task, is_yaml, load_task, rebase_workcell, save_task
+from .kb.errors import KBError, KBParseError, KBQueryError
 from .plugins import PluginError
 from .resources import example_workcell, shipped_dir
-from .skill import SkillRegistry
 from .tasks import Ref, TaskFileError, compact_iri, default_prefixes
+
+if TYPE_CHECKING:
+    from .kb import KnowledgeBase
+    from .skill import SkillRegistry
+
+# Heavy libraries (rdflib, pyshacl, pinocchio, pybullet, scikit-learn, matplotlib) are
+# imported inside the commands that need them: `fof --help` and `fof validate` stay fast
+# (docs/benchmarks.md, "Command-line start-up").
 
 EXIT_INVALID = 1
 EXIT_MALFORMED = 2
@@ -74,6 +79,9 @@ def _fail(message: str, code: int) -> typer.Exit:
 
 
 def _open_kb(files: list[Path] | None) -> KnowledgeBase:
+    from .kb import KnowledgeBase
+    from .kb.taskfiles import is_yaml
+
     try:
         kb = KnowledgeBase()
         for path in files or [example_workcell()]:
@@ -91,6 +99,8 @@ def _open_kb(files: list[Path] | None) -> KnowledgeBase:
 
 
 def _load_task_into(kb: KnowledgeBase, path: Path) -> None:
+    from .kb.taskfiles import load_task
+
     spec = load_task(path, kb.skill_registry)
     try:
         kb.add_task(spec, check_world=False)
@@ -254,7 +264,7 @@ def pose(
     kb = _open_kb(kb_files)
     target = _iri(kb, entity)
     try:
-        result: Pose = (
+        result = (
             kb.relative_pose(target, _iri(kb, relative_to))
             if relative_to
             else kb.world_pose(target)
@@ -314,23 +324,71 @@ def frames(kb_files: KbOption = None) -> None:
 
 
 def _registry(skill_dirs: list[Path] | None) -> SkillRegistry:
+    from .skill import SkillRegistry
+
     try:
         return SkillRegistry.discover(skill_dirs or [])
     except PluginError as exc:
         raise _fail(str(exc), EXIT_MALFORMED) from None
 
 
+def _with_unit(text: str, unit: str) -> str:
+    return f"{text} [{unit}]" if unit else text
+
+
 def _skills_table(registry: SkillRegistry) -> Table:
-    table = Table("skill", "label", "parameters (type, default)", "outputs", title="Skill library")
+    table = Table(
+        "skill", "label", "parameters (type, default)", "outputs", "θ=f(X)", title="Skill library"
+    )
     for declaration in registry:
         params = "\n".join(
-            f"{p.name}: {p.type}"
+            _with_unit(f"{p.name}: {p.type}", p.unit)
             + ("" if p.required else f" = {p.default}" if p.default is not None else " (optional)")
             for p in declaration.parameters
         )
-        outputs = "\n".join(f"{o.name}: {o.type}" for o in declaration.outputs)
-        table.add_row(declaration.name, declaration.label, escape(params), escape(outputs))
+        outputs = "\n".join(_with_unit(f"{o.name}: {o.type}", o.unit) for o in declaration.outputs)
+        learnable = "yes" if registry.skill_class(declaration.name).parameterizable() else "—"
+        table.add_row(
+            declaration.name, declaration.label, escape(params), escape(outputs), learnable
+        )
     return table
+
+
+def _check_skills(registry: SkillRegistry) -> None:
+    from .conformance import check_library
+    from .kb import KnowledgeBase
+
+    def example_kb() -> KnowledgeBase:
+        kb = KnowledgeBase(skills=registry)
+        kb.load(example_workcell())
+        return kb
+
+    table = Table("skill", "conforms", "effects checked", "notes", title="Skill contract")
+    with err.status("checking the skill library on the example workcell …") as status:
+
+        def progress(report: Any) -> None:
+            status.update(f"checked {report.name} …")
+
+        try:
+            reports, primitive_problems = check_library(registry, example_kb, on_report=progress)
+        except PluginError as exc:
+            raise _fail(str(exc), EXIT_MALFORMED) from None
+    failed = False
+    for report in reports:
+        failed |= not report.ok
+        notes = report.problems or report.notes
+        table.add_row(
+            report.name,
+            "yes" if report.ok else "[red]no[/]",
+            "yes" if report.effects_checked else "—",
+            escape("\n".join(notes)),
+        )
+    out.print(table)
+    for name, problems in sorted(primitive_problems.items()):
+        failed |= bool(problems)
+        verdict = "conforms" if not problems else escape("; ".join(problems))
+        out.print(f"primitive {name}: {verdict}")
+    raise typer.Exit(EXIT_INVALID if failed else 0)
 
 
 @app.command()
@@ -340,18 +398,52 @@ def skills(
         list[Path] | None,
         typer.Option("--skill-dir", help="Extra skill library directory (repeatable)."),
     ] = None,
+    check: Annotated[
+        bool,
+        typer.Option(
+            "--check",
+            help="Run every skill and primitive through its contract on the example "
+            "workcell (expand, tick on a kinematic robot, effects); exit 1 on a violation.",
+        ),
+    ] = False,
+    fmt: Annotated[
+        str,
+        typer.Option("--format", "-f", help="table, or ttl: the skill classes generated in the KB"),
+    ] = "table",
 ) -> None:
     """List the skill library (shipped skills/, $FOF_SKILL_PATH, --skill-dir, entry points).
+
+    Skill types the ontology declares that no skill implements are listed after the table.
 
     Examples:
 
       fof skills
 
       fof skills pick
+
+      fof skills --check --skill-dir my_skills/
+
+      fof skills --format ttl > skill_library.ttl
     """
+    from .kb import KnowledgeBase
+
     registry = _registry(skill_dir)
+    if fmt not in ("table", "ttl"):
+        raise _fail(f"--format must be table or ttl, got {fmt!r}", EXIT_MALFORMED)
+    if check:
+        _check_skills(registry)
+    if fmt == "ttl":
+        sys.stdout.write(KnowledgeBase(skills=registry).skill_library_text())
+        return
     if name is None:
         out.print(_skills_table(registry))
+        unimplemented = KnowledgeBase(skills=registry).unimplemented_skill_types()
+        if unimplemented:
+            out.print(
+                "declared in the ontology, not implemented: "
+                + ", ".join(unimplemented)
+                + " (steps of these types cannot be added to a task)"
+            )
         return
     try:
         declaration = registry.get(name)
@@ -360,24 +452,32 @@ def skills(
     out.print(f"[bold]{declaration.name}[/] — {escape(declaration.label)} ({declaration.kb_class})")
     out.print(escape(declaration.comment))
     out.print(f"defined in {escape(registry.origin(name))}")
-    table = Table("parameter", "type", "required", "default", "description")
+    table = Table("parameter", "type", "unit", "required", "default", "description")
     for p in declaration.parameters:
         table.add_row(
             p.name,
             p.type,
+            p.unit,
             "yes" if p.required else "no",
             "" if p.default is None else str(p.default),
             escape(p.comment),
         )
     out.print(table)
     for o in declaration.outputs:
-        out.print(f"output {o.name}: {o.type} — {escape(o.label)}")
+        out.print(escape(f"output {_with_unit(f'{o.name}: {o.type}', o.unit)} — {o.label}"))
+    learnable = registry.skill_class(name).parameterizable()
+    out.print(
+        "parameterization from a demonstration (θ = f(X), thesis 8.1.1): "
+        + ("declared" if learnable else "not declared; give the parameters explicitly")
+    )
 
 
 # ---------------------------------------------------------------------------- tasks
 
 
 def _load_task_or_exit(path: Path) -> Any:
+    from .kb.taskfiles import load_task
+
     try:
         return load_task(path)
     except TaskFileError as exc:
@@ -396,6 +496,8 @@ def task_show(
 
       fof task show tasks/pick_and_place_housing.yaml
     """
+    from .kb.taskfiles import check_task
+
     spec = _load_task_or_exit(file)
     try:
         check_task(spec, file)
@@ -435,6 +537,8 @@ def task_convert(
 
       fof task convert /tmp/pick.ttl /tmp/pick.yaml
     """
+    from .kb.taskfiles import rebase_workcell, save_task
+
     spec = _load_task_or_exit(source)
     spec = rebase_workcell(spec, source, target)
     try:
@@ -481,6 +585,7 @@ def run(
       fof run tasks/pick_and_place.yaml --record run.h5
     """
     from .execution.session import open_session
+    from .kb import atomic_write_text
 
     def show(step: Any) -> None:
         colour = "green" if step.outcome == "success" else "red"

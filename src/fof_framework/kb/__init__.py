@@ -1,5 +1,9 @@
 """The knowledge base: the only place in fof_framework that speaks RDF (thesis 8.1.4).
 
+The names below are imported on first use, so that ``from fof_framework.kb import
+KBError`` (the CLI's error handling, skill code) does not load rdflib; the first
+``KnowledgeBase`` does.
+
 Examples:
     >>> from fof_framework.kb import KnowledgeBase
     >>> from fof_framework.resources import example_workcell
@@ -9,8 +13,11 @@ Examples:
     ['vw:hs_place_3', 'vw:hs_place_5']
 """
 
-from .backend import Backend, MemoryBackend, available_backends, create_backend, register_backend
-from .core import QueryResult, atomic_write_text, guess_format
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from .errors import (
     CyclicFrameError,
     DanglingParentError,
@@ -24,11 +31,56 @@ from .errors import (
     UnknownPrefixError,
     WorldStateError,
 )
-from .frames import FrameNode
-from .knowledge_base import KnowledgeBase
-from .library import TaskStep
-from .namespaces import CORA, DEMO, FOF, IRI, PREFIXES, VW
-from .world import DesignInfo, Geometry, Grasp, MechanismInfo, StoredArtifact
+
+if TYPE_CHECKING:
+    from .backend import (
+        Backend,
+        MemoryBackend,
+        available_backends,
+        create_backend,
+        register_backend,
+    )
+    from .core import QueryResult, atomic_write_text, guess_format
+    from .frames import FrameNode
+    from .knowledge_base import KnowledgeBase
+    from .library import TaskStep
+    from .namespaces import CORA, DEMO, FOF, IRI, PREFIXES, VW
+    from .world import DesignInfo, Geometry, Grasp, MechanismInfo, StoredArtifact
+
+_LAZY: dict[str, str] = {
+    "Backend": "backend",
+    "MemoryBackend": "backend",
+    "available_backends": "backend",
+    "create_backend": "backend",
+    "register_backend": "backend",
+    "QueryResult": "core",
+    "atomic_write_text": "core",
+    "guess_format": "core",
+    "FrameNode": "frames",
+    "KnowledgeBase": "knowledge_base",
+    "TaskStep": "library",
+    "CORA": "namespaces",
+    "DEMO": "namespaces",
+    "FOF": "namespaces",
+    "IRI": "namespaces",
+    "PREFIXES": "namespaces",
+    "VW": "namespaces",
+    "DesignInfo": "world",
+    "Geometry": "world",
+    "Grasp": "world",
+    "MechanismInfo": "world",
+    "StoredArtifact": "world",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
 
 __all__ = [
     "CORA",

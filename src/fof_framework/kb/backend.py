@@ -15,12 +15,14 @@ from typing import Any
 
 from rdflib import Graph
 from rdflib.query import Result
-from rdflib.term import Node
+from rdflib.term import Identifier, Node
 
 from .errors import KBError
 
 Triple = tuple[Node, Node, Node]
 Pattern = tuple[Node | None, Node | None, Node | None]
+Bindings = Mapping[str, Identifier]
+"""Values of pre-bound SPARQL variables (IRIs and literals are identifiers)."""
 
 
 class Backend(ABC):
@@ -60,11 +62,11 @@ class Backend(ABC):
         """Keep the changes since :meth:`begin` returned ``token``."""
 
     @abstractmethod
-    def query(self, sparql: Any, bindings: Mapping[str, Node]) -> Result:
+    def query(self, sparql: Any, bindings: Bindings) -> Result:
         """Evaluate a SPARQL query (text or prepared) with pre-bound variables."""
 
     def named_query(
-        self, name: str, bindings: Mapping[str, Node]
+        self, name: str, bindings: Bindings
     ) -> tuple[tuple[str, ...], list[tuple[Node | None, ...]]] | None:
         """Optional fast path for a named query: ``(variables, rows)`` or ``None``.
 
@@ -73,7 +75,7 @@ class Backend(ABC):
         return None
 
     @abstractmethod
-    def update(self, sparql: str, bindings: Mapping[str, Node]) -> None:
+    def update(self, sparql: str, bindings: Bindings) -> None:
         """Run a SPARQL 1.1 update with pre-bound variables."""
 
     @abstractmethod
@@ -97,16 +99,16 @@ class MemoryBackend(Backend):
         self._open: list[int] = []
 
     def triples(self, pattern: Pattern) -> Iterator[Triple]:
-        return self.graph.triples(pattern)  # type: ignore[arg-type,return-value]
+        return self.graph.triples(pattern)
 
     def value(self, subject: Node, predicate: Node) -> Node | None:
-        return self.graph.value(subject, predicate)  # type: ignore[arg-type]
+        return self.graph.value(subject, predicate)
 
     def apply(self, remove: Iterable[Pattern] = (), add: Iterable[Triple] = ()) -> None:
         to_add = list(add)
         removed: list[Triple] = []
         for pattern in remove:
-            removed.extend(self.graph.triples(pattern))  # type: ignore[arg-type]
+            removed.extend(self.graph.triples(pattern))
         try:
             for triple in removed:
                 self.graph.remove(triple)
@@ -148,17 +150,17 @@ class MemoryBackend(Backend):
                 f"transaction {token} is not the innermost open one ({len(self._open)} open)"
             )
 
-    def query(self, sparql: Any, bindings: Mapping[str, Node]) -> Result:
+    def query(self, sparql: Any, bindings: Bindings) -> Result:
         return self.graph.query(sparql, initBindings=dict(bindings))
 
     def named_query(
-        self, name: str, bindings: Mapping[str, Node]
+        self, name: str, bindings: Bindings
     ) -> tuple[tuple[str, ...], list[tuple[Node | None, ...]]] | None:
         from .native_queries import run
 
         return run(self.graph, name, bindings)
 
-    def update(self, sparql: str, bindings: Mapping[str, Node]) -> None:
+    def update(self, sparql: str, bindings: Bindings) -> None:
         self.graph.update(sparql, initBindings=dict(bindings))
 
     def snapshot(self) -> Graph:

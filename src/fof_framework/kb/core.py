@@ -20,7 +20,7 @@ from typing import Any
 
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.query import Result
-from rdflib.term import Node
+from rdflib.term import Identifier, Node
 
 from ..geometry import Pose
 from ..resources import ontology_dir, ontology_file
@@ -109,9 +109,9 @@ def _json_term(value: Node) -> dict[str, str]:
     return term
 
 
-def _to_node(value: Any) -> Node:
+def _to_node(value: Any) -> Identifier:
     """A bound-variable value as an RDF term: IRIs must already be URIRefs."""
-    if isinstance(value, Node):
+    if isinstance(value, Identifier):
         return value
     if isinstance(value, bool | int | float | str):
         return Literal(value)
@@ -120,6 +120,17 @@ def _to_node(value: Any) -> Node:
 
 def _python(node: Node | None) -> Any:
     return node.toPython() if isinstance(node, Literal) else node
+
+
+def _uri(node: Node | None, what: str = "value") -> URIRef:
+    """``node`` as an IRI; a blank node or literal where an IRI belongs is a KB error."""
+    if not isinstance(node, URIRef):
+        raise KBError(f"expected an IRI as {what}, found {node!r}")
+    return node
+
+
+def _uri_or_none(node: Node | None, what: str = "value") -> URIRef | None:
+    return None if node is None else _uri(node, what)
 
 
 class KBCore:
@@ -297,12 +308,11 @@ class KBCore:
         )
         return bool(result.askAnswer)
 
-    def types(self, entity: str | URIRef) -> list[URIRef]:
-        """Asserted ``rdf:type`` classes of an entity."""
+    def types(self, entity: str | Node) -> list[URIRef]:
+        """Asserted ``rdf:type`` classes of an entity (an IRI, prefixed name or blank node)."""
+        node = entity if isinstance(entity, BNode | URIRef) else self.iri(str(entity))
         return [
-            o
-            for _, _, o in self.backend.triples((self.iri(entity), RDF.type, None))
-            if isinstance(o, URIRef)
+            o for _, _, o in self.backend.triples((node, RDF.type, None)) if isinstance(o, URIRef)
         ]
 
     def instances_of(self, cls: str | URIRef) -> list[URIRef]:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from rdflib import Graph, Literal, URIRef
 from rdflib.term import Node
@@ -20,9 +20,6 @@ from .backend import Pattern, Triple
 from .core import KBCore, _python
 from .errors import SkillError, UnknownEntityError, UnknownPrefixError
 from .namespaces import FOF, OWL, RDF, RDFS, TASK, XSD
-
-if TYPE_CHECKING:
-    from .knowledge_base import KnowledgeBase
 
 LITERAL_DATATYPES: dict[str, URIRef] = {
     "float": XSD.double,
@@ -43,7 +40,7 @@ def declaration_node(skill_class: URIRef, kind: str, name: str) -> URIRef:
     return URIRef(f"{skill_class}-{kind}-{name}")
 
 
-def skill_library_triples(kb: KnowledgeBase, registry: Any) -> Iterator[Triple]:
+def skill_library_triples(kb: SkillLibrary, registry: Any) -> Iterator[Triple]:
     """Triples declaring every skill of ``registry`` and its parameters and outputs."""
     for declaration in registry:
         skill_class = kb.iri(declaration.kb_class)
@@ -84,7 +81,7 @@ def skill_library_triples(kb: KnowledgeBase, registry: Any) -> Iterator[Triple]:
 
 
 def _class_triples(
-    kb: KnowledgeBase, skill_class: URIRef, declaration: SkillDeclaration
+    kb: SkillLibrary, skill_class: URIRef, declaration: SkillDeclaration
 ) -> Iterator[Triple]:
     # The declaration is the one source of a skill type's description: label and comment
     # come from it (replace_described_classes drops any a loaded ontology carried).
@@ -101,7 +98,7 @@ def _class_triples(
     yield skill_class, RDFS.comment, Literal(declaration.comment, lang="en")
 
 
-def described_class_patterns(kb: KnowledgeBase, registry: Any) -> list[Pattern]:
+def described_class_patterns(kb: SkillLibrary, registry: Any) -> list[Pattern]:
     """Labels and comments a loaded ontology gave the skill classes ``registry`` declares.
 
     They are removed before the library is exported, so that a skill type is described
@@ -135,7 +132,7 @@ def task_name(iri: URIRef) -> str:
 
 
 def _value_node(
-    kb: KnowledgeBase, declaration: SkillDeclaration, name: str, value: Any, check_world: bool
+    kb: SkillLibrary, declaration: SkillDeclaration, name: str, value: Any, check_world: bool
 ) -> Node:
     try:
         spec = declaration.parameter(name)
@@ -173,7 +170,7 @@ def _value_node(
 
 
 def skill_instance_triples(
-    kb: KnowledgeBase,
+    kb: SkillLibrary,
     task: URIRef,
     index: int,
     skill: str,
@@ -229,7 +226,7 @@ def skill_instance_triples(
 
 
 def _check_output_ref(
-    kb: KnowledgeBase,
+    kb: SkillLibrary,
     declaration: SkillDeclaration,
     name: str,
     ref: OutputRef,
@@ -274,7 +271,7 @@ def _check_output_ref(
 
 
 def task_triples(
-    kb: KnowledgeBase, spec: TaskSpec, *, check_world: bool = True
+    kb: SkillLibrary, spec: TaskSpec, *, check_world: bool = True
 ) -> tuple[URIRef, list[Triple]]:
     """Triples of a whole task; raises :class:`SkillError` naming the failing step."""
     iri = task_iri(spec.name)
@@ -307,7 +304,7 @@ def task_triples(
     return iri, triples
 
 
-def read_task(kb: KnowledgeBase, iri: URIRef) -> TaskSpec:
+def read_task(kb: SkillLibrary, iri: URIRef) -> TaskSpec:
     """The :class:`TaskSpec` of a task in the KB."""
     steps = []
     for expected, row in enumerate(kb.named_query("task_steps", task=iri)):
@@ -360,7 +357,7 @@ def python_type_of_datatype(datatype: URIRef) -> str | None:
 
 
 def execution_triples(
-    kb: KnowledgeBase, task: URIRef, report: Mapping[str, Any]
+    kb: SkillLibrary, task: URIRef, report: Mapping[str, Any]
 ) -> tuple[URIRef, list[Triple]]:
     """Triples of an execution trace (``report`` as produced by the executor)."""
     base = str(task).split("#", 1)[0]
@@ -408,6 +405,13 @@ class SkillLibrary(KBCore):
     (part of :class:`~fof_framework.kb.KnowledgeBase`)."""
 
     _skill_registry: Any = None
+    _library_graph: Graph | None = None
+
+    def skill_library_text(self, format: str = "turtle") -> str:
+        """The skill classes generated from the declarations, serialised (``fof skills
+        --format ttl``): what ontology tools need to see the library's skill types."""
+        graph = self._library_graph if self._library_graph is not None else Graph()
+        return graph.serialize(format=format)
 
     def export_skill_library(self, registry: Any) -> None:
         """Write skill declarations into the KB (class, label, parameters, outputs)."""
@@ -415,8 +419,11 @@ class SkillLibrary(KBCore):
 
         self._skill_registry = registry
         graph = Graph()
+        for prefix, namespace in self._prefixes.items():
+            graph.bind(prefix, namespace, override=True)
         for triple in skill_library_triples(self, registry):
             graph.add(triple)
+        self._library_graph = graph
         replaced = described_class_patterns(self, registry)
         self.backend.apply(remove=replaced, add=iter(graph))
         for pattern in replaced:

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import Any, NamedTuple
 
 from rdflib import Literal, URIRef
 from rdflib.term import Node
@@ -30,9 +30,6 @@ from .backend import Pattern, Triple
 from .core import KBCore
 from .errors import KBError, UnknownEntityError, WorldStateError
 from .namespaces import FOF, OWL, RDF, RDFS
-
-if TYPE_CHECKING:
-    from .knowledge_base import KnowledgeBase
 
 __all__ = [
     "RankedScore",
@@ -77,7 +74,7 @@ class SegmentResult:
 # ---------------------------------------------------------------------- skill types
 
 
-def _is_skill_class(kb: KnowledgeBase, cls: Node) -> bool:
+def _is_skill_class(kb: RecognitionResults, cls: Node) -> bool:
     """Whether ``cls`` is ``rdfs:subClassOf+ fof:Skill``."""
     seen: set[Node] = set()
     frontier = [cls]
@@ -92,7 +89,7 @@ def _is_skill_class(kb: KnowledgeBase, cls: Node) -> bool:
     return False
 
 
-def skill_types(kb: KnowledgeBase) -> dict[str, URIRef]:
+def skill_types(kb: RecognitionResults) -> dict[str, URIRef]:
     """Skill name → skill class of every skill type in the KB (classes with fof:skillName)."""
     found: dict[str, URIRef] = {}
     for cls, _, name in kb.backend.triples((None, FOF.skillName, None)):
@@ -101,7 +98,7 @@ def skill_types(kb: KnowledgeBase) -> dict[str, URIRef]:
     return dict(sorted(found.items()))
 
 
-def _skill_class(kb: KnowledgeBase, skill: str | URIRef, known: dict[str, URIRef]) -> URIRef:
+def _skill_class(kb: RecognitionResults, skill: str | URIRef, known: dict[str, URIRef]) -> URIRef:
     """Resolve a skill name (``"touch"``) or skill class IRI (``fof:TouchSkill``)."""
     if isinstance(skill, str) and not isinstance(skill, URIRef) and skill in known:
         return known[skill]
@@ -114,7 +111,7 @@ def _skill_class(kb: KnowledgeBase, skill: str | URIRef, known: dict[str, URIRef
     )
 
 
-def _skill_name(kb: KnowledgeBase, cls: Node | None) -> str | None:
+def _skill_name(kb: RecognitionResults, cls: Node | None) -> str | None:
     if cls is None:
         return None
     name = kb.backend.value(cls, FOF.skillName)
@@ -131,7 +128,7 @@ def _check_int(name: str, value: int, minimum: int) -> int:
 
 
 def demonstration_triples(
-    kb: KnowledgeBase,
+    kb: RecognitionResults,
     iri: URIRef,
     *,
     data_file: str,
@@ -161,7 +158,7 @@ def demonstration_triples(
     ]
 
 
-def _integer(kb: KnowledgeBase, subject: Node, prop: URIRef) -> int:
+def _integer(kb: RecognitionResults, subject: Node, prop: URIRef) -> int:
     """An integer property of ``subject``; missing or non-integer is a :class:`KBError`."""
     value = kb.backend.value(subject, prop)
     if not isinstance(value, Literal):
@@ -174,12 +171,12 @@ def _integer(kb: KnowledgeBase, subject: Node, prop: URIRef) -> int:
         ) from None
 
 
-def _segment_bounds(kb: KnowledgeBase, segment: Node) -> tuple[int, int]:
+def _segment_bounds(kb: RecognitionResults, segment: Node) -> tuple[int, int]:
     return _integer(kb, segment, FOF.startSample), _integer(kb, segment, FOF.endSample)
 
 
 def segment_triples(
-    kb: KnowledgeBase,
+    kb: RecognitionResults,
     demonstration: URIRef,
     start: int,
     end: int,
@@ -260,7 +257,7 @@ def segment_triples(
 
 
 def accepted_skill_change(
-    kb: KnowledgeBase, segment: URIRef, skill: str | URIRef | None
+    kb: RecognitionResults, segment: URIRef, skill: str | URIRef | None
 ) -> tuple[list[Pattern], list[Triple]]:
     """``(remove, add)`` replacing the segment's fof:acceptedSkill (``None`` clears it)."""
     remove: list[Pattern] = [(segment, FOF.acceptedSkill, None)]
@@ -272,7 +269,7 @@ def accepted_skill_change(
 # ---------------------------------------------------------------------- reading
 
 
-def recognition_results(kb: KnowledgeBase, demonstration: URIRef) -> list[SegmentResult]:
+def recognition_results(kb: RecognitionResults, demonstration: URIRef) -> list[SegmentResult]:
     """The segments of a demonstration in start order with their scores, best first."""
     results = []
     for _, _, segment in kb.backend.triples((demonstration, FOF.hasSegment, None)):

@@ -40,7 +40,7 @@ from rdflib import RDF, BNode, Graph, Literal, URIRef
 from rdflib.collection import Collection
 from rdflib.plugins.sparql import prepareQuery
 from rdflib.plugins.sparql.sparql import Query
-from rdflib.term import Node
+from rdflib.term import Identifier, Node
 
 from .. import resources
 from .namespaces import PREFIXES, SH
@@ -159,13 +159,13 @@ def _parse_shapes(paths: tuple[Path, ...]) -> Graph:
 class _PreparedQueryGraph(Graph):
     """Graph whose ``query`` parses each distinct SPARQL text once (see module docstring)."""
 
-    def query(  # type: ignore[override]
+    def query(
         self,
         query_object: str | Query,
         processor: Any = "sparql",
         result: Any = "sparql",
         initNs: Mapping[str, Any] | None = None,  # noqa: N803 (rdflib's signature)
-        initBindings: Mapping[str, Node] | None = None,  # noqa: N803
+        initBindings: Mapping[str, Identifier] | None = None,  # noqa: N803
         use_store_provided: bool = True,
         **kwargs: Any,
     ) -> Any:
@@ -255,7 +255,7 @@ def _anchor(data: Graph, node: Node, depth: int = 4) -> str | None:
     path: list[str] = []
     current = node
     for _ in range(depth):
-        link = next(data.subject_predicates(current), None)  # type: ignore[arg-type]
+        link = next(data.subject_predicates(current), None)
         if link is None:
             return None
         subject, predicate = link

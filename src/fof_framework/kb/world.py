@@ -17,7 +17,7 @@ from rdflib.term import Node
 
 from ..geometry import Pose
 from .backend import Triple
-from .core import _python
+from .core import _python, _uri, _uri_or_none
 from .errors import KBError, UnknownEntityError, WorldStateError
 from .frames import Frames
 from .namespaces import FOF, OWL, RDF, RDFS
@@ -31,6 +31,16 @@ class StoredArtifact:
     place: URIRef | None
     storage: URIRef | None
     place_index: int | None
+
+
+def _stored(row: dict[str, Node | None]) -> StoredArtifact:
+    """A row with ``artifact``, ``place``, ``storage`` and ``index`` as a StoredArtifact."""
+    return StoredArtifact(
+        _uri(row["artifact"], "an artifact"),
+        _uri_or_none(row["place"], "a place"),
+        _uri_or_none(row["storage"], "a storage"),
+        _python(row["index"]),
+    )
 
 
 @dataclass(frozen=True)
@@ -109,26 +119,20 @@ class WorldState(Frames):
         design_iri = self._require(design, FOF.Design)
         if storage is None:
             rows = self.named_query("artifacts_of_design", design=design_iri)
-            return [
-                StoredArtifact(r["artifact"], r["place"], r["storage"], _python(r["index"]))
-                for r in rows  # type: ignore[arg-type]
-            ]
+            return [_stored(r) for r in rows]
         storage_iri = self._require(storage, FOF.StorageDevice)
         rows = self.named_query(
             "artifacts_of_design_in_storage", design=design_iri, storage=storage_iri
         )
-        return [
-            StoredArtifact(r["artifact"], r["place"], storage_iri, _python(r["index"]))  # type: ignore[arg-type]
-            for r in rows
-        ]
+        return [_stored({**r, "storage": storage_iri}) for r in rows]
 
     def places(self, storage: str | URIRef) -> list[URIRef]:
         """All places of a storage, by place index (places without one last, by IRI)."""
         storage_iri = self._require(storage, FOF.StorageDevice)
 
         def order(place: Node) -> tuple[int, float, str]:
-            index = self.backend.value(place, FOF.placeIndex)
-            return (0, float(index), str(place)) if index is not None else (1, 0.0, str(place))  # type: ignore[arg-type]
+            index = _python(self.backend.value(place, FOF.placeIndex))
+            return (0, float(index), str(place)) if index is not None else (1, 0.0, str(place))
 
         found = [p for p, _, _ in self.backend.triples((None, FOF.placeOf, storage_iri))]
         return sorted((p for p in found if isinstance(p, URIRef)), key=order)
@@ -136,7 +140,7 @@ class WorldState(Frames):
     def free_places(self, storage: str | URIRef) -> list[URIRef]:
         """Places of a storage without an occupation, in place order."""
         rows = self.named_query("free_places", storage=self._require(storage, FOF.StorageDevice))
-        return [r["place"] for r in rows]  # type: ignore[misc]
+        return [_uri(r["place"], "a place") for r in rows]
 
     def next_artifact(
         self, design: str | URIRef, storage: str | URIRef | None = None
@@ -155,21 +159,20 @@ class WorldState(Frames):
             ]
         if not rows:
             return None
-        r = rows[0]
-        return StoredArtifact(r["artifact"], r["place"], r["storage"], _python(r["index"]))  # type: ignore[arg-type]
+        return _stored(rows[0])
 
     def grasp_set(self, design: str | URIRef) -> list[Grasp]:
         """Grasps of a design with approach and departure paths (relative to the object)."""
         design_iri = self._require(design, FOF.Design)
         grasps: dict[URIRef, dict[str, Any]] = {}
         for row in self.named_query("grasp_set", design=design_iri):
-            grasp = row["grasp"]
+            grasp = _uri(row["grasp"], "a grasp")
             entry = grasps.setdefault(
                 grasp, {"width": row["width"], "approach": {}, "departure": {}}
-            )  # type: ignore[index]
+            )
             if row["waypoint"] is not None:
                 kind = "approach" if row["pathKind"] == FOF.approachPath else "departure"
-                entry[kind][int(row["seq"].toPython())] = row["waypoint"]  # type: ignore[union-attr]
+                entry[kind][int(_python(row["seq"]))] = row["waypoint"]
         result = []
         for grasp, entry in grasps.items():
             pose = self._transform_of(grasp, FOF.transform)
@@ -242,20 +245,21 @@ class WorldState(Frames):
             raise KBError(f"{self.qname(iri)} has no fof:mass")
         friction = self.backend.value(iri, FOF.friction)
         rgba_text = self.backend.value(iri, FOF.rgba)
-        rgba = None
+        rgba: tuple[float, float, float, float] | None = None
         if rgba_text is not None:
             parts = str(rgba_text).split()
             if len(parts) != 4:
                 raise KBError(
                     f"{self.qname(iri)}: fof:rgba {rgba_text!s} must be four numbers 'r g b a'"
                 )
-            rgba = tuple(float(v) for v in parts)  # type: ignore[assignment]
+            r, g, b, a = (float(v) for v in parts)
+            rgba = (r, g, b, a)
         return DesignInfo(
             iri=iri,
             geometry=geometry,
-            mass=float(mass),  # type: ignore[arg-type]
-            friction=None if friction is None else float(friction),  # type: ignore[arg-type]
-            rgba=rgba,  # type: ignore[arg-type]
+            mass=self._number(iri, FOF.mass, owner=iri),
+            friction=None if friction is None else self._number(iri, FOF.friction, owner=iri),
+            rgba=rgba,
         )
 
     def robot(self) -> URIRef:
@@ -266,7 +270,7 @@ class WorldState(Frames):
         if len(robots) != 1:
             found = ", ".join(self.qname(r) for r in robots) or "none"
             raise UnknownEntityError(f"expected exactly one fof:Robot in the KB, found {found}")
-        return robots[0]  # type: ignore[return-value]
+        return _uri(robots[0], "the robot")
 
     def robot_urdf(self, robot: str | URIRef | None = None) -> str | None:
         """The robot's kinematic model (``fof:urdf``: a path or a pybullet_data name)."""
@@ -363,9 +367,9 @@ class WorldState(Frames):
         while frontier:  # subclasses of fof:Artifact, transitively
             cls = frontier.pop()
             for sub_class, _, _ in self.backend.triples((None, RDFS.subClassOf, cls)):
-                if sub_class not in classes:
-                    classes.add(sub_class)  # type: ignore[arg-type]
-                    frontier.append(sub_class)  # type: ignore[arg-type]
+                if isinstance(sub_class, URIRef) and sub_class not in classes:
+                    classes.add(sub_class)
+                    frontier.append(sub_class)
         found = {s for cls in classes for s, _, _ in self.backend.triples((None, RDF.type, cls))}
         return sorted((a for a in found if isinstance(a, URIRef)), key=str)
 
@@ -434,10 +438,10 @@ class WorldState(Frames):
                 f"{self.qname(place_iri)} is occupied by {self.qname(occupant)}; "
                 "choose a free place"
             )
-        design = self.backend.value(artifact_iri, FOF.idealizedByDesign)
+        design = self.design_of(artifact_iri)
         if design is None:
             raise WorldStateError(f"{self.qname(artifact_iri)} has no design; cannot place it")
-        pose = self.placement(design, place_iri)  # type: ignore[arg-type]
+        pose = self.placement(design, place_iri)
         self._check_new_parent(artifact_iri, place_iri)
         occupation = URIRef(f"{artifact_iri}_occupation")
         remove = self._pose_removal(artifact_iri) + self._occupation_removal(artifact_iri)

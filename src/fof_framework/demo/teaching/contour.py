@@ -345,6 +345,7 @@ def contour(
         task = _task(n)
         return Move(
             p,
+            TEACHING_CONTROL_PERIOD,
             f,
             in_frame(CONTACT_STIFFNESS, task),
             label="contour",
