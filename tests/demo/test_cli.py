@@ -1,8 +1,11 @@
-"""``fof demo plot`` and ``fof demo stats`` through the real entry point."""
+"""``fof demo plot`` and ``fof demo stats`` through the real entry point; the CLI modules' import
+cost and the file options every command shares."""
 
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -82,3 +85,41 @@ def test_errors_exit_2(files: dict[str, Path], tmp_path: Path) -> None:
     assert result.returncode == 2 and "out of range" in result.stderr
     result = run_fof("demo", "stats", str(files["kroco"]), "--wrench-sign", "3")
     assert result.returncode == 2
+
+
+HEAVY = ("sklearn", "pybullet", "matplotlib", "h5py", "joblib", "scipy")
+"""Modules `fof --help` must not load (issue 9: fast command line)."""
+
+
+def test_cli_modules_import_light() -> None:
+    # A fresh interpreter: this one has long imported everything.
+    script = (
+        "import sys, fof_framework.demo.cli, fof_framework.recognition.cli\n"
+        f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "[]"
+
+
+def test_every_file_command_has_the_same_file_options() -> None:
+    import typer
+
+    from fof_framework.cli import app
+
+    root = typer.main.get_command(app)
+    paths = [
+        ("demo", "stats"), ("demo", "plot"), ("dataset", "check"), ("train",), ("evaluate",),
+        ("cv",), ("recognize",), ("retrain",), ("features",),
+    ]  # fmt: skip
+    for path in paths:
+        command = root
+        for name in path:
+            command = command.commands[name]  # type: ignore[attr-defined]
+        options = {p.name: p for p in command.params}
+        where = " ".join(path)
+        assert options["gripper"].default == "kroco", where
+        assert options["wrench_sign"].default == 1, where
+        assert options["wrench_sign"].opts == ["--wrench-sign"], where

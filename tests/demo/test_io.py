@@ -15,10 +15,11 @@ from fof_framework.demo.io import (
     KROCO_LABELS,
     SEQUENCE_LABELS,
     detect_format,
-    load_demonstrations,
     read_csv,
+    read_demonstrations,
     read_kroco,
     read_sequence,
+    recording_labels,
     write_csv,
     write_kroco,
     write_sequence,
@@ -172,7 +173,7 @@ def test_reads_fof_run_recording(tmp_path: Path) -> None:
     path = tmp_path / "rec.h5"
     write_sequence_file(path, list(data), labels, "vw:task")
     assert detect_format(path) == "sequence"
-    (demo,) = load_demonstrations(path)
+    (demo,) = read_demonstrations(path)
     np.testing.assert_allclose(demo.data, data)
     assert demo.attributes["task"] == "vw:task"
     assert [s.label for s in demo.segments] == ["pick", "press_and_slide"]
@@ -269,9 +270,9 @@ def test_invalid_samples_in_file_name_the_path(tmp_path: Path) -> None:
 def test_not_hdf5_and_missing(tmp_path: Path) -> None:
     (tmp_path / "x.h5").write_text("hello")
     with pytest.raises(DemonstrationError, match="not a readable HDF5"):
-        load_demonstrations(tmp_path / "x.h5")
+        read_demonstrations(tmp_path / "x.h5")
     with pytest.raises(DemonstrationError, match="no such file"):
-        load_demonstrations(tmp_path / "missing.h5")
+        read_demonstrations(tmp_path / "missing.h5")
     with pytest.raises(DemonstrationError, match="no such file"):
         read_csv(tmp_path / "missing.csv")
     _h5(tmp_path / "e.h5", lambda f: f.create_group("nothing"))
@@ -317,3 +318,79 @@ def test_csv_with_other_rate_timestamps(tmp_path: Path) -> None:
     back = read_csv(path)
     assert len(back) == 100 and back.sample_rate == 50.0
     assert back.labels == ("press",) * 100
+
+
+def test_read_demonstrations_dispatches_on_the_layout(tmp_path: Path) -> None:
+    data = samples(30)
+    kroco, seq, csv = tmp_path / "k.h5", tmp_path / "s.h5", tmp_path / "d.csv"
+    write_kroco(kroco, [Demonstration(data, label="press")])
+    write_sequence(seq, [Demonstration(data, labels=["move"] * 30)])
+    write_csv(csv, Demonstration(data))
+    for path in (kroco, seq, csv):
+        (demo,) = read_demonstrations(path)
+        np.testing.assert_allclose(demo.data, data, atol=1e-12)
+    # The KROCO conventions reach the KROCO reader, and only it.
+    (flipped,) = read_demonstrations(kroco, wrench_sign=-1, gripper="fof")
+    (direct,) = read_kroco(kroco, wrench_sign=-1, gripper="fof")
+    np.testing.assert_array_equal(flipped.data, direct.data)
+    (same,) = read_demonstrations(seq, wrench_sign=-1, gripper="fof")
+    np.testing.assert_allclose(same.data, data, atol=1e-12)
+    with pytest.raises(ValueError, match="wrench_sign must be"):
+        read_demonstrations(csv, wrench_sign=2)
+    with pytest.raises(ValueError, match="gripper convention"):
+        read_demonstrations(csv, gripper="open")  # type: ignore[arg-type]
+
+
+def test_read_demonstrations_skips_invalid_entries_when_asked(tmp_path: Path) -> None:
+    data = samples(30)
+    kroco, seq = tmp_path / "k.h5", tmp_path / "s.h5"
+    write_kroco(kroco, [Demonstration(data, label="press")] * 2)
+    write_sequence(seq, [Demonstration(data, labels=["move"] * 30)] * 2)
+    with h5py.File(kroco, "a") as f:
+        f["data/1"][4, 14] = 3.0  # not a grasp status
+    with h5py.File(seq, "a") as f:
+        del f["demos/0/labels"]
+        f["demos/0/labels"] = np.array(["move"] * 29, dtype=object).astype("S")
+    for path, entry in ((kroco, "/data/1"), (seq, "/demos/0")):
+        with pytest.raises(DemonstrationError, match=entry):
+            read_demonstrations(path)
+        errors: list[tuple[str, str]] = []
+        assert len(read_demonstrations(path, errors=errors)) == 1
+        assert [where for where, _ in errors] == [entry]
+        assert str(path) in errors[0][1]
+
+
+def test_recording_vocabulary_comes_from_the_skill_library(tmp_path: Path) -> None:
+    from fof_framework.skill import SkillRegistry
+
+    labels = recording_labels()
+    assert labels[: len(SEQUENCE_LABELS)] == SEQUENCE_LABELS
+    assert set(labels) == set(SEQUENCE_LABELS) | set(SkillRegistry.default().names())
+    assert len(labels) == len(set(labels))
+
+
+def test_reading_needs_the_skill_library_only_for_sequence_files(tmp_path: Path) -> None:
+    # A fresh interpreter: importing demo.io, or reading KROCO and CSV files, must not
+    # discover the skill library; reading a sequence file with the default vocabulary does.
+    import subprocess
+    import sys
+
+    kroco, seq, csv = tmp_path / "k.h5", tmp_path / "s.h5", tmp_path / "d.csv"
+    write_kroco(kroco, [Demonstration(samples(10), label="press")])
+    write_sequence(
+        seq, [Demonstration(samples(10), labels=["press_and_slide"] * 10)], vocabulary=None
+    )
+    write_csv(csv, Demonstration(samples(10)))
+    script = f"""
+import sys
+from fof_framework.demo.io import read_demonstrations
+read_demonstrations({str(kroco)!r}); read_demonstrations({str(csv)!r})
+before = "fof_framework.skill" in sys.modules
+read_demonstrations({str(seq)!r})
+print(before, "fof_framework.skill" in sys.modules)
+"""
+    result = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["False", "True"]

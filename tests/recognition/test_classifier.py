@@ -1,38 +1,18 @@
-"""SkillClassifier, evaluation helpers and model persistence (thesis 4.2.4) on synthetic blobs."""
+"""SkillClassifier, the estimator (thesis 4.2.4), on synthetic blobs."""
 
 from __future__ import annotations
 
-import json
 import pickle
-import sys
-import types
 
-import joblib
 import numpy as np
 import pytest
 from sklearn.base import clone
+from sklearn.exceptions import NotFittedError
 
 from fof_framework.demo.io import KROCO_LABELS
-from fof_framework.recognition.classifier import (
-    DEFAULT_GAMMA,
-    FORMAT,
-    ClassificationReport,
-    ModelFormatError,
-    SkillClassifier,
-    cross_validate,
-    grid_search,
-)
+from fof_framework.recognition.classifier import DEFAULT_GAMMA, SkillClassifier, check_features
 
-FV = "test-features-1"
-
-
-def blobs(n_per_class: int = 15, n_features: int = 30, spread: float = 0.5, seed: int = 0):
-    """Eight well-separated Gaussian blobs, one per KROCO label."""
-    rng = np.random.default_rng(seed)
-    centers = rng.normal(0.0, 5.0, size=(len(KROCO_LABELS), n_features))
-    X = np.vstack([c + rng.normal(0.0, spread, (n_per_class, n_features)) for c in centers])
-    y = np.repeat(np.array(KROCO_LABELS, dtype=object), n_per_class)
-    return X, y, centers
+from .helpers import blobs
 
 
 @pytest.fixture(scope="module")
@@ -50,7 +30,7 @@ def test_fit_predict_separable(data, fitted):
     X, y, centers = data
     assert fitted.score(X, y) == pytest.approx(1.0)
     assert list(fitted.predict(centers)) == list(KROCO_LABELS)
-    assert tuple(fitted.classes_) == KROCO_LABELS
+    assert tuple(fitted.classes_) == KROCO_LABELS  # Table 4.1 order, not alphabetical
     assert fitted.n_features_in_ == 30
     assert fitted.training_info_["class_counts"]["push"] == 15
 
@@ -71,16 +51,61 @@ def test_params_defaults_and_clone():
     assert c2.C == 3.0 and c2.labels == ("a", "b")
     c2.set_params(gamma=0.1)
     assert c2.gamma == 0.1
-    # A light subset of sklearn's estimator checks (the full suite assumes integer labels).
-    from sklearn.utils.estimator_checks import (
-        check_get_params_invariance,
-        check_no_attributes_set_in_init,
-        check_parameters_default_constructible,
-    )
 
-    check_get_params_invariance("SkillClassifier", clf)
-    check_no_attributes_set_in_init("SkillClassifier", clf)
-    check_parameters_default_constructible("SkillClassifier", clf)
+
+def test_learned_attributes_only_after_fit(data):
+    X, y, _ = data
+    clf = SkillClassifier()
+    assert not [k for k in vars(clf) if k.endswith("_")]
+    with pytest.raises(NotFittedError, match="not fitted"):
+        clf.predict(X[:2])
+    with pytest.raises(NotFittedError):
+        clf.rank(X[0])
+    clf.fit(X, y)
+    assert {"classes_", "n_features_in_", "scaler_", "svc_", "training_info_"} <= set(vars(clf))
+
+
+def test_predict_does_not_change_the_estimator(data, fitted):
+    X, _, _ = data
+    before = pickle.dumps(fitted)
+    state = dict(vars(fitted))
+    fitted.predict(X[:3])
+    fitted.rank(X[0])
+    fitted.decision_function(X)
+    assert vars(fitted).keys() == state.keys()
+    assert all(vars(fitted)[k] is v for k, v in state.items())
+    assert pickle.dumps(fitted) == before
+
+
+@pytest.mark.parametrize(
+    ("y_of", "dtype_kind"),
+    [
+        (lambda cid: cid, "i"),  # integer class ids stay integers
+        (lambda cid: np.array(KROCO_LABELS)[cid], "U"),  # a str array stays a str array
+        (lambda cid: np.array(KROCO_LABELS, dtype=object)[cid], "O"),
+    ],
+)
+def test_labels_keep_their_type(data, y_of, dtype_kind):
+    X, _, _ = data
+    cid = np.repeat(np.arange(8), 15)
+    y = y_of(cid)
+    clf = SkillClassifier().fit(X, y)
+    pred = clf.predict(X)
+    assert pred.dtype.kind == clf.classes_.dtype.kind == dtype_kind
+    np.testing.assert_array_equal(pred, y)
+    assert clf.rank(X[0])[0][0] == y[0]
+    assert type(clf.rank(X[0])[0][0]) is type(y.tolist()[0])  # Python values, not numpy
+
+
+def test_class_order_follows_the_vocabulary(data):
+    X, _, _ = data
+    y = np.repeat(np.array(["zeta", "alpha", "push", "touch"], dtype=object), 30)
+    clf = SkillClassifier().fit(X, y)
+    # KROCO skills in Table 4.1 order first, any other labels sorted after them.
+    assert clf.classes_.tolist() == ["touch", "push", "alpha", "zeta"]
+    named = SkillClassifier(labels=("zeta", "touch", "alpha", "push")).fit(X, y)
+    assert named.classes_.tolist() == ["zeta", "touch", "alpha", "push"]
+    np.testing.assert_array_equal(clf.predict(X), named.predict(X))
 
 
 def test_rank_consistent_with_decision_function_and_predict(data, fitted):
@@ -108,10 +133,28 @@ def test_numpy_decision_function_equals_libsvm(data, fitted):
     X, y, _ = data
     reference = fitted.svc_.decision_function(fitted.scaler_.transform(X))
     np.testing.assert_allclose(fitted.decision_function(X), reference, rtol=0, atol=1e-9)
+    # The short input path (float ndarray) and the validated one (lists) agree exactly.
+    np.testing.assert_array_equal(
+        fitted.decision_function(X[:4].tolist()), fitted.decision_function(X[:4])
+    )
     two = np.isin(y, ["press", "touch"])
     binary = SkillClassifier().fit(X[two], y[two])
     reference = binary.svc_.decision_function(binary.scaler_.transform(X[two]))
     np.testing.assert_allclose(binary.decision_function(X[two]), reference, rtol=0, atol=1e-9)
+    assert binary.decision_scores(X[two]).shape == (two.sum(), 2)
+
+
+def test_pickle_rebuilds_the_decision_tables(data, fitted):
+    X, _, _ = data
+    state = fitted.__getstate__()
+    assert "_tables" not in state  # derived from svc_, not stored in model files
+    again = pickle.loads(pickle.dumps(fitted))
+    np.testing.assert_array_equal(again.decision_function(X), fitted.decision_function(X))
+    # A model pickled before the tables existed (it may carry the old per-call cache).
+    old = SkillClassifier.__new__(SkillClassifier)
+    old.__setstate__({**state, "_ovo_cache": ("svc", ())})
+    assert "_ovo_cache" not in vars(old)
+    np.testing.assert_array_equal(old.decision_function(X), fitted.decision_function(X))
 
 
 def test_predict_proba_only_with_probability(data, fitted):
@@ -131,25 +174,51 @@ def test_unknown_label_error(data):
     y2 = y.copy()
     y2[3] = "wiggle"
     with pytest.raises(ValueError, match=r"wiggle.*vocabulary.*press_and_slide"):
-        SkillClassifier().fit(X, y2)
+        SkillClassifier(labels=KROCO_LABELS).fit(X, y2)
+    assert "wiggle" in SkillClassifier().fit(X, y2).classes_  # no vocabulary: any label
     # A custom vocabulary accepts its own labels.
     clf = SkillClassifier(labels=("a", "b")).fit(X[:30], ["a"] * 15 + ["b"] * 15)
     assert tuple(clf.classes_) == ("a", "b")
     assert clf.rank(X[0])[0][0] == "a"
 
 
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"C": 0.0}, "C must be a finite number > 0"),
+        ({"C": "big"}, "C must be"),
+        ({"gamma": -1.0}, "gamma must be 'scale', 'auto' or a number > 0"),
+        ({"gamma": "wide"}, "gamma must be"),
+        ({"probability": "yes"}, "probability must be True or False"),
+        ({"labels": "press"}, "sequence of labels"),
+        ({"labels": ("press", "press")}, "duplicates"),
+    ],
+)
+def test_parameters_validated_in_fit(data, params, message):
+    X, y, _ = data
+    clf = SkillClassifier(**params)  # storing never fails (clone / set_params)
+    with pytest.raises(ValueError, match=message):
+        clf.fit(X, y)
+
+
 def test_wrong_width_and_nan(data, fitted):
     X, y, _ = data
-    with pytest.raises(ValueError, match=r"29 features.*trained on 30"):
+    with pytest.raises(ValueError, match=r"X has 29 features, but SkillClassifier is expecting 30"):
         fitted.predict(X[:3, :29])
+    with pytest.raises(ValueError, match="Reshape your data"):
+        fitted.predict(X[0])  # one vector: rank() takes it, predict() wants a matrix
     with pytest.raises(ValueError, match="NaN"):
         fitted.predict(np.full((1, 30), np.nan))
     bad = X.copy()
     bad[7, 4] = np.nan
     with pytest.raises(ValueError, match=r"NaN.*rows \[7\]"):
         SkillClassifier().fit(bad, y)
-    with pytest.raises(ValueError, match="samples but y has"):
+    with pytest.raises(ValueError, match="inconsistent numbers of samples"):
         SkillClassifier().fit(X, y[:-1])
+    with pytest.raises(ValueError, match="only one class"):
+        SkillClassifier().fit(X[:15], y[:15])
+    with pytest.raises(ValueError, match=r"2-D feature matrix.*reshape"):
+        check_features(X[0])
 
 
 def test_constant_feature_no_nan(data):
@@ -160,151 +229,3 @@ def test_constant_feature_no_nan(data):
     assert np.all(np.isfinite(clf.scaler_.transform(Xc)))
     assert np.all(np.isfinite(clf.decision_function(Xc)))
     assert clf.score(Xc, y) == pytest.approx(1.0)
-
-
-def test_grid_search_small(data):
-    X, y, _ = data
-    best, summary = grid_search(X, y, C_grid=(1, 100), gamma_grid=("scale", 0.1), folds=3)
-    assert isinstance(best, SkillClassifier)
-    assert len(summary.rows) == 4
-    assert set(summary.best_params) == {"C", "gamma"}
-    assert 0.0 <= summary.best_score <= 1.0
-    assert best.score(X, y) == pytest.approx(1.0)
-    assert "rank" in summary.to_text()
-
-
-# -------------------------------------------------------------------- persistence
-
-
-def test_save_load_round_trip(tmp_path, data, fitted):
-    X, _, _ = data
-    path = fitted.save(tmp_path / "model.joblib", feature_version=FV, dataset_name="blobs")
-    loaded = SkillClassifier.load(path, expected_feature_version=FV)
-    np.testing.assert_array_equal(loaded.predict(X), fitted.predict(X))
-    np.testing.assert_allclose(loaded.decision_function(X), fitted.decision_function(X))
-    info = loaded.model_info_
-    assert info["format"] == FORMAT and info["format_version"] == 1
-    assert info["feature_version"] == FV
-    assert info["labels"] == list(KROCO_LABELS)
-    assert info["metadata"]["n_samples"] == 120
-    assert info["metadata"]["dataset_name"] == "blobs"
-    assert "sklearn_version" in info
-    # Atomic write leaves no temporary files behind.
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["model.joblib"]
-    # Overwriting works too (os.replace) and still leaves a single file.
-    fitted.save(path, feature_version=FV)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["model.joblib"]
-
-
-def test_load_refuses_wrong_feature_version(tmp_path, fitted):
-    path = fitted.save(tmp_path / "m.joblib", feature_version=FV)
-    with pytest.raises(ModelFormatError, match=r"m\.joblib.*expected feature_version 'other'"):
-        SkillClassifier.load(path, expected_feature_version="other")
-    # None skips the check.
-    assert SkillClassifier.load(path, expected_feature_version=None).n_features_in_ == 30
-
-
-def test_feature_version_looked_up_lazily(tmp_path, fitted, monkeypatch):
-    fake = types.ModuleType("fof_framework.recognition.features")
-    fake.FEATURE_VERSION = "lazy-7"
-    monkeypatch.setitem(sys.modules, "fof_framework.recognition.features", fake)
-    path = fitted.save(tmp_path / "m.joblib")
-    assert SkillClassifier.read_header(path)["feature_version"] == "lazy-7"
-    assert SkillClassifier.load(path).model_info_["feature_version"] == "lazy-7"
-    fake.FEATURE_VERSION = "lazy-8"
-    with pytest.raises(ModelFormatError, match=r"lazy-8.*lazy-7"):
-        SkillClassifier.load(path)
-
-
-def test_load_refuses_wrong_format_version(tmp_path, fitted):
-    path = fitted.save(tmp_path / "m.joblib", feature_version=FV)
-    header = SkillClassifier.read_header(path)
-    raw = path.read_bytes()
-    head_len = len(pickle.dumps(header, protocol=4))
-    header["format_version"] = 99
-    (tmp_path / "v99.joblib").write_bytes(pickle.dumps(header, protocol=4) + raw[head_len:])
-    with pytest.raises(ModelFormatError, match=r"v99\.joblib.*format_version 1, found 99"):
-        SkillClassifier.load(tmp_path / "v99.joblib", expected_feature_version=FV)
-
-
-def test_load_refuses_random_file(tmp_path):
-    path = tmp_path / "noise.bin"
-    path.write_bytes(np.random.default_rng(0).bytes(500))
-    with pytest.raises(ModelFormatError, match=r"noise\.bin.*not a fof-skill-classifier"):
-        SkillClassifier.load(path, expected_feature_version=FV)
-    text = tmp_path / "notes.txt"
-    text.write_text("hello")
-    with pytest.raises(ModelFormatError, match=r"notes\.txt"):
-        SkillClassifier.load(text, expected_feature_version=FV)
-
-
-def test_load_refuses_other_joblib_objects(tmp_path, fitted):
-    # A joblib file of an arbitrary object: refused from the header, before unpickling it.
-    other = tmp_path / "other.joblib"
-    joblib.dump(fitted, other)  # a bare estimator (class reference in the first pickle)
-    with pytest.raises(ModelFormatError, match=r"other\.joblib.*plain-data header"):
-        SkillClassifier.load(other, expected_feature_version=FV)
-    plain = tmp_path / "plain.joblib"
-    joblib.dump({"format": "something-else", "x": [1, 2]}, plain)
-    with pytest.raises(ModelFormatError, match=r"plain\.joblib.*'something-else'"):
-        SkillClassifier.load(plain, expected_feature_version=FV)
-    arr = tmp_path / "array.joblib"
-    joblib.dump(np.arange(4), arr, compress=3)
-    with pytest.raises(ModelFormatError, match=r"array\.joblib"):
-        SkillClassifier.load(arr, expected_feature_version=FV)
-
-
-# --------------------------------------------------------------------- evaluation
-
-
-def test_cross_validate_stratified(data):
-    X, y, _ = data
-    res = cross_validate(X, y, folds=3)
-    assert len(res.fold_accuracies) == 3
-    assert res.accuracy_mean == pytest.approx(1.0)
-    assert res.confusion.shape == (8, 8)
-    assert res.confusion.sum() == len(y)
-    assert np.all(res.predictions == y)
-    assert res.group_accuracy is None
-    json.dumps(res.to_dict())
-
-
-def test_cross_validate_leave_one_group_out_with_missing_class(data):
-    X, y, _ = data
-    groups = np.tile(["tool_a", "tool_b", "tool_c"], len(y) // 3)
-    # All 'push' samples belong to tool_c: held out, the model has never seen 'push'.
-    groups[y == "push"] = "tool_c"
-    res = cross_validate(X, y, groups=groups)
-    assert set(res.group_accuracy) == {"tool_a", "tool_b", "tool_c"}
-    assert len(res.fold_accuracies) == 3
-    assert res.group_accuracy["tool_a"] == pytest.approx(1.0)
-    assert res.group_accuracy["tool_c"] < 1.0
-    k = res.labels.index("push")
-    assert res.report.recall[k] == 0.0
-    assert ["push"] in res.missing_classes
-    assert any("push" in n for n in res.notes)
-    assert np.all(res.predictions[y != "push"] == y[y != "push"])
-
-
-def test_classification_report(tmp_path):
-    y_true = ["touch", "touch", "press", "press", "push"]
-    y_pred = ["touch", "press", "press", "press", "touch"]
-    rep = ClassificationReport.from_predictions(y_true, y_pred)
-    assert rep.labels == ("touch", "press", "push")
-    assert rep.accuracy == pytest.approx(0.6)
-    np.testing.assert_array_equal(rep.confusion, [[1, 1, 0], [0, 2, 0], [1, 0, 0]])
-    assert rep.recall[1] == pytest.approx(1.0)
-    assert rep.precision[1] == pytest.approx(2 / 3)
-    assert list(rep.support) == [2, 2, 1]
-    d = rep.to_dict()
-    assert json.loads(json.dumps(d)) == d
-    assert d["per_class"]["push"] == {"precision": 0.0, "recall": 0.0, "f1": 0.0, "support": 1}
-    text = rep.to_text()
-    lines = text.splitlines()
-    assert lines[0].startswith("class") and "precision" in lines[0]
-    assert len({len(line) for line in lines}) == 1  # aligned columns
-    assert "press" in text and "accuracy" in lines[-1]
-    np.testing.assert_allclose(rep.normalized_confusion().sum(axis=1), 1.0)
-    png = rep.plot_confusion(tmp_path / "fig" / "cm.png")
-    assert png.exists() and png.stat().st_size > 0
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -10,42 +10,19 @@ import pytest
 from fof_framework.demo import Demonstration
 from fof_framework.demo.io import write_kroco
 from fof_framework.recognition.classifier import SkillClassifier
+from fof_framework.recognition.features import contact_features
 from fof_framework.recognition.pipeline import SkillRecognizer, contact_dataset, main_contact
 from fof_framework.recognition.segmentation import ContactSegment
 from tests.conftest import run_fof
 
-RATE = 50.0
-
-
-def _demo(kind: str, seed: int, tool: str = "t0") -> Demonstration:
-    """A synthetic single-contact demonstration: a still press, or a slide along x."""
-    rng = np.random.default_rng(seed)
-    n = 150
-    data = np.zeros((n, 15))
-    data[:, 6] = 1.0
-    data[:, 14] = -1.0
-    data[:, 13] = 0.0
-    contact = slice(40, 40 + int(rng.integers(40, 70)))
-    force = rng.uniform(8.0, 20.0)
-    data[contact, 9] = -force
-    if kind == "press_and_slide":
-        steps = np.zeros(n)
-        steps[contact] = rng.uniform(0.001, 0.002)
-        data[:, 0] = np.cumsum(steps)
-        data[contact, 7] = -0.3 * force  # friction against the motion
-    data[:, 7:13] += rng.normal(scale=0.2, size=(n, 6))
-    return Demonstration(data, label=kind, tool=tool, environment="table", name=f"{kind}{seed}")
-
-
-def _set(n: int = 12) -> list[Demonstration]:
-    return [_demo(k, s, tool=f"t{s % 2}") for k in ("press", "press_and_slide") for s in range(n)]
+from .helpers import contact_demo, contact_set
 
 
 def test_contact_dataset_reports_unusable_demonstrations():
     free = np.zeros((80, 15))
     free[:, 6] = 1.0
     free[:, 14] = -1.0
-    demos = [*_set(3), Demonstration(free, label="press", name="free")]
+    demos = [*contact_set(3), Demonstration(free, label="press", name="free")]
     data = contact_dataset(demos)
     assert data.X.shape == (6, 30) and list(data.y).count("press") == 3
     assert data.problems == [
@@ -56,25 +33,32 @@ def test_contact_dataset_reports_unusable_demonstrations():
 
 
 def test_main_contact_is_the_largest_impulse():
-    d = _demo("press", 0)
+    d = contact_demo("press", 0)
     graze = ContactSegment(5, 8)
     main = ContactSegment(40, 80)
     assert main_contact(d, [graze, main]) == main
 
 
 def test_recognizer_ranks_the_skills():
-    data = contact_dataset(_set())
+    data = contact_dataset(contact_set())
     clf = SkillClassifier().fit(data.X, data.y)
-    (result,) = SkillRecognizer(clf).recognize(_demo("press_and_slide", 99))
+    demo = contact_demo("press_and_slide", 99)
+    (result,) = SkillRecognizer(clf).recognize(demo)
     assert result.skill == "press_and_slide"
     assert [s for s, _ in result.ranking][:2] == ["press_and_slide", "press"]
     assert result.segment.start == pytest.approx(40, abs=1)
+    # The feature vector the ranking came from travels with it (memory, KB need no rework).
+    np.testing.assert_array_equal(result.z, contact_features(demo.data[result.segment.slice]))
+    assert result.ranking == tuple(clf.rank(result.z))
+    assert not result.z.flags.writeable
 
 
 def test_cli_train_evaluate_cv_recognize(tmp_path):
     train, test = tmp_path / "train.h5", tmp_path / "test.h5"
-    write_kroco(train, _set(12))
-    write_kroco(test, [_demo(k, 100 + s) for k in ("press", "press_and_slide") for s in range(4)])
+    write_kroco(train, contact_set(12))
+    write_kroco(
+        test, [contact_demo(k, 100 + s) for k in ("press", "press_and_slide") for s in range(4)]
+    )
     model = tmp_path / "m.joblib"
     r = run_fof("train", "--data", str(train), "--out", str(model))
     assert r.returncode == 0, r.stderr
@@ -107,7 +91,7 @@ def test_bad_demonstrations_are_reported_and_the_rest_evaluated(tmp_path):
     import h5py
 
     path = tmp_path / "mixed.h5"
-    good = [_demo(k, 200 + s) for k in ("press", "press_and_slide") for s in range(3)]
+    good = [contact_demo(k, 200 + s) for k in ("press", "press_and_slide") for s in range(3)]
     write_kroco(path, good)
     with h5py.File(path, "a") as f:
         nan = np.array(f["data/0"])
@@ -123,7 +107,7 @@ def test_bad_demonstrations_are_reported_and_the_rest_evaluated(tmp_path):
         f["data/9"] = free
         f["data/9"].attrs["label"] = 1
     train = tmp_path / "train.h5"
-    write_kroco(train, _set(12))
+    write_kroco(train, contact_set(12))
     model = tmp_path / "m.joblib"
     assert run_fof("train", "--data", str(train), "--out", str(model)).returncode == 0
     r = run_fof("evaluate", "--model", str(model), "--data", str(path), "--format", "json")
@@ -140,12 +124,12 @@ def test_bad_demonstrations_are_reported_and_the_rest_evaluated(tmp_path):
 
 
 def test_recognize_feeds_memory_and_kb_and_retrain_uses_them(tmp_path):
-    from fof_framework.kb import DEMO, KnowledgeBase
+    from fof_framework.kb import KnowledgeBase
     from fof_framework.resources import example_workcell
 
     train, demo_file = tmp_path / "train.h5", tmp_path / "one.h5"
-    write_kroco(train, _set(12))
-    write_kroco(demo_file, [_demo("press_and_slide", 300)])
+    write_kroco(train, contact_set(12))
+    write_kroco(demo_file, [contact_demo("press_and_slide", 300)])
     model, memory, out = tmp_path / "m.joblib", tmp_path / "mem.json", tmp_path / "kb.ttl"
     assert run_fof("train", "--data", str(train), "--out", str(model)).returncode == 0
     r = run_fof(
@@ -157,7 +141,7 @@ def test_recognize_feeds_memory_and_kb_and_retrain_uses_them(tmp_path):
     kb = KnowledgeBase()
     kb.load(out)
     assert kb.validate().conforms
-    (segment,) = kb.recognition_results(DEMO["one/0"])
+    (segment,) = kb.recognition_results("demo:one/0")
     assert segment.recognized == "press_and_slide" and segment.accepted == "contour"
     assert [s[0] for s in segment.scores][:1] == ["press_and_slide"] and len(segment.scores) == 2
     again = run_fof("recognize", str(demo_file), "--model", str(model), "--accept",

@@ -180,7 +180,7 @@ def test_min_samples_drops_short_contacts() -> None:
     assert seg.segment(data) == [ContactSegment(26, 32)]
     assert streamed(seg, data) == [ContactSegment(26, 32)]
     with pytest.raises(ValueError, match="min_samples"):
-        ContactSegmenter(min_samples=0)
+        ContactSegmenter(min_samples=0).segment(data)
 
 
 def test_segment_norms_matches_segment() -> None:
@@ -220,17 +220,32 @@ def test_batch_validation() -> None:
         seg.segment(data)
 
 
-def test_parameter_validation() -> None:
-    with pytest.raises(ValueError, match="lowpass_cutoff"):
-        ContactSegmenter(lowpass_cutoff=25.0)
-    with pytest.raises(ValueError, match="lowpass_cutoff"):
-        ContactSegmenter(lowpass_cutoff=0.0)
-    with pytest.raises(ValueError, match="lowpass_order"):
-        ContactSegmenter(lowpass_cutoff=1.0, lowpass_order=0)
-    with pytest.raises(ValueError, match="force_threshold"):
-        ContactSegmenter(force_threshold=float("nan"))
-    with pytest.raises(ValueError, match="min_gap"):
-        ContactSegmenter(min_gap=-1.0)
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"lowpass_cutoff": 25.0}, r"lowpass_cutoff must lie in \(0, 25\) Hz"),
+        ({"lowpass_cutoff": 0.0}, "lowpass_cutoff"),
+        ({"lowpass_cutoff": 1.0, "lowpass_order": 0}, "lowpass_order"),
+        ({"force_threshold": float("nan")}, "force_threshold"),
+        ({"torque_threshold": -1.0}, "torque_threshold"),
+        ({"min_gap": -1.0}, "min_gap"),
+        ({"sample_rate": 0.0}, "sample_rate"),
+        ({"min_samples": 1.5}, "min_samples"),
+        ({"force_columns": (7, 8, 9), "torque_columns": (9, 10)}, "distinct columns"),
+        ({"force_columns": (-1,)}, "force_columns"),
+    ],
+)
+def test_parameter_validation(params: dict, message: str) -> None:
+    # scikit-learn convention: __init__ only stores, every method that runs validates.
+    seg = ContactSegmenter(**params)
+    stored = seg.get_params()
+    assert all(stored[k] is v for k, v in params.items())  # stored unchanged
+    data = demo_from(np.zeros(10))
+    for method in (seg.segment, seg.fit, seg.predict, seg.contact_mask):
+        with pytest.raises(ValueError, match=message):
+            method(data)
+    with pytest.raises(ValueError, match=message):
+        seg.stream()
 
 
 # -- streaming ------------------------------------------------------------------------------

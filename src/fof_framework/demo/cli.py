@@ -1,4 +1,13 @@
-"""``fof demo``: plot and summarise demonstration files (KROCO, sequence, CSV).
+"""``fof demo`` and ``fof dataset``: plot and summarise demonstration files (KROCO, sequence,
+CSV; thesis Eq. 3.3, Fig. 4.14) and make them by simulated kinesthetic teaching.
+
+Every command that reads a demonstration file — here and in ``fof train | evaluate | cv |
+recognize | retrain | features`` — goes through :func:`read_file`, i.e.
+:func:`~fof_framework.demo.io.read_demonstrations`, with the same ``--gripper`` /
+``--wrench-sign`` options (:data:`GripperOption`, :data:`WrenchSignOption`) and defaults.
+
+Import-light on purpose (``fof --help`` imports it): matplotlib, pybullet and the
+recognition modules are imported inside the commands that use them.
 
 Exit codes: 0 success; 2 unreadable or malformed file or bad usage.
 """
@@ -18,7 +27,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from ..constants import FORCE_THRESHOLD
-from .io import KROCO_WRENCH_SIGN, load_demonstrations
+from .io import KROCO_WRENCH_SIGN, read_demonstrations
 from .kinematics import force_norm, torque_norm
 from .model import Demonstration, DemonstrationError
 
@@ -40,6 +49,8 @@ err = Console(stderr=True, soft_wrap=True, highlight=False)
 
 
 class Gripper(StrEnum):
+    """Gripper column convention of a KROCO file (see :func:`~.io.read_kroco`)."""
+
     kroco = "kroco"
     fof = "fof"
 
@@ -53,13 +64,16 @@ GripperOption = Annotated[
     Gripper,
     typer.Option(help="KROCO files: gripper column convention (kroco: 0 open … 1 closed)."),
 ]
-SignOption = Annotated[
+"""``--gripper`` of every command that reads demonstration files (same default everywhere)."""
+WrenchSignOption = Annotated[
     int,
     typer.Option(
         "--wrench-sign",
         help="KROCO files: +1 file stores the wrench on the environment, -1 the opposite.",
     ),
 ]
+"""``--wrench-sign`` of every command that reads demonstration files (default
+:data:`~fof_framework.demo.io.KROCO_WRENCH_SIGN`)."""
 
 
 def _fail(message: str) -> typer.Exit:
@@ -67,13 +81,32 @@ def _fail(message: str) -> typer.Exit:
     return typer.Exit(EXIT_MALFORMED)
 
 
-def _load(path: Path, gripper: Gripper, wrench_sign: int) -> list[Demonstration]:
+def read_file(
+    path: Path,
+    gripper: Gripper = Gripper.kroco,
+    wrench_sign: int = KROCO_WRENCH_SIGN,
+    *,
+    errors: list[tuple[str, str]] | None = None,
+) -> list[Demonstration]:
+    """:func:`~fof_framework.demo.io.read_demonstrations` for a command: exit 2 with the
+    message on an unreadable file, a bad option or a file without demonstrations.
+
+    With ``errors`` (a list), a demonstration invalid on its own is skipped, reported on
+    stderr and appended to it (training and evaluation keep the rest); without it the
+    first one ends the command (``--index`` counts the file's demonstrations).
+    """
     if wrench_sign not in (1, -1):
         raise _fail(f"--wrench-sign must be 1 or -1, got {wrench_sign}")
     try:
-        demos = load_demonstrations(path, gripper=gripper.value, wrench_sign=wrench_sign)
-    except DemonstrationError as exc:
+        demos = read_demonstrations(
+            path, gripper=gripper.value, wrench_sign=wrench_sign, errors=errors
+        )
+    except DemonstrationError as exc:  # its message names the file and the entry
         raise _fail(str(exc)) from None
+    except OSError as exc:  # e.g. a CSV file without read permission
+        raise _fail(f"{path}: {exc}") from None
+    for _, message in errors or ():
+        err.print(f"[yellow]skipped[/] {escape(message)}")
     if not demos:
         raise _fail(f"{path}: contains no demonstrations")
     return demos
@@ -125,10 +158,10 @@ def stats(
         Format.table
     ),
     gripper: GripperOption = Gripper.kroco,
-    wrench_sign: SignOption = KROCO_WRENCH_SIGN,
+    wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
 ) -> None:
     """Per-label counts, durations, peak ‖f‖ and ‖τ‖, share of samples above 5 N."""
-    demos = _load(file, gripper, wrench_sign)
+    demos = read_file(file, gripper, wrench_sign)
     if index is not None:
         if not 0 <= index < len(demos):
             raise _fail(f"{file}: --index {index} out of range 0 … {len(demos) - 1}")
@@ -241,7 +274,7 @@ def plot(
     out_path: Annotated[Path, typer.Option("--out", "-o", help="PNG file to write.")],
     index: Annotated[int, typer.Option("--index", "-i", help="Demonstration index.")] = 0,
     gripper: GripperOption = Gripper.kroco,
-    wrench_sign: SignOption = KROCO_WRENCH_SIGN,
+    wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
     contacts: Annotated[
         bool,
         typer.Option("--contacts", help="Also mark the contact segments (thesis Algorithm 4)."),
@@ -255,7 +288,7 @@ def plot(
 
       fof demo plot demos.h5 --index 3 --contacts --out demo.png
     """
-    demos = _load(file, gripper, wrench_sign)
+    demos = read_file(file, gripper, wrench_sign)
     if not 0 <= index < len(demos):
         raise _fail(f"{file}: --index {index} out of range 0 … {len(demos) - 1}")
     demo = demos[index]
@@ -269,7 +302,16 @@ def plot(
     out.print(f"wrote {escape(str(out_path))}")
 
 
-__all__ = ["demo_app", "label_stats", "plot_demonstration"]
+__all__ = [
+    "Gripper",
+    "GripperOption",
+    "WrenchSignOption",
+    "dataset_app",
+    "demo_app",
+    "label_stats",
+    "plot_demonstration",
+    "read_file",
+]
 
 
 @demo_app.command("synth")
@@ -403,6 +445,8 @@ def dataset_check(
     format: Annotated[Format, typer.Option("--format", "-f", help="Output format.")] = (
         Format.table
     ),
+    gripper: GripperOption = Gripper.kroco,
+    wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
 ) -> None:
     """Physics sanity of a teaching-simulator set, measured from the recorded data.
 
@@ -416,7 +460,7 @@ def dataset_check(
     """
     from .teaching.quality import failed, physics_checks
 
-    demos = _load(file, Gripper.kroco, KROCO_WRENCH_SIGN)
+    demos = read_file(file, gripper, wrench_sign)
     results = physics_checks(demos)
     if format is Format.json:
         payload = {"file": str(file), "demonstrations": len(demos)}

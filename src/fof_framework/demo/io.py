@@ -1,7 +1,13 @@
 """Demonstration files: KROCO HDF5, sequence HDF5 and CSV (docs/formats.md "Demonstrations").
 
-All writers are atomic (temporary file in the target directory, then ``os.replace``).
-Readers raise :class:`~.model.DemonstrationError` naming the file and the path inside it.
+Every reader returns demonstrations in the sample conventions of thesis Eq. 3.3;
+:func:`read_demonstrations` picks the reader by the file's layout and is what the ``fof``
+commands use. All writers are atomic (temporary file in the target directory, then
+``os.replace``). Readers raise :class:`~.model.DemonstrationError` naming the file and the
+path inside it.
+
+Import-light on purpose (numpy only): h5py is imported when an HDF5 file is opened, the
+skill library only when a sequence file is read with the default vocabulary.
 """
 
 from __future__ import annotations
@@ -11,6 +17,7 @@ import json
 import os
 import tempfile
 from collections.abc import Callable, Iterable, Sequence
+from enum import Enum
 from pathlib import Path
 from typing import Any, Literal
 
@@ -45,24 +52,26 @@ SEQUENCE_LABELS: tuple[str, ...] = (
 )
 """Per-sample vocabulary of whole-task sequence files."""
 
-EXECUTOR_SKILLS: tuple[str, ...] = (
-    "contour",
-    "equip_device",
-    "hand_over",
-    "insert",
-    "move",
-    "pick",
-    "place",
-    "press",
-    "press_and_slide",
-    "push",
-    "touch",
-    "turn",
-)
-"""Skill names the executor writes into recordings (``fof run --record``)."""
 
-RECORDING_LABELS: tuple[str, ...] = tuple(dict.fromkeys(SEQUENCE_LABELS + EXECUTOR_SKILLS))
-"""Default vocabulary when reading sequence files: sequence labels plus executor skills."""
+class _Default(Enum):
+    """Sentinel for a ``vocabulary`` argument: the recording vocabulary."""
+
+    RECORDING = "recording_labels()"
+
+
+def recording_labels() -> tuple[str, ...]:
+    """Default vocabulary when reading sequence files: :data:`SEQUENCE_LABELS` plus the
+    names of the skill library (``SkillRegistry.default().names()``), whose skills the
+    executor writes into recordings (``fof run --record``).
+
+    Looked up on each call rather than at import: the skill library is discovered from
+    the shipped skills, ``$FOF_SKILL_PATH`` and plug-ins (about a second), which reading a
+    KROCO or CSV file, or starting the command line, must not pay for.
+    """
+    from ..skill import SkillRegistry
+
+    return tuple(dict.fromkeys((*SEQUENCE_LABELS, *SkillRegistry.default().names())))
+
 
 GripperConvention = Literal["kroco", "fof"]
 
@@ -344,57 +353,81 @@ def _check_vocabulary(
 def read_sequence(
     path: str | Path,
     *,
-    vocabulary: Iterable[str] | None = RECORDING_LABELS,
+    vocabulary: Iterable[str] | Literal[_Default.RECORDING] | None = _Default.RECORDING,
     min_samples: int = 2,
+    errors: list[tuple[str, str]] | None = None,
 ) -> list[Demonstration]:
     """Read a sequence file (``demos/<k>/data`` N × 15, ``demos/<k>/labels`` N strings,
     attribute ``task``; file attribute ``sample_rate``), e.g. one from ``fof run --record``.
 
     Args:
-        vocabulary: allowed labels (default :data:`RECORDING_LABELS`); ``None``: any.
+        vocabulary: allowed labels (default :func:`recording_labels`); ``None``: any.
+        errors: as in :func:`read_kroco`: skip a demonstration that is invalid on its own
+            and append ``(path inside the file, message)``; without it the first raises.
 
     Raises:
         DemonstrationError: missing groups or datasets, wrong shapes, labels not matching
             the samples or outside the vocabulary, invalid samples.
     """
-    vocab = None if vocabulary is None else tuple(vocabulary)
+    vocab: tuple[str, ...] | None
+    if vocabulary is _Default.RECORDING:
+        vocab = recording_labels()
+    else:
+        vocab = None if vocabulary is None else tuple(vocabulary)
     with _open_h5(path) as handle:
         if "demos" not in handle or not isinstance(handle["demos"], _h5py().Group):
             raise DemonstrationError(f"{path}: missing group /demos (expected a sequence file)")
         rate = float(np.asarray(handle.attrs.get("sample_rate", SAMPLE_RATE)))
         demos = []
         for key in _sort_keys(handle["demos"].keys()):
-            where = f"/demos/{key}"
-            group = handle["demos"][key]
-            if not isinstance(group, _h5py().Group):
-                raise DemonstrationError(f"{path}:{where}: expected a group, found a dataset")
-            if "data" not in group:
-                raise DemonstrationError(f"{path}:{where}: missing dataset {where}/data")
-            data = _matrix(path, f"{where}/data", group["data"])
-            labels = None
-            if "labels" in group:
-                raw = np.asarray(group["labels"][()]).reshape(-1)
-                labels = [_str(x) for x in raw]
-                if len(labels) != len(data):
-                    raise DemonstrationError(
-                        f"{path}:{where}/labels: {len(labels)} labels for {len(data)} samples "
-                        "(expected one per sample)"
-                    )
-                _check_vocabulary(labels, vocab, f"{path}:{where}/labels")
-            task = _str(group.attrs["task"]) if "task" in group.attrs else None
-            attributes = {"task": task} if task is not None else {}
-            demos.append(
-                Demonstration(
-                    data,
-                    sample_rate=rate,
-                    name=f"{path}:{where}",
-                    source=str(path),
-                    attributes=attributes,
-                    labels=labels,
-                    min_samples=min_samples,
-                )
-            )
+            try:
+                demo = _sequence_entry(path, handle, key, rate, vocab, min_samples)
+            except DemonstrationError as error:
+                if errors is None:
+                    raise
+                errors.append((f"/demos/{key}", str(error)))
+                continue
+            demos.append(demo)
     return demos
+
+
+def _sequence_entry(
+    path: str | Path,
+    handle: Any,
+    key: str,
+    rate: float,
+    vocab: tuple[str, ...] | None,
+    min_samples: int,
+) -> Demonstration:
+    """One ``demos/<key>`` group of a sequence file as a demonstration."""
+    where = f"/demos/{key}"
+    group = handle["demos"][key]
+    if not isinstance(group, _h5py().Group):
+        raise DemonstrationError(f"{path}:{where}: expected a group, found a dataset")
+    if "data" not in group:
+        raise DemonstrationError(f"{path}:{where}: missing dataset {where}/data")
+    data = _matrix(path, f"{where}/data", group["data"])
+    labels = None
+    if "labels" in group:
+        raw = np.asarray(group["labels"][()]).reshape(-1)
+        labels = [_str(x) for x in raw]
+        if len(labels) != len(data):
+            raise DemonstrationError(
+                f"{path}:{where}/labels: {len(labels)} labels for {len(data)} samples "
+                "(expected one per sample)"
+            )
+        _check_vocabulary(labels, vocab, f"{path}:{where}/labels")
+    task = _str(group.attrs["task"]) if "task" in group.attrs else None
+    attributes = {"task": task} if task is not None else {}
+    return Demonstration(
+        data,
+        sample_rate=rate,
+        name=f"{path}:{where}",
+        source=str(path),
+        attributes=attributes,
+        labels=labels,
+        min_samples=min_samples,
+    )
 
 
 def write_sequence(
@@ -548,36 +581,54 @@ def detect_format(path: str | Path) -> Literal["csv", "kroco", "sequence"]:
     raise DemonstrationError(f"{path}: neither a sequence file (/demos) nor a KROCO file (/data)")
 
 
-def load_demonstrations(
+def read_demonstrations(
     path: str | Path,
     *,
     gripper: GripperConvention = "kroco",
     wrench_sign: int = KROCO_WRENCH_SIGN,
-    vocabulary: Iterable[str] | None = RECORDING_LABELS,
+    vocabulary: Iterable[str] | Literal[_Default.RECORDING] | None = _Default.RECORDING,
+    errors: list[tuple[str, str]] | None = None,
 ) -> list[Demonstration]:
-    """All demonstrations in a KROCO, sequence or CSV file (detected by layout).
+    """All demonstrations of a KROCO, sequence or CSV file, by its layout (:func:`detect_format`).
 
-    ``gripper`` and ``wrench_sign`` apply to KROCO files, ``vocabulary`` to sequence files.
+    The one reader of demonstration files behind every ``fof`` command (``fof demo``,
+    ``train``, ``evaluate``, ``recognize``, …), so that all of them see the same samples in
+    the conventions of thesis Eq. 3.3.
+
+    Args:
+        gripper, wrench_sign: the conventions of a KROCO file (see :func:`read_kroco`;
+            defaults: KROCO's gripper convention and :data:`KROCO_WRENCH_SIGN`).
+        vocabulary: allowed labels of a sequence file (default :func:`recording_labels`,
+            looked up only when a sequence file is read); ``None``: any.
+        errors: KROCO and sequence files: skip a demonstration that is invalid on its own
+            and append ``(path inside the file, message)`` (see :func:`read_kroco`).
+
+    Raises:
+        DemonstrationError: missing or malformed file, or (without ``errors``) an invalid
+            demonstration in it.
+        ValueError: an unknown ``gripper`` convention or a ``wrench_sign`` other than ±1.
     """
+    _check_sign(wrench_sign)
+    if gripper not in ("kroco", "fof"):
+        raise ValueError(f"gripper convention must be 'kroco' or 'fof', got {gripper!r}")
     kind = detect_format(path)
     if kind == "csv":
         return [read_csv(path)]
     if kind == "sequence":
-        return read_sequence(path, vocabulary=vocabulary)
-    return read_kroco(path, gripper=gripper, wrench_sign=wrench_sign)
+        return read_sequence(path, vocabulary=vocabulary, errors=errors)
+    return read_kroco(path, gripper=gripper, wrench_sign=wrench_sign, errors=errors)
 
 
 __all__ = [
-    "EXECUTOR_SKILLS",
     "KROCO_LABELS",
     "KROCO_WRENCH_SIGN",
-    "RECORDING_LABELS",
     "SEQUENCE_LABELS",
     "detect_format",
-    "load_demonstrations",
     "read_csv",
+    "read_demonstrations",
     "read_kroco",
     "read_sequence",
+    "recording_labels",
     "write_csv",
     "write_kroco",
     "write_sequence",

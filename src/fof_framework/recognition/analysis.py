@@ -22,7 +22,7 @@ import numpy as np
 from sklearn.feature_selection import mutual_info_classif
 from sklearn.model_selection import StratifiedKFold, cross_val_score
 
-from .classifier import SkillClassifier, _check_labels, _check_matrix
+from .classifier import SkillClassifier, check_features, check_labels
 
 __all__ = [
     "AblationRow",
@@ -73,7 +73,7 @@ def mutual_information_ranking(
     ``feature_names`` defaults to ``features.FEATURE_NAMES`` (looked up lazily) when its
     length matches, else ``feature_<id>``. Equal scores keep ID order.
     """
-    Xa = _check_matrix(X)
+    Xa = check_features(X)
     ya = np.asarray([str(v) for v in np.asarray(y).reshape(-1)], dtype=object)
     if len(ya) != Xa.shape[0]:
         raise ValueError(f"X has {Xa.shape[0]} samples but y has {len(ya)} labels")
@@ -107,9 +107,9 @@ def k_best_ablation(
     ``ks`` defaults to ``1 … len(ranking)`` (1 … 30 for the full feature set, Fig. 4.16).
     The same shuffled folds are used for every k so the curve compares like with like.
     """
-    Xa = _check_matrix(X)
+    Xa = check_features(X)
     est = SkillClassifier(**classifier_params)
-    ya = _check_labels(y, est.vocabulary_)
+    ya = check_labels(y, est.labels)
     ids = _ranked_ids(ranking)
     if not ids or max(ids) >= Xa.shape[1] or min(ids) < 0:
         raise ValueError(f"ranking IDs must lie in 0 … {Xa.shape[1] - 1}")

@@ -1,4 +1,14 @@
-"""``fof train | evaluate | cv | recognize``: skill recognition from the command line."""
+"""``fof train | evaluate | cv | recognize | retrain | features``: skill recognition from the
+command line (thesis 4.2, 4.3).
+
+Every command reads demonstration files through :func:`fof_framework.demo.cli.read_file`
+(i.e. :func:`~fof_framework.demo.io.read_demonstrations`) with the same ``--gripper`` and
+``--wrench-sign`` options and defaults as ``fof demo``, so a demonstration is the same
+samples whether it is trained on, evaluated or recognized.
+
+Import-light: ``fof --help`` imports this module, so scikit-learn, scipy, h5py, joblib and
+matplotlib are imported inside the commands that need them.
+"""
 
 from __future__ import annotations
 
@@ -7,16 +17,19 @@ import os
 import time
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
-import numpy as np
 import typer
 from rich.console import Console
 from rich.markup import escape
 
+from ..demo.cli import Gripper, GripperOption, WrenchSignOption, read_file
+from ..demo.io import KROCO_WRENCH_SIGN
 from ..demo.model import Demonstration
-from .classifier import SkillClassifier
-from .pipeline import ContactDataset
+
+if TYPE_CHECKING:
+    from .classifier import SkillClassifier
+    from .pipeline import ContactDataset, RecognizedSegment
 
 out = Console(soft_wrap=True, highlight=False)
 err = Console(stderr=True, soft_wrap=True, highlight=False)
@@ -32,7 +45,9 @@ class Format(StrEnum):
     json = "json"
 
 
-DataOption = Annotated[Path, typer.Option("--data", help="KROCO HDF5 file of demonstrations.")]
+DataOption = Annotated[
+    Path, typer.Option("--data", help="Demonstration file (KROCO, sequence or CSV).")
+]
 
 
 def _fail(message: str) -> typer.Exit:
@@ -47,8 +62,8 @@ ModelOption = Annotated[
 
 
 def _classifier(model: Path | None) -> SkillClassifier:
-    from .classifier import ModelFormatError, SkillClassifier
     from .defaults import default_classifier
+    from .model_file import ModelFormatError, load_model
 
     if model is None:
         try:
@@ -56,32 +71,23 @@ def _classifier(model: Path | None) -> SkillClassifier:
         except ValueError as error:
             raise _fail(str(error)) from None
     try:
-        return SkillClassifier.load(model)
+        return load_model(model)
     except (OSError, ModelFormatError) as error:
         raise _fail(str(error)) from None
 
 
-def _read(path: Path) -> tuple[list[Demonstration], list[tuple[str, str]]]:
-    """The file's valid demonstrations, and (entry, message) for each invalid one."""
-    from ..demo.io import read_kroco
+def _dataset(
+    path: Path, gripper: Gripper, wrench_sign: int
+) -> tuple[list[Demonstration], ContactDataset]:
+    """The file's demonstrations and the features of their main contacts (thesis 4.3.2).
 
-    unreadable: list[tuple[str, str]] = []
-    try:
-        demos = read_kroco(path, errors=unreadable)
-    except (OSError, ValueError) as error:
-        raise _fail(f"{path}: {error}") from None
-    for _, message in unreadable:
-        err.print(f"[yellow]skipped[/] {escape(message)}")
-    return demos, unreadable
-
-
-def _dataset(path: Path, demos: list[Demonstration] | None = None) -> ContactDataset:
-    """Segment and featurise a KROCO file; every demonstration left out is reported."""
+    Demonstrations that are unreadable on their own or have no usable contact segment are
+    skipped, reported on stderr and listed in the dataset's ``problems``.
+    """
     from .pipeline import contact_dataset
 
     unreadable: list[tuple[str, str]] = []
-    if demos is None:
-        demos, unreadable = _read(path)
+    demos = read_file(path, gripper, wrench_sign, errors=unreadable)
     data = contact_dataset(demos)
     for _, name, message in data.problems:
         err.print(f"[yellow]skipped[/] {escape(name)}: {escape(message)}")
@@ -89,7 +95,7 @@ def _dataset(path: Path, demos: list[Demonstration] | None = None) -> ContactDat
     data.problems += [(-1, entry, f"unreadable: {message}") for entry, message in unreadable]
     if len(data.y) == 0:
         raise _fail(f"{path}: no demonstration with a usable contact segment")
-    return data
+    return demos, data
 
 
 def train(
@@ -100,16 +106,20 @@ def train(
     grid: Annotated[
         bool, typer.Option("--grid-search", help="Choose C and γ by 5-fold grid search.")
     ] = False,
+    gripper: GripperOption = Gripper.kroco,
+    wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
 ) -> None:
-    """Train the skill classifier (RBF SVM, C = 100, thesis 4.2.4) on a KROCO file.
+    """Train the skill classifier (RBF SVM, C = 100, thesis 4.2.4) on labelled demonstrations.
 
     Example:
 
       fof train --data kroco_sim.h5 --out model.joblib
     """
-    from .classifier import SkillClassifier, grid_search
+    from .classifier import SkillClassifier
+    from .evaluation import grid_search
+    from .model_file import save_model
 
-    dataset = _dataset(data)
+    _, dataset = _dataset(data, gripper, wrench_sign)
     began = time.perf_counter()
     if grid:
         clf, summary = grid_search(dataset.X, dataset.y)
@@ -117,7 +127,7 @@ def train(
     else:
         clf = SkillClassifier().fit(dataset.X, dataset.y)
     seconds = time.perf_counter() - began
-    clf.save(model, dataset_name=str(data))
+    save_model(clf, model, dataset_name=str(data))
     out.print(
         f"trained on {len(dataset.y)} segments in {seconds:.3f} s; wrote {escape(str(model))}"
     )
@@ -130,30 +140,31 @@ def evaluate(
         Path | None, typer.Option("--confusion", help="Write the confusion matrix as PNG.")
     ] = None,
     fmt: Annotated[Format, typer.Option("--format", help="Report format.")] = Format.text,
+    gripper: GripperOption = Gripper.kroco,
+    wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
 ) -> None:
     """Evaluate a model on demonstrations it was not trained on.
 
     Each demonstration is segmented, its main contact segment classified; reports
     accuracy, per-class precision/recall, the confusion matrix, the share of
     demonstrations without a contact segment, and the per-segment time of features +
-    prediction.
+    prediction. The JSON report also lists every demonstration's prediction.
 
     Example:
 
       fof evaluate --model model.joblib --data heldout.h5 --confusion confusion.png
     """
-    from .classifier import ClassificationReport
+    from .evaluation import ClassificationReport
     from .features import contact_features
 
     clf = _classifier(model)
-    demos, unreadable = _read(data)
-    dataset = _dataset(data, demos)
-    dataset.total += len(unreadable)
-    dataset.problems += [(-1, entry, f"unreadable: {message}") for entry, message in unreadable]
+    demos, dataset = _dataset(data, gripper, wrench_sign)
     began = time.perf_counter()
     for row, seg in zip(dataset.index, dataset.segments, strict=True):
         demo = demos[row]
-        clf.predict(contact_features(demo.data[seg.slice])[None, :])
+        # Times what recognizing a new segment costs (features + prediction, thesis
+        # 4.3.2); the dataset's features were computed before the clock started.
+        clf.predict(contact_features(demo.data[seg.slice], sample_rate=demo.sample_rate)[None])
     per_segment = (time.perf_counter() - began) / max(len(dataset.y), 1)
     predicted = clf.predict(dataset.X)
     report = ClassificationReport.from_predictions(dataset.y, predicted, labels=clf.classes_)
@@ -166,6 +177,17 @@ def evaluate(
         "prediction_seconds_per_segment": per_segment,
         "training_seconds": (info.get("metadata") or clf.training_info_).get("fit_seconds"),
         **report.to_dict(),
+        "predictions": [
+            {
+                "name": demos[row].name,
+                "segment": [seg.start, seg.end],
+                "true": str(label),
+                "predicted": str(guess),
+            }
+            for row, seg, label, guess in zip(
+                dataset.index, dataset.segments, dataset.y, predicted, strict=True
+            )
+        ],
     }
     if fmt is Format.json:
         out.print(json.dumps(summary, indent=2, default=float))
@@ -191,6 +213,8 @@ def cv(
         typer.Option("--group-by", help="Leave one tool / environment out instead of k folds."),
     ] = None,
     fmt: Annotated[Format, typer.Option("--format", help="Report format.")] = Format.text,
+    gripper: GripperOption = Gripper.kroco,
+    wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
 ) -> None:
     """Cross-validate the classifier (thesis 4.3.2: 5-fold) or leave one group out.
 
@@ -200,9 +224,11 @@ def cv(
 
       fof cv --data kroco_sim.h5 --group-by tool
     """
-    from .classifier import cross_validate
+    import numpy as np
 
-    dataset = _dataset(data)
+    from .evaluation import cross_validate
+
+    _, dataset = _dataset(data, gripper, wrench_sign)
     groups = None
     if group_by is GroupBy.tool:
         groups = dataset.tools
@@ -258,6 +284,8 @@ def recognize(
     save_kb: Annotated[
         Path | None, typer.Option("--save-kb", help="Where to write the KB (Turtle).")
     ] = None,
+    gripper: GripperOption = Gripper.kroco,
+    wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
 ) -> None:
     """Segment one demonstration and rank the skills of each contact segment (Fig. 4.17).
 
@@ -273,20 +301,20 @@ def recognize(
 
       fof recognize demo.h5 --accept --kb workcell.ttl --save-kb out.ttl
     """
-    from ..demo.cli import Gripper, _load
     from ..demo.io import KROCO_LABELS
-    from .features import contact_features
     from .memory import LongTermMemory, MemoryFormatError, Provenance
     from .pipeline import SkillRecognizer
 
-    clf = _classifier(model)
-    demos = _load(file, Gripper.kroco, -1)
-    if not 0 <= index < len(demos):
-        raise _fail(f"{file}: --index {index} out of range 0 … {len(demos) - 1}")
-    demo = demos[index]
+    if kb_file is not None and save_kb is None:
+        raise _fail("--kb needs --save-kb OUT.ttl (the input KB is never overwritten)")
     corrections = _corrections(correct or [], KROCO_LABELS)
     if accept and corrections:
         raise _fail("use either --accept or --correct")
+    clf = _classifier(model)
+    demos = read_file(file, gripper, wrench_sign)
+    if not 0 <= index < len(demos):
+        raise _fail(f"{file}: --index {index} out of range 0 … {len(demos) - 1}")
+    demo = demos[index]
     results = SkillRecognizer(clf).recognize(demo)
     if not results:
         out.print("no contact segment (‖f‖ ≤ 5 N and ‖τ‖ ≤ 2 Nm throughout)")
@@ -303,7 +331,7 @@ def recognize(
         verdict = "accepted" if final == r.skill else "corrected"
         note = "" if final is None else escape(f"  [{verdict}: {final}]")
         out.print(
-            f"segment {k}: samples {s.start}–{s.end} ({s.duration():.2f} s) → "
+            f"segment {k}: samples {s.start}–{s.end} ({s.duration(demo.sample_rate):.2f} s) → "
             f"[bold]{r.skill}[/]   ({ranked}, …){note}"
         )
     if accept or corrections:
@@ -314,18 +342,17 @@ def recognize(
             for r, final in zip(results, finals, strict=True):
                 if final is None:
                     continue
-                z = contact_features(demo.data[r.segment.slice], sample_rate=demo.sample_rate)
                 where = Provenance(
                     source=str(file),
                     demo_index=index,
                     segment_start=r.segment.start,
                     segment_end=r.segment.end,
                 )
-                mem.add(z, r.skill, final, provenance=where)
+                mem.add(r.z, r.skill, final, provenance=where)
         except (MemoryFormatError, ValueError) as error:
             raise _fail(str(error)) from None
         out.print(f"memory {escape(str(path))}: {len(mem)} samples")
-    if kb_file is not None or save_kb is not None:
+    if save_kb is not None:
         _record_in_kb(file, index, demo, results, finals, kb_file, save_kb)
 
 
@@ -347,41 +374,26 @@ def _corrections(values: list[str], vocabulary: tuple[str, ...]) -> dict[int, st
 def _record_in_kb(
     file: Path,
     index: int,
-    demo: object,
-    results: list,
+    demo: Demonstration,
+    results: list[RecognizedSegment],
     finals: list[str | None],
     kb_file: Path | None,
-    save_kb: Path | None,
+    save_kb: Path,
 ) -> None:
-    from ..kb import DEMO, KnowledgeBase
+    from ..kb import KnowledgeBase
     from ..kb.errors import KBError
+    from .results import record_recognition
 
-    if save_kb is None:
-        raise _fail("--kb needs --save-kb OUT.ttl (the input KB is never overwritten)")
     kb = KnowledgeBase()
     try:
         if kb_file is not None:
             kb.load(kb_file)
-        iri = DEMO[f"{file.stem}/{index}"]
-        token = kb.begin()
-        try:
-            kb.add_demonstration(
-                iri,
-                data_file=str(file),
-                index=index,
-                num_samples=len(demo.data),  # type: ignore[attr-defined]
-                sample_rate=demo.sample_rate,  # type: ignore[attr-defined]
-            )
-            for r, final in zip(results, finals, strict=True):
-                kb.add_segment(iri, r.segment.start, r.segment.end, r.ranking, accepted=final)
-        except BaseException:
-            kb.rollback(token)
-            raise
-        kb.commit(token)
+        iri = record_recognition(kb, demo, results, data_file=file, index=index, accepted=finals)
         kb.save(save_kb)
     except (KBError, ValueError, OSError) as error:
         raise _fail(str(error)) from None
-    out.print(f"recorded {len(results)} segment(s) of {kb.qname(iri)} in {escape(str(save_kb))}")
+    name = kb.qname(kb.iri(iri))
+    out.print(f"recorded {len(results)} segment(s) of {name} in {escape(str(save_kb))}")
 
 
 def retrain(
@@ -391,8 +403,10 @@ def retrain(
     ),
     data: Annotated[
         Path | None,
-        typer.Option("--data", help="Base KROCO data (default: the shipped feature set)."),
+        typer.Option("--data", help="Base demonstration file (default: the shipped feature set)."),
     ] = None,
+    gripper: GripperOption = Gripper.kroco,
+    wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
 ) -> None:
     """Retrain on the base data plus the long-term memory (thesis 4.2.5).
 
@@ -403,19 +417,20 @@ def retrain(
     from .defaults import load_features
     from .memory import LongTermMemory, MemoryFormatError
     from .memory import retrain as refit
+    from .model_file import save_model
 
     if data is None:
         base = load_features()
         x, y = base.X, base.y
     else:
-        dataset = _dataset(data)
+        _, dataset = _dataset(data, gripper, wrench_sign)
         x, y = dataset.X, dataset.y
     try:
         mem = LongTermMemory(memory)
     except MemoryFormatError as error:
         raise _fail(str(error)) from None
     clf = refit(x, y, mem)
-    clf.save(out_path, dataset_name=str(data or "default features") + f" + {memory}")
+    save_model(clf, out_path, dataset_name=str(data or "default features") + f" + {memory}")
     out.print(
         f"retrained on {len(y)} base + {len(mem)} memory samples; wrote {escape(str(out_path))}"
     )
@@ -432,9 +447,11 @@ def features(
     plots: Annotated[
         Path | None, typer.Option("--plots", help="Directory for ranking.png and ablation.png.")
     ] = None,
+    gripper: GripperOption = Gripper.kroco,
+    wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
 ) -> None:
-    """Compute the 30 contact features (Table 4.1) of a KROCO file; rank them by mutual
-    information and run the k-best ablation (thesis Figs. 4.15, 4.16).
+    """Compute the 30 contact features (Table 4.1) of a demonstration file; rank them by
+    mutual information and run the k-best ablation (thesis Figs. 4.15, 4.16).
 
     Examples:
 
@@ -445,7 +462,7 @@ def features(
     from .analysis import k_best_ablation, mutual_information_ranking, plot_ablation, plot_ranking
     from .defaults import save_features
 
-    dataset = _dataset(data)
+    _, dataset = _dataset(data, gripper, wrench_sign)
     out.print(f"{len(dataset.y)} segments × {dataset.X.shape[1]} features")
     if out_path is not None:
         save_features(

@@ -40,7 +40,8 @@ from typing import Any
 import numpy as np
 
 from ..demo.io import KROCO_LABELS
-from .classifier import SkillClassifier, current_feature_version
+from .classifier import SkillClassifier
+from .model_file import current_feature_version
 
 __all__ = [
     "MEMORY_FORMAT",

@@ -3,7 +3,8 @@
 :func:`contact_dataset` turns labelled single-skill demonstrations into the feature matrix
 Z (m × 30) and labels y* of thesis 4.3.2, reporting — not hiding — demonstrations that
 give no usable contact segment. :class:`SkillRecognizer` bundles a segmenter and a
-trained :class:`~.classifier.SkillClassifier` for new demonstrations.
+trained :class:`~.classifier.SkillClassifier` for new demonstrations;
+:func:`~.results.record_recognition` records what it found in the knowledge base.
 
 Which contact segment represents a single-skill demonstration: the one with the largest
 contact impulse Σ‖f‖·Δt. A demonstration often has a few brief extra contacts (a graze
@@ -117,13 +118,22 @@ def contact_dataset(
 
 @dataclass(frozen=True)
 class RecognizedSegment:
-    """One contact segment of a demonstration with the skills ranked by score."""
+    """One contact segment of a demonstration with the skills ranked by score (Fig. 4.17).
+
+    Attributes:
+        segment: the contact segment (Algorithm 4).
+        ranking: ``(skill, decision score)`` of every trained skill, best first.
+        z: the segment's feature vector (Table 4.1) the ranking was computed from
+            (read-only); the long-term memory stores it with the user's label (4.2.5).
+    """
 
     segment: ContactSegment
     ranking: tuple[tuple[str, float], ...]
+    z: NDArray[np.float64] = field(compare=False, repr=False)
 
     @property
     def skill(self) -> str:
+        """The suggested skill: the first of the ranking."""
         return self.ranking[0][0]
 
 
@@ -148,7 +158,8 @@ class SkillRecognizer:
             if len(seg) < MIN_SAMPLES:
                 continue
             z = contact_features(demo.data[seg.slice], sample_rate=demo.sample_rate)
-            out.append(RecognizedSegment(seg, tuple(self.classifier.rank(z))))
+            z.setflags(write=False)  # shared with whoever keeps the result (memory, KB)
+            out.append(RecognizedSegment(seg, tuple(self.classifier.rank(z)), z))
         return out
 
 

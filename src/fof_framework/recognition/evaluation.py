@@ -1,0 +1,330 @@
+"""Evaluation of the skill classifier (thesis 4.2.3, 4.2.4, 4.3).
+
+:class:`ClassificationReport` (accuracy, per-class precision/recall/F1, the confusion matrix
+and its plot, like Fig. 4.21b), :func:`cross_validate` (stratified k-fold as in 4.3.2, or
+leave-one-group-out over tools / environments as in 4.3.3) and :func:`grid_search` (the
+5-fold search over ``C`` and ``γ`` of 4.2.4) around :class:`~.classifier.SkillClassifier`.
+"""
+
+# sklearn naming (X for matrices, C for the SVM regulariser) is kept on purpose.
+# ruff: noqa: N803, N806
+
+from __future__ import annotations
+
+import os
+from collections.abc import Hashable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from sklearn.metrics import confusion_matrix, precision_recall_fscore_support
+from sklearn.model_selection import GridSearchCV, LeaveOneGroupOut, StratifiedKFold
+
+from ..demo.io import KROCO_LABELS
+from .classifier import SkillClassifier, check_features, check_labels
+
+__all__ = [
+    "CVResult",
+    "ClassificationReport",
+    "GridSearchSummary",
+    "cross_validate",
+    "grid_search",
+]
+
+
+@dataclass
+class ClassificationReport:
+    """Accuracy, per-class precision/recall/F1/support and confusion matrix (thesis 4.3).
+
+    Build with :meth:`from_predictions`. ``confusion[i, j]`` counts samples of true class
+    ``labels[i]`` predicted as ``labels[j]``.
+    """
+
+    labels: tuple[str, ...]
+    confusion: NDArray[np.int64]
+    accuracy: float
+    precision: NDArray[np.float64]
+    recall: NDArray[np.float64]
+    f1: NDArray[np.float64]
+    support: NDArray[np.int64]
+
+    @classmethod
+    def from_predictions(
+        cls, y_true: Any, y_pred: Any, *, labels: Sequence[Any] | NDArray | None = None
+    ) -> ClassificationReport:
+        """Report for true vs predicted labels (compared as strings).
+
+        ``labels`` fixes rows/columns, e.g. a classifier's ``classes_``; default: the KROCO
+        labels that occur in either array (in vocabulary order), followed by any other
+        label alphabetically.
+        """
+        yt = np.array([str(v) for v in np.asarray(y_true).reshape(-1)], dtype=object)
+        yp = np.array([str(v) for v in np.asarray(y_pred).reshape(-1)], dtype=object)
+        if len(yt) != len(yp):
+            raise ValueError(f"y_true has {len(yt)} entries but y_pred has {len(yp)}")
+        if labels is None:
+            seen = set(yt) | set(yp)
+            names = [c for c in KROCO_LABELS if c in seen] + sorted(seen - set(KROCO_LABELS))
+        else:
+            names = [str(c) for c in labels]
+        cm = confusion_matrix(yt, yp, labels=names)
+        p, r, f, s = precision_recall_fscore_support(yt, yp, labels=names, zero_division=0)
+        acc = float(np.mean(yt == yp)) if len(yt) else float("nan")
+        return cls(tuple(names), cm, acc, p, r, f, s)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable dict (plain floats/ints/lists)."""
+        return {
+            "accuracy": float(self.accuracy),
+            "labels": list(self.labels),
+            "confusion": self.confusion.astype(int).tolist(),
+            "per_class": {
+                c: {
+                    "precision": float(self.precision[i]),
+                    "recall": float(self.recall[i]),
+                    "f1": float(self.f1[i]),
+                    "support": int(self.support[i]),
+                }
+                for i, c in enumerate(self.labels)
+            },
+        }
+
+    def to_text(self) -> str:
+        """Aligned table of per-class metrics plus overall accuracy."""
+        w = max([len("accuracy")] + [len(c) for c in self.labels])
+        lines = [f"{'class':<{w}}  precision  recall     f1  support"]
+        for i, c in enumerate(self.labels):
+            lines.append(
+                f"{c:<{w}}  {self.precision[i]:9.3f}  {self.recall[i]:6.3f}  "
+                f"{self.f1[i]:5.3f}  {int(self.support[i]):7d}"
+            )
+        lines.append(
+            f"{'accuracy':<{w}}  {self.accuracy:9.3f}  {'':6}  {'':5}  {int(self.support.sum()):7d}"
+        )
+        return "\n".join(lines)
+
+    def normalized_confusion(self) -> NDArray[np.float64]:
+        """Row-normalised confusion matrix (rows without samples stay zero, not NaN)."""
+        cm = self.confusion.astype(float)
+        rows = cm.sum(axis=1, keepdims=True)
+        return np.divide(cm, rows, out=np.zeros_like(cm), where=rows > 0)
+
+    def plot_confusion(self, path: str | os.PathLike[str], *, title: str | None = None) -> Path:
+        """Save a row-normalised, annotated confusion matrix image (like thesis Fig. 4.21b)."""
+        # Figure + Agg canvas directly: no pyplot global state, no backend switching.
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        norm = self.normalized_confusion()
+        n = len(self.labels)
+        fig = Figure(figsize=(1.0 + 0.8 * n, 0.8 + 0.7 * n))
+        FigureCanvasAgg(fig)
+        ax = fig.add_subplot(1, 1, 1)
+        im = ax.imshow(norm, vmin=0.0, vmax=1.0, cmap="Blues")
+        ax.set_xticks(range(n), self.labels, rotation=45, ha="right")
+        ax.set_yticks(range(n), self.labels)
+        ax.set_xlabel("predicted")
+        ax.set_ylabel("true")
+        for i in range(n):
+            for j in range(n):
+                ax.text(
+                    j,
+                    i,
+                    f"{norm[i, j]:.2f}",
+                    ha="center",
+                    va="center",
+                    color="white" if norm[i, j] > 0.5 else "black",
+                    fontsize=8,
+                )
+        ax.set_title(title or f"accuracy {self.accuracy:.3f}")
+        fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04)
+        fig.tight_layout()
+        out = Path(path)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(out, dpi=100)
+        return out
+
+
+@dataclass
+class CVResult:
+    """Outcome of :func:`cross_validate`.
+
+    ``predictions[i]`` is the out-of-fold prediction for sample ``i``. ``missing_classes``
+    lists, per fold, test-fold classes absent from that fold's training data (the SVC cannot
+    predict them, so their recall there is 0). ``group_accuracy`` is filled in for
+    leave-one-group-out.
+    """
+
+    fold_accuracies: NDArray[np.float64]
+    predictions: NDArray
+    report: ClassificationReport
+    missing_classes: list[list[str]] = field(default_factory=list)
+    group_accuracy: dict[str, float] | None = None
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def accuracy_mean(self) -> float:
+        return float(np.mean(self.fold_accuracies))
+
+    @property
+    def accuracy_std(self) -> float:
+        return float(np.std(self.fold_accuracies))
+
+    @property
+    def confusion(self) -> NDArray[np.int64]:
+        return self.report.confusion
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return self.report.labels
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable summary (without the per-sample predictions)."""
+        return {
+            "accuracy_mean": self.accuracy_mean,
+            "accuracy_std": self.accuracy_std,
+            "fold_accuracies": [float(a) for a in self.fold_accuracies],
+            "missing_classes": self.missing_classes,
+            "group_accuracy": self.group_accuracy,
+            "notes": list(self.notes),
+            "report": self.report.to_dict(),
+        }
+
+
+def _vocabulary_order(labels: Sequence[Hashable] | None, present: set[Any]) -> list[Any]:
+    """``present`` labels in the classifier's class order (vocabulary first, then sorted)."""
+    order = list(labels) if labels is not None else list(KROCO_LABELS)
+    first = [c for c in order if c in present]
+    return first + sorted(present - set(first), key=str)
+
+
+def cross_validate(
+    X: Any,
+    y: Any,
+    *,
+    folds: int = 5,
+    groups: Any = None,
+    random_state: int | None = 0,
+    **classifier_params: Any,
+) -> CVResult:
+    """Cross-validated evaluation of :class:`SkillClassifier` (thesis 4.2.3, 4.3.3).
+
+    Without ``groups``: stratified ``folds``-fold CV (shuffled with ``random_state``). With
+    ``groups`` (one id per sample, e.g. tool or environment): leave-one-group-out, reporting
+    the accuracy per held-out group. A training fold that lacks a class does not fail; the
+    class is listed in :attr:`CVResult.missing_classes`. A training fold with a single class
+    predicts that class (noted in :attr:`CVResult.notes`).
+    """
+    params = dict(classifier_params)
+    params.setdefault("random_state", random_state)
+    labels = params.get("labels")
+    Xa = check_features(X)
+    ya = check_labels(y, labels)
+    if len(ya) != Xa.shape[0]:
+        raise ValueError(f"X has {Xa.shape[0]} samples but y has {len(ya)} labels")
+    if groups is not None:
+        ga = np.asarray(groups).reshape(-1)
+        if len(ga) != len(ya):
+            raise ValueError(f"groups has {len(ga)} entries but y has {len(ya)}")
+        splits = list(LeaveOneGroupOut().split(Xa, ya, ga))
+    else:
+        ga = None
+        cv = StratifiedKFold(n_splits=folds, shuffle=True, random_state=random_state)
+        splits = list(cv.split(Xa, ya))
+
+    pred = np.empty(len(ya), dtype=object)
+    accs: list[float] = []
+    missing: list[list[str]] = []
+    notes: list[str] = []
+    group_acc: dict[str, float] = {}
+    for k, (tr, te) in enumerate(splits):
+        train_classes = set(ya[tr].tolist())
+        absent = set(ya[te].tolist()) - train_classes
+        missing.append(_vocabulary_order(labels, absent))
+        if len(train_classes) < 2:
+            (only,) = train_classes
+            pred[te] = only
+            notes.append(f"fold {k}: training data has only class {only!r}; predicted it")
+        else:
+            clf = SkillClassifier(**params).fit(Xa[tr], ya[tr])
+            pred[te] = clf.predict(Xa[te])
+        acc = float(np.mean(pred[te] == ya[te]))
+        accs.append(acc)
+        if ga is not None:
+            group_acc[str(ga[te][0])] = acc
+        if missing[-1]:
+            notes.append(f"fold {k}: classes {missing[-1]} absent from training, not predictable")
+    seen = set(ya.tolist()) | set(pred.tolist())
+    report = ClassificationReport.from_predictions(ya, pred, labels=_vocabulary_order(labels, seen))
+    return CVResult(
+        fold_accuracies=np.array(accs),
+        predictions=pred,
+        report=report,
+        missing_classes=missing,
+        group_accuracy=group_acc if ga is not None else None,
+        notes=notes,
+    )
+
+
+@dataclass
+class GridSearchSummary:
+    """Summary of :func:`grid_search`: best parameters and one row per grid point."""
+
+    best_params: dict[str, Any]
+    best_score: float
+    rows: list[dict[str, Any]]
+
+    def to_text(self) -> str:
+        lines = [f"{'C':>8}  {'gamma':>8}  {'mean':>6}  {'std':>6}  rank"]
+        for r in sorted(self.rows, key=lambda r: r["rank"]):
+            lines.append(
+                f"{r['C']:>8g}  {r['gamma']!s:>8}  {r['mean_accuracy']:6.3f}  "
+                f"{r['std_accuracy']:6.3f}  {r['rank']:4d}"
+            )
+        return "\n".join(lines)
+
+
+def grid_search(
+    X: Any,
+    y: Any,
+    *,
+    C_grid: Sequence[float] = (1, 10, 100, 1000),
+    gamma_grid: Sequence[str | float] = ("scale", 0.01, 0.1, 1, 10),
+    folds: int = 5,
+    random_state: int | None = 0,
+    labels: Sequence[Hashable] | None = None,
+    n_jobs: int | None = None,
+) -> tuple[SkillClassifier, GridSearchSummary]:
+    """Stratified ``folds``-fold grid search over ``C`` and ``gamma`` (thesis 4.2.4).
+
+    The thesis' search found ``C = 100``. Returns the best classifier refitted on all data
+    and a :class:`GridSearchSummary`.
+    """
+    est = SkillClassifier(labels=labels, random_state=random_state)
+    Xa = check_features(X)
+    ya = check_labels(y, labels)
+    search = GridSearchCV(
+        est,
+        param_grid={"C": [float(c) for c in C_grid], "gamma": list(gamma_grid)},
+        cv=StratifiedKFold(n_splits=folds, shuffle=True, random_state=random_state),
+        scoring="accuracy",
+        n_jobs=n_jobs,
+        refit=True,
+        error_score="raise",
+    )
+    search.fit(Xa, ya)
+    res = search.cv_results_
+    rows = [
+        {
+            "C": float(res["param_C"][i]),
+            "gamma": res["param_gamma"][i],
+            "mean_accuracy": float(res["mean_test_score"][i]),
+            "std_accuracy": float(res["std_test_score"][i]),
+            "rank": int(res["rank_test_score"][i]),
+        }
+        for i in range(len(res["params"]))
+    ]
+    summary = GridSearchSummary(dict(search.best_params_), float(search.best_score_), rows)
+    return search.best_estimator_, summary
