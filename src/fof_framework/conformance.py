@@ -263,10 +263,10 @@ def check_skill_class(cls: type[Skill[Any]]) -> list[str]:
                 f"{method}() must take ({', '.join(expected)}), takes ({', '.join(names)})"
             )
     try:
-        init = inspect.signature(cls).parameters
+        init = list(inspect.signature(cls).parameters.values())
     except (TypeError, ValueError):
-        init = {}
-    if any(p.default is p.empty for p in init.values()):
+        init = []
+    if any(p.default is p.empty for p in init):
         problems.append("must be constructible without arguments (skills are stateless)")
     return problems
 

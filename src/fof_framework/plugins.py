@@ -189,12 +189,13 @@ class Registry(Generic[T]):
         directories = [shipped_dir(cls.shipped)] if include_shipped else []
         directories += env_paths(cls.path_env) + [Path(d) for d in extra_dirs]
         registry = cls()
-        for item, origin in discover(
+        found: list[tuple[type[T], str]] = discover(
             cls.base,
             prefix=cls.kind,
             directories=directories,
             entry_point_group=cls.entry_point_group,
-        ):
+        )
+        for item, origin in found:
             if missing_methods(item) and not registry.declares(item):
                 continue  # an abstract base class for other library classes
             registry.register(item, origin)

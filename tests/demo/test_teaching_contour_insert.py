@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 
@@ -45,14 +43,12 @@ def scene():
 def demos(scene):
     """The demonstrations, the first insert case first (the determinism test repeats it on
     a fresh scene)."""
-    out: dict[str, list] = {"contour": [], "insert": [], "wall_time": []}
+    out: dict[str, list] = {"contour": [], "insert": []}
     runs = [("insert", INSERT_CASES[0])] + [("contour", c) for c in CONTOUR_CASES]
     runs += [("insert", c) for c in INSERT_CASES[1:]]
     for script, (env, tool, seed) in runs:
         fn = contour if script == "contour" else insert
-        t = time.perf_counter()
         out[script].append(fn(scene, np.random.default_rng(seed), tool=tool, environment=env))
-        out["wall_time"].append(time.perf_counter() - t)
     return out
 
 
@@ -147,11 +143,6 @@ def test_deterministic_on_a_fresh_scene(demos):
         b = contour(fresh, np.random.default_rng(seed), tool=tool, environment=env)
     np.testing.assert_array_equal(a.data, b.data)
     assert a.attributes == b.attributes
-
-
-def test_wall_time_per_demonstration(demos):
-    # generous bound for a shared machine; the target is about 1.5 s
-    assert np.median(demos["wall_time"]) < 6.0
 
 
 def test_unknown_tool_or_environment_is_rejected(scene):

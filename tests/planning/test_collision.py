@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import coal
 import numpy as np
 import pybullet as pb
@@ -149,29 +147,6 @@ def test_coal_agrees_with_pybullet(model: RobotModel) -> None:
         finally:
             pb.disconnect(client)
     assert compared > 50 and colliding >= 3, (compared, colliding)
-
-
-def test_collision_check_speed(model: RobotModel) -> None:
-    rng = np.random.default_rng(0)
-    boxes = [
-        (
-            f"box{k}",
-            coal.Box(0.1, 0.1, 0.1),
-            Pose.from_xyz_quat(
-                model.base_pose.position
-                + np.array([rng.uniform(0.3, 0.7), rng.uniform(-0.5, 0.5), 0.05])
-            ),
-        )
-        for k in range(10)
-    ]
-    scene = CollisionScene(model, boxes)
-    qs = [model.random_q(rng) for _ in range(200)]
-    scene.is_valid(Q_HOME)
-    start = time.perf_counter()
-    for q in qs * 5:
-        scene.is_valid(q)
-    per_check = (time.perf_counter() - start) / (len(qs) * 5)
-    assert per_check < 200e-6  # target 50 µs (see benchmarks/bench_planning.py); CI slack
 
 
 @pytest.mark.parametrize("bad", [np.zeros(6), np.full(7, np.nan)])

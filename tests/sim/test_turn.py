@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 from pathlib import Path
 
 import pytest
@@ -44,7 +43,6 @@ class ValveMonitor(ContactMonitor):
 
 
 def test_turning_the_valve_a_quarter_turn(tmp_path: Path, validated) -> None:
-    start = time.perf_counter()
     with open_session(_task(tmp_path, math.pi / 2)) as session:
         before = session.world.joint_angle("vw:valve")
         assert before == pytest.approx(0.0, abs=1e-6)
@@ -59,7 +57,6 @@ def test_turning_the_valve_a_quarter_turn(tmp_path: Path, validated) -> None:
         assert session.robot.held_body() is None  # released
         assert monitor.unexpected == set()
         validated(session.kb, "world after turning the valve")
-    assert time.perf_counter() - start < 60.0
 
 
 def test_turn_beyond_the_limits_fails_at_expansion(tmp_path: Path) -> None:

@@ -377,7 +377,7 @@ class KBCore:
         if result.type != "SELECT":
             raise KBQueryError(f"only SELECT and ASK queries are supported, got {result.type}")
         variables = tuple(str(v) for v in (result.vars or ()))
-        rows = tuple(tuple(row) for row in result)  # type: ignore[arg-type]
+        rows = tuple(tuple(row) for row in result if isinstance(row, tuple))
         return QueryResult(variables, rows)
 
     def begin(self) -> Any:
@@ -406,7 +406,7 @@ class KBCore:
                 raise KBError(f"{self.qname(owner)} lacks {self.qname(prop)}")
             return default
         try:
-            return float(value)  # type: ignore[arg-type]
+            return float(_python(value))
         except (TypeError, ValueError):
             raise KBError(
                 f"{self.qname(owner)}: {self.qname(prop)} = {value!r} is not a number"

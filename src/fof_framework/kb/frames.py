@@ -13,7 +13,7 @@ from rdflib.term import Node
 
 from ..geometry import Pose
 from .backend import Pattern, Triple
-from .core import KBCore
+from .core import KBCore, _python
 from .errors import CyclicFrameError, DanglingParentError, FrameError, UnknownEntityError
 from .namespaces import FOF, RDF
 
@@ -43,7 +43,7 @@ class Frames(KBCore):
             if value is None:
                 raise FrameError(f"{self.qname(owner)}: transform lacks {self.qname(key)}")
             try:
-                values.append(float(value))  # type: ignore[arg-type]
+                values.append(float(_python(value)))
             except (TypeError, ValueError):
                 raise FrameError(
                     f"{self.qname(owner)}: transform {self.qname(key)} = {value!r} is not a number"
@@ -194,7 +194,8 @@ class Frames(KBCore):
         """The spatialParent tree below ``root`` (children sorted by IRI)."""
         children: dict[Node, list[URIRef]] = {}
         for child, _, parent in self.backend.triples((None, FOF.spatialParent, None)):
-            children.setdefault(parent, []).append(child)  # type: ignore[arg-type]
+            if isinstance(child, URIRef):
+                children.setdefault(parent, []).append(child)
 
         def build(node: URIRef, seen: frozenset[URIRef]) -> FrameNode:
             if node in seen:

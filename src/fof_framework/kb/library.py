@@ -17,7 +17,7 @@ from rdflib.term import Node
 from ..skill import LITERAL_TYPES, SkillDeclaration, check_literal
 from ..tasks import OutputRef, Ref, StepSpec, TaskSpec
 from .backend import Pattern, Triple
-from .core import KBCore, _python
+from .core import KBCore, _python, _uri
 from .errors import SkillError, UnknownEntityError, UnknownPrefixError
 from .namespaces import FOF, OWL, RDF, RDFS, TASK, XSD
 
@@ -308,7 +308,7 @@ def read_task(kb: SkillLibrary, iri: URIRef) -> TaskSpec:
     """The :class:`TaskSpec` of a task in the KB."""
     steps = []
     for expected, row in enumerate(kb.named_query("task_steps", task=iri)):
-        index = int(row["index"].toPython())  # type: ignore[union-attr]
+        index = int(_python(row["index"]))
         if index != expected:
             raise SkillError(
                 f"task {kb.qname(iri)}: step indices must be 0..n-1 without gaps, "
@@ -491,7 +491,7 @@ class SkillLibrary(KBCore):
         rows = self.named_query("task_steps", task=self._require(task, FOF.Task))
         return [
             TaskStep(
-                row["step"],  # type: ignore[arg-type]
+                _uri(row["step"], "a task step"),
                 int(_python(row["index"])),
                 str(row["name"]),
                 None if row["label"] is None else str(row["label"]),
@@ -598,7 +598,7 @@ class SkillLibrary(KBCore):
         skills: dict[URIRef, dict[str, Any]] = {}
         for row in self.named_query("skill_library"):
             entry = skills.setdefault(
-                row["skill"],  # type: ignore[arg-type]
+                _uri(row["skill"], "a skill type"),
                 {
                     "iri": row["skill"],
                     "name": str(row["name"]),

@@ -18,11 +18,15 @@ from rdflib.term import Node
 
 from .namespaces import FOF, RDF, RDFS
 
-Rows = tuple[tuple[str, ...], list[tuple[Node | None, ...]]]
+_Row = tuple[Node | None, ...]
+Rows = tuple[tuple[str, ...], list[_Row]]
+_Search = Iterator[_Row | None]
+_DONE: _Row = (Literal("done"),)
+"""Marks a search that finished without a row (a tuple no real row equals)."""
 
 
 def _index(graph: Graph, place: Node) -> Node | None:
-    return graph.value(place, FOF.placeIndex)  # type: ignore[arg-type]
+    return graph.value(place, FOF.placeIndex)
 
 
 def _order_key(*terms: Node | None) -> tuple[Any, ...]:
@@ -40,14 +44,14 @@ def _order_key(*terms: Node | None) -> tuple[Any, ...]:
 
 def _occupant(graph: Graph, place: Node) -> list[tuple[Node, Node]]:
     """(occupation, artifact) pairs of a place."""
-    pairs = []
+    pairs: list[tuple[Node, Node]] = []
     for occupation in graph.subjects(FOF.ofPlace, place):
         pairs.extend((occupation, artifact) for artifact in graph.subjects(FOF.causes, occupation))
     return pairs
 
 
 def artifacts_of_design_in_storage(graph: Graph, b: Mapping[str, Node]) -> Rows:
-    rows = []
+    rows: list[_Row] = []
     for place in graph.subjects(FOF.placeOf, b["storage"]):
         for _, artifact in _occupant(graph, place):
             if (artifact, FOF.idealizedByDesign, b["design"]) in graph:
@@ -75,9 +79,6 @@ def artifacts_of_design(graph: Graph, b: Mapping[str, Node]) -> Rows:
     return ("artifact", "place", "storage", "index"), rows
 
 
-_Row = tuple[Node | None, ...]
-_Search = Iterator[_Row | None]
-_DONE = ("done",)
 
 
 def _supply_storages(graph: Graph) -> set[Node]:
@@ -89,7 +90,7 @@ def _supply_storages(graph: Graph) -> set[Node]:
 
 def _scan_artifacts(graph: Graph, design: Node, supply: set[Node]) -> _Search:
     """Every stored artifact of the design, then the best (storage, index, place)."""
-    rows = []
+    rows: list[_Row] = []
     for artifact in graph.subjects(FOF.idealizedByDesign, design):
         for occupation in graph.objects(artifact, FOF.causes):
             for place in graph.objects(occupation, FOF.ofPlace):
@@ -104,7 +105,7 @@ def _scan_artifacts(graph: Graph, design: Node, supply: set[Node]) -> _Search:
 def _scan_storages(graph: Graph, design: Node, supply: set[Node]) -> _Search:
     """Storages in IRI order; the first holding an artifact of the design has the answer."""
     for storage in sorted(supply, key=str):
-        rows = []
+        rows: list[_Row] = []
         for place in graph.subjects(FOF.placeOf, storage):
             for _, artifact in _occupant(graph, place):
                 if (artifact, FOF.idealizedByDesign, design) in graph:
@@ -137,7 +138,7 @@ def next_artifact(graph: Graph, b: Mapping[str, Node]) -> Rows:
 
 
 def free_places(graph: Graph, b: Mapping[str, Node]) -> Rows:
-    rows = [
+    rows: list[_Row] = [
         (place, _index(graph, place))
         for place in graph.subjects(FOF.placeOf, b["storage"])
         if next(graph.subjects(FOF.ofPlace, place), None) is None
@@ -155,8 +156,8 @@ def skill_library(graph: Graph, b: Mapping[str, Node]) -> Rows:
         for kind in graph.objects(skill, RDFS.subClassOf):
             if kind not in _SKILL_KINDS:
                 continue
-            labels = list(graph.objects(skill, RDFS.label)) or [None]
-            comments = list(graph.objects(skill, RDFS.comment)) or [None]
+            labels: list[Node | None] = [*graph.objects(skill, RDFS.label)] or [None]
+            comments: list[Node | None] = [*graph.objects(skill, RDFS.comment)] or [None]
             params: list[tuple[Node | None, ...]] = []
             for param in graph.objects(skill, FOF.declaresParameter):
                 for param_name in graph.objects(param, FOF.parameterName):

@@ -27,7 +27,7 @@ from rdflib.term import Node
 
 from ..constants import SAMPLE_RATE
 from .backend import Pattern, Triple
-from .core import KBCore
+from .core import KBCore, _uri
 from .errors import KBError, UnknownEntityError, WorldStateError
 from .namespaces import FOF, OWL, RDF, RDFS
 
@@ -285,7 +285,7 @@ def recognition_results(kb: RecognitionResults, demonstration: URIRef) -> list[S
             )
         results.append(
             SegmentResult(
-                iri=segment,  # type: ignore[arg-type]
+                iri=_uri(segment, "a segment"),
                 start=start,
                 end=end,
                 recognized=_skill_name(kb, kb.backend.value(segment, FOF.recognizedSkill)),

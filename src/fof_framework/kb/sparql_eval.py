@@ -8,7 +8,7 @@ in the world. This evaluator, installed through rdflib's documented ``CUSTOM_EVA
 extension point, re-orders each BGP greedily at evaluation time: next comes the pattern
 with the fewest matches, counted (up to :data:`COUNT_CAP`) with the values bound so far,
 and patterns joined to already chosen ones are preferred. Results are unchanged; only
-the order of evaluation differs (see tests/test_sparql_eval.py and
+the order of evaluation differs (see tests/kb/test_named_queries.py and
 docs/decisions/0003-bgp-join-order.md).
 """
 
@@ -16,23 +16,29 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Iterable, Sequence
+from typing import cast
 
 from rdflib.plugins.sparql import CUSTOM_EVALS
 from rdflib.plugins.sparql.evaluate import evalBGP
 from rdflib.plugins.sparql.sparql import QueryContext
-from rdflib.term import Node, Variable
+from rdflib.plugins.sparql.parserutils import CompValue
+from rdflib.term import Identifier, Node, Variable
 
 COUNT_CAP = 200
 """Patterns are counted up to this many matches; beyond it they count as 'large'."""
 
 _NAME = "fof_bound_bgp_order"
 
-TriplePattern = tuple[Node, Node, Node]
+TriplePattern = tuple[Identifier, Identifier, Identifier]
 
 
 def _matches(ctx: QueryContext, pattern: TriplePattern) -> int:
-    concrete = tuple(ctx[t] if isinstance(t, Variable) else t for t in pattern)
-    return sum(1 for _ in itertools.islice(ctx.graph.triples(concrete), COUNT_CAP))  # type: ignore[arg-type]
+    graph = ctx.graph
+    if graph is None:  # no active graph: nothing can match
+        return 0
+    # rdflib annotates QueryContext.__getitem__ as str | Path; at evaluation it holds terms
+    s, p, o = (cast("Node | None", ctx[t]) if isinstance(t, Variable) else t for t in pattern)
+    return len(list(itertools.islice(graph.triples((s, p, o)), COUNT_CAP)))
 
 
 def order_patterns(ctx: QueryContext, triples: Sequence[TriplePattern]) -> list[TriplePattern]:
@@ -54,10 +60,10 @@ def order_patterns(ctx: QueryContext, triples: Sequence[TriplePattern]) -> list[
     return ordered
 
 
-def _evaluate(ctx: QueryContext, part: object) -> Iterable[object]:
-    if getattr(part, "name", None) != "BGP" or len(part.triples) < 2:  # type: ignore[attr-defined]
+def _evaluate(ctx: QueryContext, part: CompValue) -> Iterable[object]:
+    if part.name != "BGP" or len(part.triples) < 2:
         raise NotImplementedError  # CUSTOM_EVALS protocol: let rdflib evaluate this part
-    return evalBGP(ctx, order_patterns(ctx, part.triples))  # type: ignore[attr-defined]
+    return evalBGP(ctx, order_patterns(ctx, part.triples))
 
 
 def install() -> None:

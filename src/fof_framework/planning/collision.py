@@ -222,7 +222,7 @@ class CollisionScene:
 
     def _link_hulls(self) -> list[tuple[str, int, int, pin.SE3, coal.ConvexBase]]:
         model = self.model.model
-        out = []
+        out: list[tuple[str, int, int, pin.SE3, coal.ConvexBase]] = []
         for go in self.model.collision_model.geometryObjects:
             link = model.frames[go.parentFrame].name
             geom = go.geometry

@@ -261,9 +261,8 @@ class MotionPlanner:
         solutions: list[NDArray] = []
         colliding: list[tuple[str, str]] = []
         last_error: UnreachableError | None = None
-        inits: list[NDArray | None] = [start, Q_HOME] + [
-            self.model.random_q(rng) for _ in range(seeds)
-        ]
+        inits: list[NDArray | None] = [start, Q_HOME]
+        inits += [self.model.random_q(rng) for _ in range(seeds)]
         for q0 in inits:
             try:
                 q = self.model.ik(target, q0, frame=frame, name=name, restarts=2, rng=rng)

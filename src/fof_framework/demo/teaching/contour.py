@@ -408,7 +408,7 @@ def contour(
         **geometry,
     }
     return teacher.guide(
-        trajectory,  # type: ignore[arg-type]  # a lazily generated sequence of moves
+        trajectory,
         label="contour",
         tool=tool_name,
         environment=env,

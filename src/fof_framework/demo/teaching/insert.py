@@ -311,7 +311,7 @@ def insert(
             on_sample(i, state)
 
     demo = teacher.guide(
-        GeneratedMoves(head, tail),  # type: ignore[arg-type]  # generated while it runs
+        GeneratedMoves(head, tail),
         label="insert",
         tool=tool_name,
         environment=env,

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from ...constants import TEACHING_CONTROL_PERIOD, TEACHING_TIME_STEP
 from ...geometry import Pose, matrix_from_quaternion, quaternion_from_matrix
-from ...kb import KnowledgeBase
+from ...kb import IRI, KnowledgeBase, UnknownEntityError
 from ...resources import example_workcell, ontology_dir
 from ...sim.panda import HOME, PybulletRobot
 from ...sim.world import SimWorld
@@ -277,6 +277,19 @@ class Scene:
         self.robot.hold(body, tool.width)
 
 
+def design_of(kb: KnowledgeBase, artifact: str) -> IRI:
+    """The design ``artifact`` is idealized by.
+
+    Raises:
+        UnknownEntityError: ``artifact`` has no design (the scripts only ask for artifacts
+            they place, grasp or touch, which all have one).
+    """
+    design = kb.design_of(artifact)
+    if design is None:
+        raise UnknownEntityError(f"{artifact} is not idealized by a design")
+    return design
+
+
 def _tool_iri(tool: Tool) -> str:
     return f"vw:teaching_tool_{tool.name}"
 
@@ -313,7 +326,7 @@ def make_scene(*, time_step: float = TEACHING_TIME_STEP, teacher: str = "default
         raise
     surface_z = {}
     for env, iri in _SURFACES.items():
-        design = kb.design(kb.design_of(iri))
+        design = kb.design(design_of(kb, iri))
         surface_z[env] = float(kb.world_pose(iri).position[2]) + design.geometry.half_height()
     scene = Scene(kb, world, robot, surface_z=surface_z, teacher_style=teacher)
     for tool in TOOLS.values():  # every tool exists from the start: a demonstration
@@ -468,6 +481,7 @@ __all__ = [
     "Tool",
     "choose",
     "descent",
+    "design_of",
     "get_tool",
     "in_frame",
     "make_scene",

@@ -66,7 +66,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ...geometry import Pose, quaternion_multiply
 from ...robot import RobotState
@@ -81,6 +81,7 @@ from .scene import (
     Scene,
     choose,
     descent,
+    design_of,
     make_scene,
     make_teacher,
     start,
@@ -159,9 +160,12 @@ class _Script:
         for move in moves:
             self.add(move)
 
-    def to(self, position: NDArray, duration: float, label: str, **kw: object) -> None:
-        kw.setdefault("orientation", self.orientation)
-        self.add(Move(np.asarray(position, float), duration, label=label, **kw))  # type: ignore[arg-type]
+    def to(
+        self, position: NDArray, duration: float, label: str, *, orientation: NDArray | None = None
+    ) -> None:
+        """Move freely to ``position`` (keeping the current orientation unless given)."""
+        o = self.orientation if orientation is None else orientation
+        self.add(Move(np.asarray(position, float), duration, label=label, orientation=o))
 
     def pause(self, label: str = "move", probability: float = 0.3) -> None:
         """A short hesitation (stand still) with some probability."""
@@ -201,7 +205,7 @@ def _guide(
     def hook(i: int, state: RobotState) -> None:
         command = commands.get(i)
         if command is not None:
-            robot.command_gripper(command[0], GRIPPER_SPEED, command[1])  # type: ignore[attr-defined]
+            robot.command_gripper(command[0], GRIPPER_SPEED, command[1])
         if on_sample is not None:
             on_sample(i, state)
 
@@ -212,7 +216,7 @@ def _guide(
 
 
 def _contact(
-    target: NDArray, duration: float, force: float, label: str, o: NDArray, soft: bool = False
+    target: ArrayLike, duration: float, force: float, label: str, o: NDArray, soft: bool = False
 ) -> Move:
     """A move in contact with a horizontal surface, pushing down with ``force`` N."""
     k, d = (DESCENT_STIFFNESS, DESCENT_DAMPING) if soft else (CONTACT_STIFFNESS, CONTACT_DAMPING)
@@ -250,7 +254,7 @@ class _Grasp:
 
 def _grasp(scene: Scene, iri: str) -> _Grasp:
     kb = scene.kb
-    design = kb.design_of(iri)
+    design = design_of(kb, iri)
     g = kb.grasp_set(design)[0]
     pose = kb.world_pose(iri)
     tcp = pose @ g.pose
@@ -284,7 +288,9 @@ def _pick(s: _Script, grasp: _Grasp, o: NDArray) -> None:
 # ---------------------------------------------------------------------------- stamping
 
 
-def _surface_spot(scene: Scene, rng: np.random.Generator, iri: str, env: str, half: NDArray):
+def _surface_spot(
+    scene: Scene, rng: np.random.Generator, iri: str, env: str, half: NDArray
+) -> NDArray:
     """A random point on a static surface (top face), within ``half`` of its centre."""
     centre = scene.kb.world_pose(iri).position
     xy = centre[:2] + rng.uniform(-half, half)
@@ -419,7 +425,7 @@ def _assembly(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[_
         s.to(on_glue + float(rng.uniform(0.04, 0.06)) * Z, float(rng.uniform(0.6, 0.8)), "move")
         s.pause()
         s.grip(0.0, "close_gripper")
-        top = paper_z + 2.0 * kb.design(kb.design_of(GLUED_OBJECT)).geometry.half_height()
+        top = paper_z + 2.0 * kb.design(design_of(kb, GLUED_OBJECT)).geometry.half_height()
         _press(s, np.array([*spot, top + FINGERS.reach]), press, lift=None)
     else:
         # subject 1: press it on while still holding it, open the hand in contact
@@ -451,7 +457,7 @@ def _insertion(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[
     _pick(s, grasp, o)
 
     # the bore: axis through the insert place, entry at the housing's top face
-    design = kb.design_of(motor)
+    design = design_of(kb, motor)
     place = kb.world_pose(INSERT_PLACE)
     housing = kb.world_pose(TARGET_HOUSING)
     standing = kb.world_pose(kb.local_pose(TARGET_HOUSING)[0])  # the fixture place
@@ -489,7 +495,7 @@ def _insertion(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[
     depth = grasp.reach - FINGERS.reach - FINGER_MARGIN
     light = np.array([0.0, 0.0, -PUSH_LIGHT])
 
-    def push(tip_depth: float, duration: float, force: NDArray, label: str = "peg_in_hole"):
+    def push(tip_depth: float, duration: float, force: NDArray, label: str = "peg_in_hole") -> Move:
         return Move(np.array([*centre, top - tip_depth + grasp.reach]), duration, force,
                     PUSH_STIFFNESS, label=label, damping=PUSH_DAMPING, orientation=o,
                     regulate=False)  # fmt: skip

@@ -11,15 +11,18 @@ physics sub-steps) as a real robot would record it (thesis Eq. 3.3), plus sensor
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ...constants import SAMPLE_RATE
 from ...geometry import TOOL_DOWN, Pose, slerp
-from ...robot import RobotInterface, RobotState
+from ...robot import RobotState
+from ...sim.panda import PybulletRobot
+from ...sim.world import SimWorld
 from ..model import FORCE, TORQUE, Demonstration, segments_from_labels
 
 SOURCE = "teaching-sim"
@@ -35,10 +38,10 @@ FREE_DAMPING = np.array([120.0, 120.0, 120.0, 0.8, 0.8, 0.8])
 """Damping D of Eq. 7.1 used by the teacher (about critical for the Panda's arm)."""
 
 
-def minimum_jerk(u: ArrayLike) -> NDArray:
+def minimum_jerk(u: ArrayLike) -> NDArray[np.float64]:
     """The 5th-order minimum-jerk profile s(u) = 10u³ − 15u⁴ + 6u⁵ on u ∈ [0, 1]."""
-    u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
-    return u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
+    x = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
+    return x * x * x * (10.0 + x * (-15.0 + 6.0 * x))
 
 
 @dataclass(frozen=True)
@@ -86,6 +89,20 @@ class Move:
                 object.__setattr__(self, name, gains)
         if not self.duration > 0.0:
             raise ValueError(f"move duration must be positive, got {self.duration}")
+
+
+class Trajectory(Protocol):
+    """The moves :meth:`Teacher.guide` executes: a list, or moves generated while it runs.
+
+    Only the first move must be known in advance (its label is that of sample 0); the
+    others are taken one at a time, so each may depend on the robot's state after the
+    previous one (:class:`~fof_framework.demo.teaching.contour.GeneratedMoves`). An empty
+    trajectory is falsy.
+    """
+
+    def __getitem__(self, index: int, /) -> Move: ...
+
+    def __iter__(self) -> Iterator[Move]: ...
 
 
 class HumanMotion:
@@ -159,8 +176,9 @@ class Teacher:
 
     Args:
         world: the :class:`~fof_framework.sim.world.SimWorld` (kept for the skill scripts).
-        robot: the robot, commanded only through the
-            :class:`~fof_framework.robot.RobotInterface` (``dt`` must be 0.02 s).
+        robot: the simulated robot, commanded only through the
+            :class:`~fof_framework.robot.RobotInterface` (``dt`` must be 0.02 s); its
+            world's physics step is recorded as the ``physics_rate`` attribute.
         rng: numpy Generator; the teacher's :class:`HumanMotion` and the sensor noise
             are drawn from it.
         human: the teacher's imperfections (drawn from ``rng`` when ``None``).
@@ -170,8 +188,8 @@ class Teacher:
 
     def __init__(
         self,
-        world: object,
-        robot: RobotInterface,
+        world: SimWorld,
+        robot: PybulletRobot,
         rng: np.random.Generator,
         *,
         human: HumanMotion | None = None,
@@ -189,7 +207,7 @@ class Teacher:
 
     def guide(
         self,
-        trajectory: Sequence[Move],
+        trajectory: Trajectory,
         *,
         label: str | None = None,
         tool: str | None = None,
@@ -278,5 +296,6 @@ __all__ = [
     "HumanMotion",
     "Move",
     "Teacher",
+    "Trajectory",
     "minimum_jerk",
 ]

@@ -29,6 +29,7 @@ import pybullet as pb
 from numpy.typing import NDArray
 
 from ...geometry import Pose, quaternion_from_matrix
+from ...sim.panda import PybulletRobot
 from ..model import Demonstration
 from .scene import FINGERS, Scene, choose, make_teacher, rotation_about, start
 from .socket_turn import turn_socket
@@ -374,13 +375,13 @@ def _turn(
     )
 
 
-def _stop_fingers(robot: object, force: float) -> None:
+def _stop_fingers(robot: PybulletRobot, force: float) -> None:
     """Hold the fingers where they stopped on the handle (a real gripper stops at the
     object; the fingers' collisions with a fixed handle are off, see ``PybulletRobot``)."""
     robot.command_gripper(max(robot.state().gripper_width - 0.01, 0.0), 0.05, force)
 
 
-def _open(robot: object, tcp: NDArray, orientation: NDArray, opening: float) -> None:
+def _open(robot: PybulletRobot, tcp: NDArray, orientation: NDArray, opening: float) -> None:
     """Open the hand at rest at ``tcp`` (set-up before the recording)."""
     robot.reset(robot.state().joint_positions, gripper_width=opening)
     robot.command_gripper(opening)

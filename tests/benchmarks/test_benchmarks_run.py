@@ -1,10 +1,12 @@
-"""The planning and execution benchmark scripts keep running (tiny sizes, no timing asserts)."""
+"""Every benchmark script keeps running (tiny sizes; timings are their output, not asserted)."""
 
 from __future__ import annotations
 
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -19,6 +21,18 @@ def _run(script: str, *args: str) -> subprocess.CompletedProcess[str]:
     )
 
 
+def test_bench_kb_runs_on_a_small_world() -> None:
+    result = _run("bench_kb.py", "--artifacts", "200", "--repeat", "3")
+    assert result.returncode == 0, result.stderr
+    assert "world_pose depth 5, cached" in result.stdout
+
+
+def test_bench_recognition_runs() -> None:
+    result = _run("bench_recognition.py", "--repeat", "3")
+    assert result.returncode == 0, result.stderr
+    assert "streaming segmentation" in result.stdout and "train SVM" in result.stdout
+
+
 def test_bench_planning_runs_small() -> None:
     result = _run("bench_planning.py", "--repeat", "2", "--samples", "20")
     assert result.returncode == 0, result.stderr
@@ -26,6 +40,7 @@ def test_bench_planning_runs_small() -> None:
     assert "is_valid_exact" in result.stdout
 
 
+@pytest.mark.sim
 def test_bench_execution_runs_the_default_task_once() -> None:
     result = _run("bench_execution.py", "--repeat", "1", "--profile", "5")
     assert result.returncode == 0, result.stderr
@@ -38,3 +53,16 @@ def test_bench_execution_names_a_missing_task(tmp_path: Path) -> None:
     result = _run("bench_execution.py", str(tmp_path / "stamping.yaml"), "--repeat", "1")
     assert result.returncode == 2
     assert "does not exist" in result.stdout
+
+
+@pytest.mark.sim
+def test_bench_teaching_runs_one_demonstration() -> None:
+    result = _run("bench_teaching.py", "--repeat", "1", "--skills", "touch")
+    assert result.returncode == 0, result.stderr
+    assert "touch, one demonstration" in result.stdout
+
+
+def test_bench_teaching_names_an_unknown_skill() -> None:
+    result = _run("bench_teaching.py", "--skills", "juggle")
+    assert result.returncode == 2
+    assert "unknown skill(s) ['juggle']" in result.stderr
