@@ -354,9 +354,15 @@ def _skills_table(registry: SkillRegistry) -> Table:
     return table
 
 
-def _check_skills(registry: SkillRegistry) -> None:
+def _check_skills(registry: SkillRegistry, primitive_dirs: list[Path]) -> None:
     from .conformance import check_library
     from .kb import KnowledgeBase
+    from .primitive import PrimitiveRegistry
+
+    try:
+        primitives = PrimitiveRegistry.discover(primitive_dirs)
+    except PluginError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED) from None
 
     def example_kb() -> KnowledgeBase:
         kb = KnowledgeBase(skills=registry)
@@ -370,7 +376,9 @@ def _check_skills(registry: SkillRegistry) -> None:
             status.update(f"checked {report.name} …")
 
         try:
-            reports, primitive_problems = check_library(registry, example_kb, on_report=progress)
+            reports, primitive_problems = check_library(
+                registry, example_kb, primitives=primitives, on_report=progress
+            )
         except PluginError as exc:
             raise _fail(str(exc), EXIT_MALFORMED) from None
     failed = False
@@ -398,6 +406,12 @@ def skills(
         list[Path] | None,
         typer.Option("--skill-dir", help="Extra skill library directory (repeatable)."),
     ] = None,
+    primitive_dir: Annotated[
+        list[Path] | None,
+        typer.Option(
+            "--primitive-dir", help="Extra primitive library directory for --check (repeatable)."
+        ),
+    ] = None,
     check: Annotated[
         bool,
         typer.Option(
@@ -421,7 +435,7 @@ def skills(
 
       fof skills pick
 
-      fof skills --check --skill-dir my_skills/
+      fof skills --check --skill-dir my_skills/ --primitive-dir my_primitives/
 
       fof skills --format ttl > skill_library.ttl
     """
@@ -431,7 +445,7 @@ def skills(
     if fmt not in ("table", "ttl"):
         raise _fail(f"--format must be table or ttl, got {fmt!r}", EXIT_MALFORMED)
     if check:
-        _check_skills(registry)
+        _check_skills(registry, primitive_dir or [])
     if fmt == "ttl":
         sys.stdout.write(KnowledgeBase(skills=registry).skill_library_text())
         return

@@ -20,8 +20,8 @@ from typing import cast
 
 from rdflib.plugins.sparql import CUSTOM_EVALS
 from rdflib.plugins.sparql.evaluate import evalBGP
-from rdflib.plugins.sparql.sparql import QueryContext
 from rdflib.plugins.sparql.parserutils import CompValue
+from rdflib.plugins.sparql.sparql import QueryContext
 from rdflib.term import Identifier, Node, Variable
 
 COUNT_CAP = 200
