@@ -103,8 +103,8 @@ def _python_files(directory: Path) -> list[Path]:
 
 def test_rdf_terms_live_only_in_kb() -> None:
     offenders = []
-    for path in _python_files(SRC) + _python_files(REPO / "skills") + _python_files(
-        REPO / "primitives"
+    for path in (
+        _python_files(SRC) + _python_files(REPO / "skills") + _python_files(REPO / "primitives")
     ):
         if SRC / "kb" in path.parents:
             continue

@@ -79,8 +79,6 @@ def artifacts_of_design(graph: Graph, b: Mapping[str, Node]) -> Rows:
     return ("artifact", "place", "storage", "index"), rows
 
 
-
-
 def _supply_storages(graph: Graph) -> set[Node]:
     """Instances of fof:StorageDevice or its subclasses, fixtures excluded."""
     classes = set(graph.transitive_subjects(RDFS.subClassOf, FOF.StorageDevice))
