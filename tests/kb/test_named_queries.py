@@ -10,7 +10,7 @@ import pytest
 from fof_framework.kb import KnowledgeBase, sparql_eval
 from fof_framework.kb.native_queries import NATIVE_QUERIES
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
 from synthetic_workcell import generate
 
 

@@ -24,6 +24,7 @@ from fof_framework.kb import (
 )
 from fof_framework.kb import core as kb_module
 from fof_framework.resources import example_workcell
+from tests.conftest import FIXTURES
 
 
 def test_malformed_ttl_names_file_and_line_and_adds_nothing(
@@ -215,9 +216,8 @@ def test_places_in_index_order(kb: KnowledgeBase) -> None:
 
 
 def test_mechanism_joint(tmp_path) -> None:
-    from pathlib import Path
 
-    fixture = Path(__file__).parent / "fixtures" / "shacl" / "pass_mechanism.ttl"
+    fixture = FIXTURES / "shacl" / "pass_mechanism.ttl"
     kb = KnowledgeBase(skills=False)
     kb.load(fixture)
     info = kb.mechanism("ex:valve")

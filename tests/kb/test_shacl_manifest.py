@@ -27,7 +27,7 @@ from fof_framework.kb.validation import (
     validate_graph,
 )
 
-FIXTURES = Path(__file__).parent / "fixtures" / "shacl"
+FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "shacl"
 MANIFEST = FIXTURES / "manifest.yaml"
 
 pytestmark = pytest.mark.filterwarnings("ignore:Serializing weird numerical:UserWarning")
