@@ -61,3 +61,40 @@ def run_fof(
         env=env,
         timeout=120,
     )
+
+
+# ------------------------------------------------------------------ pybullet sessions
+
+
+class ContactMonitor:
+    """Records unexpected contacts of the robot and the held object during planned motions."""
+
+    def __init__(self, session) -> None:
+        self.session = session
+        self.unexpected: set[tuple[str, str]] = set()
+
+    def __call__(self, call) -> None:
+        if call.name != "planned_motion":
+            return
+        world, robot = self.session.world, self.session.robot
+        table = world.body_of("vw:table")
+        held = robot.held_body()
+        for contact in world.contacts(world.robot_id):
+            if contact.body_b == held or (contact.body_b == table and contact.link_a <= 0):
+                continue  # fingers on the held object; the robot base on its table
+            self.unexpected.add((f"robot link {contact.link_a}", self._name(contact.body_b)))
+        if held is not None:
+            for contact in world.contacts(held):
+                if contact.body_b != world.robot_id:
+                    self.unexpected.add(("held object", self._name(contact.body_b)))
+
+    def _name(self, body: int) -> str:
+        artifact = self.session.world.artifact_of(body)
+        return self.session.kb.qname(artifact) if artifact is not None else str(body)
+
+
+def far_away():
+    """A pose far outside the workcell (to move an artifact out of the robot's reach)."""
+    from fof_framework.geometry import Pose
+
+    return Pose.from_xyz_quat([3.0, 3.0, 0.02])

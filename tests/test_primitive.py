@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from fof_framework.conformance import check_primitive_class as check_primitive
+from fof_framework.conformance import check_primitive_class
 from fof_framework.geometry import Pose
 from fof_framework.primitive import FramePose, Primitive, PrimitiveRegistry, Status, resolve_target
 
@@ -20,7 +20,7 @@ def test_shipped_primitives_are_discovered() -> None:
 
 @pytest.mark.parametrize("name", REGISTRY.names())
 def test_primitive_conforms(name: str) -> None:
-    assert check_primitive(REGISTRY.get(name)) == []
+    assert check_primitive_class(REGISTRY.get(name)) == []
 
 
 def test_check_primitive_finds_problems() -> None:
@@ -30,7 +30,7 @@ def test_check_primitive_finds_problems() -> None:
         def __init__(self, speed, *args):
             super().__init__()
 
-    problems = check_primitive(Sloppy)
+    problems = check_primitive_class(Sloppy)
     assert any("snake_case" in p for p in problems)
     assert any("docstring" in p for p in problems)
     assert any("'reads'" in p for p in problems)

@@ -34,6 +34,7 @@ from .geometry import Pose
 from .kb import IRI, KBError, KnowledgeBase, SkillError
 from .planning import MotionServices, UnreachableError
 from .planning.model import Q_HOME
+from .plugins import is_snake_case
 from .primitive import Primitive, PrimitiveCall, PrimitiveRegistry, Status
 from .robot import RobotInterface, RobotState
 from .skill import (
@@ -211,11 +212,8 @@ def check_primitive_class(cls: type[Primitive]) -> list[str]:
     :meth:`~fof_framework.primitive.Primitive.update`, an ``__init__`` whose parameters
     are keyword parameters with type annotations (θ_p as data), a positive timeout.
     """
-    import re
-
     problems = []
-    name = getattr(cls, "name", None)
-    if not isinstance(name, str) or not re.match(r"^[a-z][a-z0-9_]*$", name):
+    if not is_snake_case(getattr(cls, "name", None)):
         problems.append("needs a snake_case class attribute 'name'")
     if not (cls.__doc__ or "").strip():
         problems.append("needs a docstring (what it does, its parameters)")

@@ -17,6 +17,7 @@ from __future__ import annotations
 import importlib.util
 import inspect
 import os
+import re
 import sys
 from collections.abc import Iterable, Iterator
 from importlib.metadata import entry_points
@@ -25,6 +26,13 @@ from types import ModuleType
 from typing import ClassVar, Generic, Self, TypeVar
 
 T = TypeVar("T")
+
+_SNAKE_CASE = re.compile(r"^[a-z][a-z0-9_]*$")
+
+
+def is_snake_case(name: object) -> bool:
+    """Whether ``name`` is a valid skill, primitive, parameter or output name."""
+    return isinstance(name, str) and bool(_SNAKE_CASE.match(name))
 
 
 class PluginError(Exception):

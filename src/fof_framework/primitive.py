@@ -27,8 +27,6 @@ the KB belong to the skill's effects, which run only when all primitives succeed
 from __future__ import annotations
 
 import enum
-import inspect
-import re
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -43,7 +41,6 @@ if TYPE_CHECKING:
 
 PRIMITIVE_PATH_ENV = "FOF_PRIMITIVE_PATH"
 PRIMITIVE_ENTRY_POINTS = "fof_framework.primitives"
-_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
 
 
 class Status(enum.Enum):
@@ -173,7 +170,7 @@ class PrimitiveRegistry(plugins.Registry[Primitive]):
 
     def name_of(self, item: type[Primitive], origin: str) -> str:
         name = getattr(item, "name", None)
-        if not isinstance(name, str) or not _NAME.match(name):
+        if not isinstance(name, str) or not plugins.is_snake_case(name):
             raise plugins.PluginError(
                 f"{origin}: primitive class {item.__name__} needs a snake_case 'name'"
             )
@@ -185,34 +182,3 @@ class PrimitiveRegistry(plugins.Registry[Primitive]):
 
     def __iter__(self) -> Iterator[type[Primitive]]:
         return (self.item(name) for name in self.names())
-
-
-def check_primitive(cls: type[Primitive]) -> list[str]:
-    """Problems with a primitive class's conformance to the uniform interface (empty = ok).
-
-    Like scikit-learn's ``check_estimator``: a snake_case ``name``, a docstring, declared
-    ``reads`` and ``writes``, an overridden :meth:`Primitive.update`, and an ``__init__``
-    whose parameters are keyword parameters with type annotations (θ_p as data).
-    """
-    problems = []
-    name = getattr(cls, "name", None)
-    if not isinstance(name, str) or not _NAME.match(name):
-        problems.append("needs a snake_case class attribute 'name'")
-    if not (cls.__doc__ or "").strip():
-        problems.append("needs a docstring (what it does, its parameters)")
-    for attribute in ("reads", "writes"):
-        value = getattr(cls, attribute, ())
-        if not isinstance(value, tuple) or not value or not all(isinstance(v, str) for v in value):
-            problems.append(f"must declare '{attribute}' as a non-empty tuple of strings")
-    if cls.update is Primitive.update:
-        problems.append("must override update()")
-    for parameter in list(inspect.signature(cls.__init__).parameters.values())[1:]:
-        if parameter.kind in (parameter.VAR_POSITIONAL, parameter.POSITIONAL_ONLY):
-            problems.append(f"__init__ parameter {parameter.name!r} must be passable by keyword")
-        elif (
-            parameter.kind is not parameter.VAR_KEYWORD and parameter.annotation is parameter.empty
-        ):
-            problems.append(f"__init__ parameter {parameter.name!r} needs a type annotation")
-    if not isinstance(getattr(cls, "timeout", None), int | float) or cls.timeout <= 0:
-        problems.append("timeout must be a positive number of seconds")
-    return problems

@@ -27,7 +27,6 @@ code sees such values as IRIs (:data:`fof_framework.kb.IRI`) and asks the KB abo
 
 from __future__ import annotations
 
-import re
 from abc import ABC, abstractmethod
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -42,8 +41,6 @@ if TYPE_CHECKING:
 
 LITERAL_TYPES: dict[str, type] = {"float": float, "int": int, "str": str, "bool": bool}
 """Literal parameter types and the Python type of their values."""
-
-_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
 
 SKILL_PATH_ENV = "FOF_SKILL_PATH"
 SKILL_ENTRY_POINTS = "fof_framework.skills"
@@ -72,7 +69,7 @@ class ParameterSpec:
     default: Any = None
 
     def __post_init__(self) -> None:
-        if not _NAME.match(self.name):
+        if not plugins.is_snake_case(self.name):
             raise ValueError(f"parameter name {self.name!r} must be snake_case")
         if self.type not in LITERAL_TYPES and ":" not in self.type:
             raise ValueError(
@@ -105,7 +102,7 @@ class OutputSpec:
     unit: str = ""
 
     def __post_init__(self) -> None:
-        if not _NAME.match(self.name):
+        if not plugins.is_snake_case(self.name):
             raise ValueError(f"output name {self.name!r} must be snake_case")
         if self.type not in LITERAL_TYPES and ":" not in self.type:
             raise ValueError(
@@ -135,7 +132,7 @@ class SkillDeclaration:
     outputs: tuple[OutputSpec, ...] = field(default_factory=tuple)
 
     def __post_init__(self) -> None:
-        if not _NAME.match(self.name):
+        if not plugins.is_snake_case(self.name):
             raise ValueError(f"skill name {self.name!r} must be snake_case")
         for what, names in (
             ("parameters", [p.name for p in self.parameters]),

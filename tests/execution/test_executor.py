@@ -11,38 +11,11 @@ import pytest
 from fof_framework.execution.session import open_session
 from fof_framework.kb import KnowledgeBase
 
-from ..conftest import REPO, run_fof
+from ..conftest import REPO, ContactMonitor, far_away, run_fof
 
 pytestmark = pytest.mark.sim
 
 PICK_AND_PLACE = REPO / "tasks" / "pick_and_place.yaml"
-
-
-class ContactMonitor:
-    """Records unexpected contacts of the robot and the held object during planned motions."""
-
-    def __init__(self, session) -> None:
-        self.session = session
-        self.unexpected: set[tuple[str, str]] = set()
-
-    def __call__(self, call) -> None:
-        if call.name != "planned_motion":
-            return
-        world, robot = self.session.world, self.session.robot
-        table = world.body_of("vw:table")
-        held = robot.held_body()
-        for contact in world.contacts(world.robot_id):
-            if contact.body_b == held or (contact.body_b == table and contact.link_a <= 0):
-                continue  # fingers on the held object; the robot base on its table
-            self.unexpected.add((f"robot link {contact.link_a}", self._name(contact.body_b)))
-        if held is not None:
-            for contact in world.contacts(held):
-                if contact.body_b != world.robot_id:
-                    self.unexpected.add(("held object", self._name(contact.body_b)))
-
-    def _name(self, body: int) -> str:
-        artifact = self.session.world.artifact_of(body)
-        return self.session.kb.qname(artifact) if artifact is not None else str(body)
 
 
 def test_pick_and_place_runs_collision_free_and_ends_where_the_kb_says(validated) -> None:
@@ -120,7 +93,7 @@ def test_grasp_of_a_missing_object_fails_cleanly(tmp_path: Path, validated) -> N
     )
     with open_session(task) as session:
         # The KB believes housing_1 is on place 1; in the world someone took it away.
-        session.world.set_pose(session.world.body_of("vw:housing_1"), _far_away())
+        session.world.set_pose(session.world.body_of("vw:housing_1"), far_away())
         report = session.run()
         assert not report.success
         step = report.steps[0]
@@ -161,12 +134,6 @@ def test_missing_parameter_is_rejected_before_anything_moves(tmp_path: Path) -> 
     task = _task(tmp_path, "  - skill: place\n    params: {place: vw:hs_place_3}\n")
     result = run_fof("run", str(task))
     assert result.returncode == 1 and "missing required parameter(s) storage" in result.stderr
-
-
-def _far_away():
-    from fof_framework.geometry import Pose
-
-    return Pose.from_xyz_quat([3.0, 3.0, 0.02])
 
 
 def test_stop_between_skills_and_resume() -> None:

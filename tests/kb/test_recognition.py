@@ -7,22 +7,14 @@ from pathlib import Path
 import pytest
 from rdflib import URIRef
 
+from fof_framework.demo.io import KROCO_LABELS
 from fof_framework.kb import KnowledgeBase
 from fof_framework.kb.errors import UnknownEntityError, WorldStateError
 from fof_framework.kb.namespaces import FOF
 from fof_framework.kb.recognition import RankedScore, SegmentResult
 
 DEMO = "http://example.org/demos#demo3"
-CONTACT_SKILLS = (
-    "touch",
-    "press",
-    "press_and_slide",
-    "contour",
-    "insert",
-    "hand_over",
-    "turn",
-    "push",
-)
+CONTACT_SKILLS = KROCO_LABELS
 
 
 @pytest.fixture(scope="module")

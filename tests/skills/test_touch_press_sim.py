@@ -11,8 +11,7 @@ from fof_framework.execution.session import open_session
 from fof_framework.geometry import Pose
 from fof_framework.primitive import PrimitiveCall
 
-from ..conftest import REPO
-from .test_tasks_run import ContactMonitor, _far_away
+from ..conftest import REPO, ContactMonitor, far_away
 
 pytestmark = pytest.mark.sim
 
@@ -103,7 +102,7 @@ def test_touch_corrects_the_believed_place(tmp_path: Path, validated) -> None:
     with open_session(task) as session:
         kb, world = session.kb, session.world
         real = world.body_of("vw:housing_2")
-        world.set_pose(world.body_of("vw:housing_1"), _far_away())
+        world.set_pose(world.body_of("vw:housing_1"), far_away())
         kb.remove_artifact("vw:housing_2")  # the KB does not know about it ...
         session.motion.refresh(kb)
         report = session.run()
@@ -123,7 +122,7 @@ def test_touch_and_pick_takes_the_real_next_housing(validated) -> None:
     with open_session(REPO / "tasks" / "touch_and_pick.yaml") as session:
         kb, world = session.kb, session.world
         # the KB believes housing_1 is on place 1; in the world someone took it away
-        world.set_pose(world.body_of("vw:housing_1"), _far_away())
+        world.set_pose(world.body_of("vw:housing_1"), far_away())
         monitor = ContactMonitor(session)
         session.executor.on_tick = monitor
         report = session.run()

@@ -9,8 +9,7 @@ import pytest
 
 from fof_framework.execution.session import open_session
 
-from ..conftest import REPO
-from .test_tasks_run import ContactMonitor
+from ..conftest import REPO, ContactMonitor
 
 pytestmark = pytest.mark.sim
 

@@ -186,8 +186,7 @@ def test_seed_determinism_and_roundtrip(demos, tmp_path):
 @pytest.mark.sim
 def test_fof_demo_synth_writes_a_kroco_file(tmp_path) -> None:
     from fof_framework.demo.io import read_kroco
-
-    from ..conftest import run_fof
+    from tests.conftest import run_fof
 
     out = tmp_path / "touch.h5"
     result = run_fof(
