@@ -17,6 +17,13 @@ REPO = Path(__file__).resolve().parents[1]
 FIXTURES = Path(__file__).resolve().parent / "fixtures"
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _own_parse_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Tests use a parse cache of their own (kb/parse_cache.py), not the user's."""
+    # (a run with FOF_CACHE_DIR set uses that one: running twice tests a warm cache)
+    os.environ.setdefault("FOF_CACHE_DIR", str(tmp_path_factory.mktemp("fof_cache")))
+
+
 def _validated(kb: KnowledgeBase, what: str) -> KnowledgeBase:
     report = kb.validate()
     assert report.conforms, f"test fixture {what} violates the shapes:\n{report}"

@@ -24,7 +24,7 @@ from rdflib.term import Identifier, Node
 
 from ..geometry import Pose
 from ..resources import ontology_dir, ontology_file
-from . import queries
+from . import parse_cache, queries
 from .backend import Backend, create_backend
 from .errors import KBError, KBParseError, KBQueryError, UnknownEntityError, UnknownPrefixError
 from .namespaces import FOF, PREFIXES, RDF, RDFS
@@ -430,7 +430,7 @@ class KBCore:
         """
         from .validation import validate_graph
 
-        return validate_graph(self.backend.snapshot())
+        return validate_graph(self.backend.triples((None, None, None)))
 
     def check_consistency(self, *, java: str | None = None) -> tuple[bool, str]:
         """OWL consistency of the KB with owlready2's HermiT reasoner.
@@ -453,6 +453,8 @@ class KBCore:
 @lru_cache(maxsize=16)
 def _parsed_builtin(path: Path) -> Graph:
     """Shipped ontology files, parsed once per process (treat as read-only)."""
+    if guess_format(path) == "turtle":
+        return parse_cache.parse_turtle(path)
     graph = Graph()
     graph.parse(path, format=guess_format(path))
     return graph

@@ -7,11 +7,9 @@ can be shown (``fof query --named``) and sent unchanged to a remote SPARQL endpo
 
 from __future__ import annotations
 
-from functools import cache
-
-from rdflib.plugins.sparql import prepareQuery
 from rdflib.plugins.sparql.sparql import Query
 
+from . import parse_cache
 from .namespaces import PREFIXES
 
 _PREFIX_HEADER = "\n".join(
@@ -170,7 +168,6 @@ def with_prefixes(sparql: str) -> str:
     return f"{_PREFIX_HEADER}\n{sparql}"
 
 
-@cache
 def prepared(name: str) -> Query:
-    """The parsed form of named query ``name`` (parsed once per process)."""
-    return prepareQuery(with_prefixes(NAMED_QUERIES[name]))
+    """The parsed form of named query ``name`` (parsed once, :mod:`.parse_cache`)."""
+    return parse_cache.prepare(with_prefixes(NAMED_QUERIES[name]))

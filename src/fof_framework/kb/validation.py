@@ -38,11 +38,11 @@ import pyshacl
 import rdflib
 from rdflib import RDF, BNode, Graph, Literal, URIRef
 from rdflib.collection import Collection
-from rdflib.plugins.sparql import prepareQuery
 from rdflib.plugins.sparql.sparql import Query
 from rdflib.term import Identifier, Node
 
 from .. import resources
+from . import parse_cache
 from .namespaces import PREFIXES, SH
 
 __all__ = ["ValidationReport", "Violation", "load_shapes", "validate_graph"]
@@ -149,7 +149,7 @@ def _default_shapes() -> Graph:
 def _parse_shapes(paths: tuple[Path, ...]) -> Graph:
     graph = Graph()
     for path in paths:
-        graph.parse(path, format="turtle")
+        graph += parse_cache.parse_turtle(path)
     return graph
 
 
@@ -176,9 +176,8 @@ class _PreparedQueryGraph(Graph):
         )
 
 
-@lru_cache(maxsize=1024)
 def _prepare(text: str) -> Query:
-    return prepareQuery(text)
+    return parse_cache.prepare(text)
 
 
 def _is_uncomparable(node: Node) -> bool:
@@ -188,11 +187,14 @@ def _is_uncomparable(node: Node) -> bool:
     )
 
 
-def validate_graph(data: Graph, shapes: Graph | None = None) -> ValidationReport:
+def validate_graph(
+    data: Graph | Iterable[tuple[Node, Node, Node]], shapes: Graph | None = None
+) -> ValidationReport:
     """Validate a knowledge-base graph against the SHACL shapes (thesis Sec. 8.1.4).
 
     Args:
-        data: TBox (``fof.ttl``) plus ABox in one graph. It is not modified.
+        data: TBox (``fof.ttl``) plus ABox in one graph, or its triples. It is not
+            modified (the triples are read once, into the graph pySHACL works on).
         shapes: shapes graph; default :func:`load_shapes` ``()``.
 
     Returns:
@@ -202,7 +204,9 @@ def validate_graph(data: Graph, shapes: Graph | None = None) -> ValidationReport
     shapes_graph = load_shapes() if shapes is None else shapes
     work = _PreparedQueryGraph()
     pre_violations: list[Violation] = []
-    for s, p, o in data.triples((None, None, None)):
+    triples = data.triples((None, None, None)) if isinstance(data, Graph) else data
+    valid: list[tuple[Node, Node, Node, Graph]] = []
+    for s, p, o in triples:
         if _is_uncomparable(o):
             pre_violations.append(
                 Violation(
@@ -219,7 +223,8 @@ def validate_graph(data: Graph, shapes: Graph | None = None) -> ValidationReport
                 )
             )
             continue
-        work.add((s, p, o))
+        valid.append((s, p, o, work))
+    work.addN(valid)
     # pySHACL adds a few RDFS triples (owl:Class rdfs:subClassOf rdfs:Class ...) to the
     # shapes graph it is given; validate against a copy so that the cached default graph
     # and caller-supplied graphs stay untouched.

@@ -129,6 +129,7 @@ def test_insert_goes_in_after_a_search(demos):
         assert (np.abs(before[:, 2]) > 1.0).sum() >= 3  # touched the top face first
 
 
+@pytest.mark.slow
 def test_deterministic_on_a_fresh_scene(demos):
     """Same seed on a fresh scene, the first demonstration there as in the module scene."""
     env, tool, seed = INSERT_CASES[0]

@@ -13,6 +13,7 @@ from tests.conftest import run_fof
 pytestmark = pytest.mark.sim
 
 
+@pytest.mark.slow
 def test_processes_do_not_change_the_set():
     calls = []
     serial = build_dataset(2, 4, skills=("touch", "push"), processes=1)
@@ -51,6 +52,7 @@ def test_cli_physics_rate_must_divide_into_samples(tmp_path):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_every_push_of_the_seed_0_set_moves_its_object():
     # push/0/9, /0/22 and /0/48 once moved their object only 4–6 mm: a box met high up
     # tipped, and a box next to the robot's base left the hand hanging above its set point

@@ -160,6 +160,7 @@ def test_unknown_skill_tool_and_environment():
         synthesize("press_and_slide", 1, 0, environment="ink_pad")
 
 
+@pytest.mark.slow
 def test_seed_determinism_and_roundtrip(demos, tmp_path):
     once, again = synthesize("press", 2, 3), synthesize("press", 2, 3)
     for a, b in zip(once, again, strict=True):

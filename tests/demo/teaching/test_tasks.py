@@ -57,6 +57,7 @@ def runs():
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("task", list(NOMINAL))
 def test_nominal_label_order_and_grasp(runs, task) -> None:
     demo, _ = runs[task, "nominal"]
@@ -76,6 +77,7 @@ def test_nominal_label_order_and_grasp(runs, task) -> None:
     assert np.all(h[: closes[0].start] <= 0)
 
 
+@pytest.mark.slow
 def test_stamping_press_forces_and_the_stamp_back_in_its_holder(runs) -> None:
     demo, poses = runs["stamping", "nominal"]
     presses = [s for s in demo.segments if s.label == "press"]
@@ -92,6 +94,7 @@ def test_stamping_press_forces_and_the_stamp_back_in_its_holder(runs) -> None:
     assert np.linalg.norm(poses["vw:stamp"] - holder) < 0.01
 
 
+@pytest.mark.slow
 def test_assembly_glues_the_housing_onto_the_paper(runs) -> None:
     demo, poses = runs["assembly", "nominal"]
     a = demo.attributes
@@ -107,6 +110,7 @@ def test_assembly_glues_the_housing_onto_the_paper(runs) -> None:
     assert np.linalg.norm(poses["vw:stamp"] - np.array([-0.2, 0.25, 0.81])) < 0.01
 
 
+@pytest.mark.slow
 def test_insertion_motor_ends_inside_the_housing(runs) -> None:
     demo, poses = runs["insertion", "nominal"]
     a = demo.attributes
@@ -138,6 +142,7 @@ EXPECTED = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key", list(EXPECTED), ids="/".join)
 def test_variation_changes_the_label_sequence(runs, key) -> None:
     task, _ = key
@@ -159,6 +164,7 @@ def test_every_variation_is_covered() -> None:
     assert {(t, v) for t, vs in VARIATIONS.items() for v in vs if v != "nominal"} == set(EXPECTED)
 
 
+@pytest.mark.slow
 def test_determinism_and_sequence_round_trip(runs, tmp_path: Path) -> None:
     demos = synthesize_tasks("insertion", 1, SEED, variation="nominal")
     again = synthesize_tasks("insertion", 1, SEED, variation="nominal")

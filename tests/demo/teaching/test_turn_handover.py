@@ -91,6 +91,7 @@ def test_hand_over_touch_displaces_the_held_object(scene, env, seed) -> None:
     assert (x[m, GRASP] == 1).all()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("script", [turn, hand_over])
 def test_same_seed_same_demonstration(script) -> None:
     demos = []
