@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -152,3 +154,35 @@ def test_task_convert_of_bad_input_writes_nothing(tmp_path: Path) -> None:
     result = run_fof("task", "convert", str(bad), str(target))
     assert result.returncode == 1 and "unknown skill 'fly'" in result.stderr
     assert not target.exists()
+
+
+HEAVY = ("sklearn", "pybullet", "matplotlib", "h5py", "joblib", "pinocchio", "ompl")
+"""Libraries neither `fof --help` nor `fof validate` may load (docs/benchmarks.md)."""
+
+
+def _loaded_by(argv: list[str], candidates: tuple[str, ...]) -> tuple[int, list[str]]:
+    """Run ``fof ARGV`` in a fresh interpreter: its exit code and which candidates it loaded."""
+    script = (
+        "import json, sys\n"
+        "from fof_framework.cli import main\n"
+        f"sys.argv = ['fof', *{argv!r}]\n"
+        "try:\n"
+        "    main()\n"
+        "except SystemExit as stop:\n"
+        "    code = stop.code or 0\n"
+        "else:\n"
+        "    code = 0\n"
+        f"print(json.dumps([code, sorted(m for m in {candidates!r} if m in sys.modules)]))\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=300, cwd=REPO
+    )
+    assert result.returncode == 0, result.stderr
+    code, loaded = json.loads(result.stdout.strip().splitlines()[-1])
+    return code, loaded
+
+
+def test_help_and_validate_import_no_heavy_library() -> None:
+    assert _loaded_by(["--help"], (*HEAVY, "rdflib", "pyshacl")) == (0, [])
+    workcell = str(REPO / "ontology" / "workcells" / "variable_workstation.ttl")
+    assert _loaded_by(["validate", workcell], HEAVY) == (0, [])

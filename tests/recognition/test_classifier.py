@@ -12,19 +12,6 @@ from sklearn.exceptions import NotFittedError
 from fof_framework.demo.io import KROCO_LABELS
 from fof_framework.recognition.classifier import DEFAULT_GAMMA, SkillClassifier, check_features
 
-from .helpers import blobs
-
-
-@pytest.fixture(scope="module")
-def data():
-    return blobs()
-
-
-@pytest.fixture(scope="module")
-def fitted(data):
-    X, y, _ = data
-    return SkillClassifier().fit(X, y)
-
 
 def test_fit_predict_separable(data, fitted):
     X, y, centers = data

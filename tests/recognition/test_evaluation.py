@@ -14,13 +14,6 @@ from fof_framework.recognition.evaluation import (
     grid_search,
 )
 
-from .helpers import blobs
-
-
-@pytest.fixture(scope="module")
-def data():
-    return blobs()
-
 
 def test_grid_search_small(data):
     X, y, _ = data

@@ -20,20 +20,7 @@ from fof_framework.recognition.model_file import (
     save_model,
 )
 
-from .helpers import blobs
-
 FV = "test-features-1"
-
-
-@pytest.fixture(scope="module")
-def data():
-    return blobs()
-
-
-@pytest.fixture(scope="module")
-def fitted(data):
-    X, y, _ = data
-    return SkillClassifier().fit(X, y)
 
 
 def test_save_load_round_trip(tmp_path, data, fitted):
