@@ -130,9 +130,40 @@ def test_frames_and_skills() -> None:
     assert "fof:world" in tree.stdout and "vw:hs_place_1" in tree.stdout
     skills = run_fof("skills")
     assert skills.returncode == 0 and "velocity_scale" in skills.stdout
+    assert "declared in the ontology, not implemented: haptic_exploration" in skills.stdout
+    assert "force: float [N] = 10.0" in skills.stdout  # units from the declaration
     one = run_fof("skills", "pick")
     assert "object" in one.stdout and "fof:Design" in one.stdout
     assert run_fof("skills", "fly").returncode == 1
+    ttl = run_fof("skills", "--format", "ttl")
+    assert ttl.returncode == 0 and 'fof:skillName "press"' in ttl.stdout
+
+
+BROKEN_SKILL = """
+from fof_framework.primitive import PrimitiveCall
+from fof_framework.skill import Skill, SkillDeclaration, SkillPlan
+
+
+class Sloppy(Skill[SkillPlan]):
+    \"\"\"Calls a primitive without the target it needs.\"\"\"
+
+    declaration = SkillDeclaration("sloppy", "Sloppy", "Broken on purpose.", "fof:SloppySkill")
+
+    def expand(self, params, kb):
+        return SkillPlan(params=params, calls=(PrimitiveCall("cartesian_move", {"speed": 1}),))
+"""
+
+
+def test_skills_check_runs_the_contract(tmp_path: Path) -> None:
+    good = run_fof("skills", "move", "--check")
+    assert good.returncode == 0, good.stderr
+    assert "move" in good.stdout and "primitive planned_motion: conforms" in good.stdout
+    (tmp_path / "sloppy.py").write_text(BROKEN_SKILL)
+    bad = run_fof("skills", "sloppy", "--check", "--skill-dir", str(tmp_path))
+    assert bad.returncode == 1
+    assert "cannot be built from the plan's parameters" in bad.stdout
+    unknown = run_fof("skills", "juggle", "--check")
+    assert unknown.returncode == 1 and "unknown skill 'juggle'" in unknown.stderr
 
 
 def test_task_show_and_convert(tmp_path: Path) -> None:

@@ -354,7 +354,7 @@ def _skills_table(registry: SkillRegistry) -> Table:
     return table
 
 
-def _check_skills(registry: SkillRegistry, primitive_dirs: list[Path]) -> None:
+def _check_skills(registry: SkillRegistry, primitive_dirs: list[Path], only: str | None) -> None:
     from .conformance import check_library
     from .kb import KnowledgeBase
     from .primitive import PrimitiveRegistry
@@ -377,10 +377,16 @@ def _check_skills(registry: SkillRegistry, primitive_dirs: list[Path]) -> None:
 
         try:
             reports, primitive_problems = check_library(
-                registry, example_kb, primitives=primitives, on_report=progress
+                registry,
+                example_kb,
+                primitives=primitives,
+                on_report=progress,
+                only=None if only is None else [only],
             )
         except PluginError as exc:
             raise _fail(str(exc), EXIT_MALFORMED) from None
+        except KeyError as exc:
+            raise _fail(exc.args[0], EXIT_INVALID) from None
     failed = False
     for report in reports:
         failed |= not report.ok
@@ -437,6 +443,8 @@ def skills(
 
       fof skills --check --skill-dir my_skills/ --primitive-dir my_primitives/
 
+      fof skills tap --check --skill-dir my_skills/          # one skill
+
       fof skills --format ttl > skill_library.ttl
     """
     from .kb import KnowledgeBase
@@ -445,7 +453,7 @@ def skills(
     if fmt not in ("table", "ttl"):
         raise _fail(f"--format must be table or ttl, got {fmt!r}", EXIT_MALFORMED)
     if check:
-        _check_skills(registry, primitive_dir or [])
+        _check_skills(registry, primitive_dir or [], name)
     if fmt == "ttl":
         sys.stdout.write(KnowledgeBase(skills=registry).skill_library_text())
         return

@@ -600,6 +600,7 @@ def check_library(
     *,
     primitives: PrimitiveRegistry | None = None,
     on_report: Callable[[CheckReport], None] | None = None,
+    only: Sequence[str] | None = None,
 ) -> tuple[list[CheckReport], dict[str, list[str]]]:
     """Check every skill of ``skills`` and every primitive class of ``primitives``.
 
@@ -608,15 +609,23 @@ def check_library(
         kb_factory: makes a fresh KB with the workcell (one per skill).
         primitives: the primitive library (discovered when omitted).
         on_report: called with each skill's report as it is done (progress).
+        only: check just these skills (the primitives are then looked at, not required
+            to be ticked).
 
     Returns:
-        ``(skill reports, primitive problems by primitive name)``; a primitive that no
-        skill's plan ticked is reported as not exercised.
+        ``(skill reports, primitive problems by primitive name)``; with every skill
+        checked, a primitive that no skill's plan ticked is reported as not exercised.
+
+    Raises:
+        KeyError: a name in ``only`` is not in the library (the message lists them).
     """
     primitives = primitives or PrimitiveRegistry.discover()
+    names = skills.names() if only is None else list(only)
+    for name in names:
+        skills.skill_class(name)  # unknown names fail before any work
     reports = []
     ticked: set[str] = set()
-    for name in skills.names():
+    for name in names:
         kb = kb_factory()
         report = check_skill(skills.skill_class(name), kb, primitives=primitives)
         reports.append(report)
@@ -627,6 +636,6 @@ def check_library(
         name: check_primitive_class(primitives.get(name)) for name in primitives.names()
     }
     for name, problems in primitive_problems.items():
-        if name not in ticked:
+        if only is None and name not in ticked:
             problems.append("not ticked by any skill's plan on this workcell")
     return reports, primitive_problems
