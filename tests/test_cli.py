@@ -214,6 +214,6 @@ def _loaded_by(argv: list[str], candidates: tuple[str, ...]) -> tuple[int, list[
 
 
 def test_help_and_validate_import_no_heavy_library() -> None:
-    assert _loaded_by(["--help"], (*HEAVY, "rdflib", "pyshacl")) == (0, [])
+    assert _loaded_by(["--help"], (*HEAVY, "rdflib", "pyshacl", "numpy")) == (0, [])
     workcell = str(REPO / "ontology" / "workcells" / "variable_workstation.ttl")
     assert _loaded_by(["validate", workcell], HEAVY) == (0, [])

@@ -24,7 +24,6 @@ from . import __version__
 from .kb.errors import KBError, KBParseError, KBQueryError
 from .plugins import PluginError
 from .resources import example_workcell, shipped_dir
-from .tasks import Ref, TaskFileError, compact_iri, default_prefixes
 
 if TYPE_CHECKING:
     from .kb import KnowledgeBase
@@ -81,6 +80,7 @@ def _fail(message: str, code: int) -> typer.Exit:
 def _open_kb(files: list[Path] | None) -> KnowledgeBase:
     from .kb import KnowledgeBase
     from .kb.taskfiles import is_yaml
+    from .tasks import TaskFileError
 
     try:
         kb = KnowledgeBase()
@@ -100,6 +100,7 @@ def _open_kb(files: list[Path] | None) -> KnowledgeBase:
 
 def _load_task_into(kb: KnowledgeBase, path: Path) -> None:
     from .kb.taskfiles import load_task
+    from .tasks import TaskFileError
 
     spec = load_task(path, kb.skill_registry)
     try:
@@ -499,6 +500,7 @@ def skills(
 
 def _load_task_or_exit(path: Path) -> Any:
     from .kb.taskfiles import load_task
+    from .tasks import TaskFileError
 
     try:
         return load_task(path)
@@ -519,6 +521,7 @@ def task_show(
       fof task show tasks/pick_and_place_housing.yaml
     """
     from .kb.taskfiles import check_task
+    from .tasks import Ref, TaskFileError, compact_iri, default_prefixes
 
     spec = _load_task_or_exit(file)
     try:
@@ -608,6 +611,7 @@ def run(
     """
     from .execution.session import open_session
     from .kb import atomic_write_text
+    from .tasks import TaskFileError
 
     def show(step: Any) -> None:
         colour = "green" if step.outcome == "success" else "red"

@@ -41,6 +41,12 @@ FORCE_THRESHOLD = 5.0
 TORQUE_THRESHOLD = 2.0
 """δ_ρ of thesis 4.2.2: a sample with ‖τ‖ above this is in contact, Nm."""
 
+KROCO_WRENCH_SIGN = 1
+"""Default ``wrench_sign`` for KROCO files: +1, the file stores the wrench the tool exerts
+on the environment (thesis Eq. 3.3, which the thesis uses for all its data including
+KROCO). The KROCO description does not state the sign; pass -1 for files that store the
+sensed wrench (environment on tool)."""
+
 NO_OBJECT, MOVING, HOLDING = -1, 0, 1
 """Grasp status values h of thesis Eq. 3.3: no object, fingers moving, object held."""
 

@@ -2,11 +2,34 @@
 
 See :mod:`.model` (``Demonstration``, ``Segment``), :mod:`.kinematics` (velocities, wrench
 norms) and :mod:`.io` (KROCO HDF5, sequence HDF5, CSV); docs/formats.md "Demonstrations".
+The names below are imported on first use, so that the ``fof`` command line can register
+the demonstration commands without loading numpy.
 """
 
 from __future__ import annotations
 
-from .model import Demonstration, DemonstrationError, Segment, segments_from_labels
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .model import Demonstration, DemonstrationError, Segment, segments_from_labels
+
+_LAZY = {
+    "Demonstration": "model",
+    "DemonstrationError": "model",
+    "Segment": "model",
+    "segments_from_labels": "model",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
 
 __all__ = [
     "Demonstration",

@@ -18,18 +18,17 @@ import json
 from collections.abc import Sequence
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
-import numpy as np
 import typer
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from ..constants import FORCE_THRESHOLD
-from .io import KROCO_WRENCH_SIGN, read_demonstrations
-from .kinematics import force_norm, torque_norm
-from .model import Demonstration, DemonstrationError
+from ..constants import FORCE_THRESHOLD, KROCO_WRENCH_SIGN
+
+if TYPE_CHECKING:
+    from .model import Demonstration
 
 EXIT_MALFORMED = 2
 
@@ -73,7 +72,7 @@ WrenchSignOption = Annotated[
     ),
 ]
 """``--wrench-sign`` of every command that reads demonstration files (default
-:data:`~fof_framework.demo.io.KROCO_WRENCH_SIGN`)."""
+:data:`~fof_framework.constants.KROCO_WRENCH_SIGN`)."""
 
 
 def _fail(message: str) -> typer.Exit:
@@ -95,6 +94,9 @@ def read_file(
     stderr and appended to it (training and evaluation keep the rest); without it the
     first one ends the command (``--index`` counts the file's demonstrations).
     """
+    from .io import read_demonstrations
+    from .model import DemonstrationError
+
     if wrench_sign not in (1, -1):
         raise _fail(f"--wrench-sign must be 1 or -1, got {wrench_sign}")
     try:
@@ -115,6 +117,10 @@ def read_file(
 def label_stats(demos: list[Demonstration], threshold: float = FORCE_THRESHOLD) -> dict[str, Any]:
     """Per-label segment counts, samples, durations, peak ‖f‖ / ‖τ‖ and share above
     ``threshold`` N, over all ``demos`` (unlabelled samples count as ``"(none)"``)."""
+    import numpy as np
+
+    from .kinematics import force_norm, torque_norm
+
     acc: dict[str, dict[str, Any]] = {}
     for demo in demos:
         fn, tn = force_norm(demo.force), torque_norm(demo.torque)

@@ -23,7 +23,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ..constants import SAMPLE_COLUMNS, SAMPLE_RATE, SAMPLE_WIDTH
+from ..constants import KROCO_WRENCH_SIGN, SAMPLE_COLUMNS, SAMPLE_RATE, SAMPLE_WIDTH
 from .model import GRIPPER, Demonstration, DemonstrationError, Segment
 
 KROCO_LABELS: tuple[str, ...] = (
@@ -74,12 +74,6 @@ def recording_labels() -> tuple[str, ...]:
 
 
 GripperConvention = Literal["kroco", "fof"]
-
-KROCO_WRENCH_SIGN = 1
-"""Default ``wrench_sign`` for KROCO files: +1, the file stores the wrench the tool exerts
-on the environment (thesis Eq. 3.3, which the thesis uses for all its data including
-KROCO). The KROCO description does not state the sign; pass -1 for files that store the
-sensed wrench (environment on tool)."""
 
 
 # -- helpers -------------------------------------------------------------------------------
@@ -621,7 +615,6 @@ def read_demonstrations(
 
 __all__ = [
     "KROCO_LABELS",
-    "KROCO_WRENCH_SIGN",
     "SEQUENCE_LABELS",
     "detect_format",
     "read_csv",

@@ -23,11 +23,11 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
+from ..constants import KROCO_WRENCH_SIGN
 from ..demo.cli import Gripper, GripperOption, WrenchSignOption, read_file
-from ..demo.io import KROCO_WRENCH_SIGN
-from ..demo.model import Demonstration
 
 if TYPE_CHECKING:
+    from ..demo.model import Demonstration
     from .classifier import SkillClassifier
     from .pipeline import ContactDataset, RecognizedSegment
 
