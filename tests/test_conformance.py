@@ -177,3 +177,14 @@ def test_the_kinematic_robot_feels_contact_and_holds_what_it_grasps() -> None:
     assert state.wrench[2] < 0.0  # pressing down: the tool pushes the table down
     robot.command_gripper(0.0)
     assert robot.state().grasp_status == -1  # nothing between the fingers
+
+
+def test_the_check_leaves_the_kb_as_it_was() -> None:
+    # place needs the gripper to hold something: the search puts the KB into that state
+    # inside a transaction and must undo it, also when it stops early.
+    kb = _example_kb()
+    before = set(kb.abox())
+    report = check_skill(SkillRegistry.default().skill_class("place"), kb, validate=False)
+    assert report.ok and "holding" in report.notes[0]
+    assert set(kb.abox()) == before
+    assert kb.held_artifact("vw:gripper") is None

@@ -20,9 +20,10 @@ suite runs it over the shipped ones.
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import itertools
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Generator, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -344,7 +345,7 @@ def _parameter_sets(kb: KnowledgeBase, skill: Skill[Any]) -> Iterator[dict[str, 
             yield params
 
 
-def _world_states(kb: KnowledgeBase) -> Iterator[str]:
+def _world_states(kb: KnowledgeBase) -> Generator[str, None, None]:
     """Put the KB in each world state the search tries (inside a transaction); yield a name.
 
     The workcell as loaded, then the gripper holding each artifact that has a grasp.
@@ -363,8 +364,10 @@ def _world_states(kb: KnowledgeBase) -> Iterator[str]:
         except KBError:
             kb.rollback(token)
             continue
-        yield f"the gripper holding {kb.qname(artifact)}"
-        kb.rollback(token)
+        try:
+            yield f"the gripper holding {kb.qname(artifact)}"
+        finally:  # also when the caller stops early: the KB is left as it was
+            kb.rollback(token)
 
 
 def _expansions(
@@ -517,31 +520,8 @@ def check_skill(
     except Exception as exc:
         report.problems.append(f"construction failed: {type(exc).__name__}: {exc}")
         return report
-    before = len(kb), dict(vars(skill))
-    runs: list[CheckReport] = []
-    for world in _world_states(kb):
-        for params, plan in _expansions(skill, kb, report):
-            if (len(kb), dict(vars(skill))) != before and world == "the workcell as loaded":
-                report.problems.append("expand() changed the KB or stored state on the skill")
-            if not _check_plan(params, plan, kb, primitives, report):
-                return report
-            again = skill.expand(dict(params), kb)
-            if not _same(again.calls, plan.calls):
-                report.problems.append("expand() is not deterministic: a second call differs")
-            if report.problems:
-                return report
-            run = CheckReport(name, params=params, primitives=[c.name for c in plan.calls])
-            run.notes.append(f"expanded in {world} with {_show(kb, params)}")
-            _run(skill, plan, kb, motion, primitives, run, validate)
-            runs.append(run)
-            if run.problems or run.effects_checked or len(runs) >= MAX_RUNS:
-                break
-            if len(runs) > 1 and run.notes[-1] == runs[-2].notes[-1]:
-                break  # the same primitive failed for the same reason: more tries won't help
-        if report.problems or (runs and (runs[-1].problems or runs[-1].effects_checked)):
-            break
-        if len(runs) >= MAX_RUNS:
-            break
+    with contextlib.closing(_world_states(kb)) as worlds:
+        runs = _ticked_runs(skill, kb, worlds, motion, primitives, report, validate)
     if report.problems:
         return report
     if not runs:
@@ -558,6 +538,46 @@ def check_skill(
     if len(runs) > 1:
         best.notes.append(f"{len(runs)} parameter sets were ticked; this one got furthest")
     return best
+
+
+def _ticked_runs(
+    skill: Skill[Any],
+    kb: KnowledgeBase,
+    worlds: Iterator[str],
+    motion: MotionServices | None,
+    primitives: PrimitiveRegistry,
+    report: CheckReport,
+    validate: bool,
+) -> list[CheckReport]:
+    """Expand and tick in each world state until a run reaches the effects.
+
+    Contract violations of the expansion go into ``report``; each ticked run gets a
+    report of its own.
+    """
+    before = len(kb), dict(vars(skill))
+    runs: list[CheckReport] = []
+    for world in worlds:
+        for params, plan in _expansions(skill, kb, report):
+            if (len(kb), dict(vars(skill))) != before and world == "the workcell as loaded":
+                report.problems.append("expand() changed the KB or stored state on the skill")
+            if not _check_plan(params, plan, kb, primitives, report):
+                return runs
+            again = skill.expand(dict(params), kb)
+            if not _same(again.calls, plan.calls):
+                report.problems.append("expand() is not deterministic: a second call differs")
+            if report.problems:
+                return runs
+            run = CheckReport(report.name, params=params, primitives=[c.name for c in plan.calls])
+            run.notes.append(f"expanded in {world} with {_show(kb, params)}")
+            _run(skill, plan, kb, motion, primitives, run, validate)
+            runs.append(run)
+            if run.problems or run.effects_checked or len(runs) >= MAX_RUNS:
+                return runs
+            if len(runs) > 1 and run.notes[-1] == runs[-2].notes[-1]:
+                break  # the same primitive failed for the same reason: more tries won't help
+        if report.problems:
+            return runs
+    return runs
 
 
 def _run(
