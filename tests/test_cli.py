@@ -122,6 +122,9 @@ def test_pose_of_cyclic_chain_exits_1(tmp_path: Path) -> None:
     result = run_fof("pose", "ex:a", "--kb", str(cyclic))
     assert result.returncode == 1 and "cycle" in result.stderr and "ex:b" in result.stderr
     assert run_fof("validate", str(cyclic)).returncode == 1
+    # the frame tree names the cycle instead of printing fof:world alone
+    frames = run_fof("frames", "--kb", str(cyclic))
+    assert frames.returncode == 1 and "spatialParent cycle: ex:a -> ex:b -> ex:a" in frames.stderr
 
 
 def test_frames_and_skills() -> None:
@@ -217,3 +220,10 @@ def test_help_and_validate_import_no_heavy_library() -> None:
     assert _loaded_by(["--help"], (*HEAVY, "rdflib", "pyshacl", "numpy")) == (0, [])
     workcell = str(REPO / "ontology" / "workcells" / "variable_workstation.ttl")
     assert _loaded_by(["validate", workcell], HEAVY) == (0, [])
+
+
+@pytest.mark.parametrize("task", sorted((REPO / "tasks").glob("*.yaml")), ids=lambda p: p.name)
+def test_validate_of_a_task_file_alone_loads_its_workcell(task: Path) -> None:
+    result = run_fof("validate", str(task))
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "conforms" in result.stdout

@@ -82,11 +82,14 @@ def _open_kb(files: list[Path] | None) -> KnowledgeBase:
     from .kb.taskfiles import is_yaml
     from .tasks import TaskFileError
 
+    paths = files or [example_workcell()]
+    # A task file brings its own workcell unless the command line names the world.
+    worlds_given = any(not is_yaml(path) for path in paths)
     try:
         kb = KnowledgeBase()
-        for path in files or [example_workcell()]:
+        for path in paths:
             if is_yaml(path):
-                _load_task_into(kb, path)
+                _load_task_into(kb, path, with_workcell=not worlds_given)
             else:
                 kb.load(path)
     except KBParseError as exc:
@@ -98,11 +101,19 @@ def _open_kb(files: list[Path] | None) -> KnowledgeBase:
     return kb
 
 
-def _load_task_into(kb: KnowledgeBase, path: Path) -> None:
-    from .kb.taskfiles import load_task
+def _load_task_into(kb: KnowledgeBase, path: Path, *, with_workcell: bool) -> None:
+    """Add a task file's task; with ``with_workcell`` also the workcell it names (once)."""
+    from .kb.taskfiles import load_task, resolve_workcell
     from .tasks import TaskFileError
 
     spec = load_task(path, kb.skill_registry)
+    workcell = resolve_workcell(spec, path) if with_workcell else None
+    if workcell is not None and str(workcell) not in {str(Path(s).resolve()) for s in kb.sources}:
+        if not workcell.is_file():
+            raise TaskFileError(
+                str(path), f"workcell file {spec.workcell!r} not found (looked at {workcell})"
+            )
+        kb.load(workcell)
     try:
         kb.add_task(spec, check_world=False)
     except KBError as exc:

@@ -170,3 +170,38 @@ def test_planning_timeout_is_a_clean_skill_failure(tmp_path: Path, validated) ->
         # A planning failure is never a partial motion.
         assert np.abs(session.robot.state().joint_positions - before).max() < 1e-3
         validated(session.kb, "world after a planning timeout")
+
+
+VW_PREFIXES = (
+    "@prefix fof: <https://w3id.org/fof_framework/ontology#> .\n"
+    "@prefix vw: <https://w3id.org/fof_framework/workcells/variable_workstation#> .\n"
+)
+
+
+@pytest.mark.parametrize(
+    ("extra", "expected"),
+    [
+        # a second occupation of place 1, by housing_2 (which also stays on place 2)
+        ("vw:occ_extra a fof:Occupation ; fof:ofPlace vw:hs_place_1 .\n"
+         "vw:housing_2 fof:causes vw:occ_extra .\n", "hs_place_1"),
+        # a second spatial parent of the table that closes a cycle through the robot
+        ("vw:table fof:spatialParent vw:robot .\n", "table"),
+    ],
+    ids=["two artifacts on one place", "extra parent forming a cycle"],
+)  # fmt: skip
+def test_an_invalid_world_is_refused_before_anything_moves(
+    tmp_path: Path, extra: str, expected: str
+) -> None:
+    extra_file = tmp_path / "extra.ttl"
+    extra_file.write_text(VW_PREFIXES + extra)
+    report = tmp_path / "run.json"
+    result = run_fof("run", str(PICK_AND_PLACE), "--kb", str(extra_file), "--report", str(report))
+    assert result.returncode == 1, result.stdout
+    assert "violates the shapes" in result.stderr and expected in result.stderr
+    assert "success" not in result.stdout and "step 0" not in result.stdout  # nothing ran
+    assert "pybullet" not in result.stderr  # not even the simulator was loaded
+    assert not report.exists()
+    pose = run_fof("pose", "vw:table", "--kb", str(REPO / "ontology" / "workcells"
+                   / "variable_workstation.ttl"), "--kb", str(extra_file))  # fmt: skip
+    if "cycle" in extra or "spatialParent" in extra:
+        assert pose.returncode == 1 and "2 spatial parents" in pose.stderr

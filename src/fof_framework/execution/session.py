@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..constants import EXECUTION_TIME_STEP
-from ..kb import KnowledgeBase
+from ..kb import InvalidWorldError, KnowledgeBase
 from ..kb.taskfiles import load_task, world_for_task
 from ..planning import MotionServices
 from .executor import ExecutionReport, Executor, StepRecord
@@ -48,19 +48,30 @@ def open_session(
     seed: int = 0,
     time_step: float = EXECUTION_TIME_STEP,
     on_step: Callable[[StepRecord], None] | None = None,
+    validate: bool = True,
 ) -> Session:
     """Load a task file (YAML or TTL) with its workcell and extra KB files; build the sim.
 
+    Args:
+        validate: check the world and the task against the SHACL shapes before anything
+            is built (a run in a world that violates them would move the robot through
+            a model that is wrong, e.g. two artifacts on one place).
+
     Raises:
         TaskFileError, KBParseError, SkillError: bad task or world files.
+        InvalidWorldError: the world with the task violates the shapes.
     """
-    from ..sim import PybulletRobot, SimWorld
-
     spec = load_task(task_file)
     kb = world_for_task(spec, task_file)
     for path in kb_files:
         kb.load(path)
     task = kb.add_task(spec, check_world=True)
+    if validate:
+        report = kb.validate()
+        if not report.conforms:
+            raise InvalidWorldError(f"the world of {task_file} with its task", report.lines())
+    from ..sim import PybulletRobot, SimWorld  # only now: a refused run loads no simulator
+
     world = SimWorld(kb, gui=gui, time_step=time_step)
     try:
         robot = PybulletRobot(world, dt=time_step)

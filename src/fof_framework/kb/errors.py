@@ -57,6 +57,15 @@ class WorldStateError(KBError):
     """A world-state update would break the world model (e.g. placing on an occupied place)."""
 
 
+class InvalidWorldError(KBError):
+    """The knowledge base violates the SHACL shapes; the message lists the violations."""
+
+    def __init__(self, what: str, lines: Sequence[str]) -> None:
+        self.lines = list(lines)
+        listed = "\n".join(f"  {line}" for line in self.lines)
+        super().__init__(f"{what} violates the shapes ({len(self.lines)} violation(s)):\n{listed}")
+
+
 class SkillError(KBError):
     """An unknown skill, or a skill instance whose parameters do not fit its declaration."""
 

@@ -54,10 +54,15 @@ class Frames(KBCore):
             raise FrameError(f"{self.qname(owner)}: invalid transform: {exc}") from exc
 
     def _transform_of(self, entity: Node, predicate: URIRef) -> Pose:
-        node = self.backend.value(entity, predicate)
-        if node is None:
+        nodes = [o for _, _, o in self.backend.triples((entity, predicate, None))]
+        if not nodes:
             raise FrameError(f"{self.qname(entity)} has no {self.qname(predicate)}")
-        return self._read_transform(node, entity)
+        if len(nodes) > 1:
+            raise FrameError(
+                f"{self.qname(entity)} has {len(nodes)} values of {self.qname(predicate)}; "
+                "a pose has exactly one"
+            )
+        return self._read_transform(nodes[0], entity)
 
     def local_pose(self, entity: str | URIRef) -> tuple[URIRef, Pose]:
         """``(spatial parent, pose relative to it)`` of an entity."""
@@ -65,11 +70,19 @@ class Frames(KBCore):
         cached = self._local_cache.get(iri)
         if cached is not None:
             return cached
-        parent = self.backend.value(iri, FOF.spatialParent)
-        if parent is None:
+        parents = [o for _, _, o in self.backend.triples((iri, FOF.spatialParent, None))]
+        if not parents:
             if not self.exists(iri):
                 raise UnknownEntityError(f"{self.qname(iri)} is not in the knowledge base")
             raise FrameError(f"{self.qname(iri)} has no fof:spatialParent")
+        if len(parents) > 1:
+            # Picking one would put the entity somewhere arbitrary (the shapes refuse it too).
+            named = ", ".join(sorted(self.qname(p) for p in parents))
+            raise FrameError(
+                f"{self.qname(iri)} has {len(parents)} spatial parents ({named}); "
+                "a frame has exactly one"
+            )
+        parent = parents[0]
         if not isinstance(parent, URIRef):
             raise FrameError(f"{self.qname(iri)}: spatial parent must be an IRI, got {parent!r}")
         entry = (parent, self._transform_of(iri, FOF.transform))
@@ -207,4 +220,17 @@ class Frames(KBCore):
             kids = tuple(build(c, seen | {node}) for c in sorted(children.get(node, []), key=str))
             return FrameNode(node, self.label(node), kind, local, kids)
 
-        return build(self.iri(root), frozenset())
+        tree = build(self.iri(root), frozenset())
+        if self.iri(root) == FOF.world:
+            # Entities with a parent that never reach the world (a cycle, a dangling
+            # parent) are not in the tree: resolving one names what is wrong.
+            placed: set[URIRef] = set()
+            stack = [tree]
+            while stack:
+                node = stack.pop()
+                placed.add(node.iri)
+                stack.extend(node.children)
+            stray = sorted({c for kids in children.values() for c in kids} - placed, key=str)
+            for child in stray:
+                self.world_pose(child)
+        return tree
