@@ -621,7 +621,7 @@ def run(
       fof run tasks/pick_and_place.yaml --record run.h5
     """
     from .execution.session import open_session
-    from .kb import atomic_write_text
+    from .files import atomic_write_text
     from .tasks import TaskFileError
 
     def show(step: Any) -> None:

@@ -9,6 +9,7 @@ import pytest
 from rdflib import Graph, Literal, URIRef
 from rdflib.compare import isomorphic
 
+from fof_framework import files as files_module
 from fof_framework.kb import (
     FOF,
     VW,
@@ -22,7 +23,6 @@ from fof_framework.kb import (
     available_backends,
     create_backend,
 )
-from fof_framework.kb import core as kb_module
 from fof_framework.resources import example_workcell
 from tests.conftest import FIXTURES
 
@@ -69,7 +69,7 @@ def test_save_is_atomic(tmp_path: Path, kb: KnowledgeBase, monkeypatch: pytest.M
     def crash(src: str, dst: str) -> None:
         raise OSError("simulated crash during rename")
 
-    monkeypatch.setattr(kb_module.os, "replace", crash)
+    monkeypatch.setattr(files_module.os, "replace", crash)
     with pytest.raises(OSError, match="simulated"):
         kb.save(out)
     assert out.read_text() == "# previous content\n"

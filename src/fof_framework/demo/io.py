@@ -14,9 +14,7 @@ from __future__ import annotations
 
 import csv
 import json
-import os
-import tempfile
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from enum import Enum
 from pathlib import Path
 from typing import Any, Literal
@@ -24,6 +22,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ..constants import KROCO_WRENCH_SIGN, SAMPLE_COLUMNS, SAMPLE_RATE, SAMPLE_WIDTH
+from ..files import atomic_write
 from .model import GRIPPER, Demonstration, DemonstrationError, Segment
 
 KROCO_LABELS: tuple[str, ...] = (
@@ -77,20 +76,6 @@ GripperConvention = Literal["kroco", "fof"]
 
 
 # -- helpers -------------------------------------------------------------------------------
-
-
-def _atomic_write(path: str | Path, write: Callable[[str], None]) -> None:
-    target = Path(path)
-    directory = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def _h5py():
@@ -316,7 +301,7 @@ def write_kroco(
                     ds.attrs["segment_labels"] = json.dumps([seg.label for seg in demo.segments])
                 ds.attrs["fof_attributes"] = json.dumps(dict(demo.attributes), default=_jsonable)
 
-    _atomic_write(path, write)
+    atomic_write(path, write)
 
 
 def _jsonable(value: Any) -> Any:
@@ -464,7 +449,7 @@ def write_sequence(
                     "labels", data=np.array(list(labels), dtype=object), dtype=h5py.string_dtype()
                 )
 
-    _atomic_write(path, write)
+    atomic_write(path, write)
 
 
 # -- CSV -----------------------------------------------------------------------------------
@@ -553,7 +538,7 @@ def write_csv(path: str | Path, demo: Demonstration, *, times: bool = True) -> N
                     cells.append(labels[i] or "")
                 writer.writerow(cells)
 
-    _atomic_write(path, write)
+    atomic_write(path, write)
 
 
 # -- detection -----------------------------------------------------------------------------

@@ -41,7 +41,7 @@ if TYPE_CHECKING:
         create_backend,
         register_backend,
     )
-    from .core import QueryResult, atomic_write_text, guess_format
+    from .core import QueryResult, guess_format
     from .frames import FrameNode
     from .knowledge_base import KnowledgeBase
     from .library import TaskStep
@@ -55,7 +55,6 @@ _LAZY: dict[str, str] = {
     "create_backend": "backend",
     "register_backend": "backend",
     "QueryResult": "core",
-    "atomic_write_text": "core",
     "guess_format": "core",
     "FrameNode": "frames",
     "KnowledgeBase": "knowledge_base",
@@ -113,7 +112,6 @@ __all__ = [
     "UnknownEntityError",
     "UnknownPrefixError",
     "WorldStateError",
-    "atomic_write_text",
     "available_backends",
     "create_backend",
     "guess_format",

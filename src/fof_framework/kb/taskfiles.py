@@ -12,6 +12,7 @@ from typing import Any
 
 from rdflib import Graph, URIRef
 
+from ..files import atomic_write_text
 from ..skill import SkillRegistry
 from ..tasks import (
     TaskFileError,
@@ -21,7 +22,7 @@ from ..tasks import (
     task_to_yaml,
     used_prefixes,
 )
-from .core import atomic_write_text, guess_format
+from .core import guess_format
 from .errors import KBError, KBParseError, SkillError
 from .knowledge_base import KnowledgeBase
 from .library import task_triples

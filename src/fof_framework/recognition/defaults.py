@@ -14,7 +14,6 @@ release the way a pickle can. Regenerate it after a feature change with::
 from __future__ import annotations
 
 import os
-import tempfile
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -22,6 +21,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from ..files import atomic_write
 from .classifier import SkillClassifier
 from .features import FEATURE_VERSION
 
@@ -52,24 +52,20 @@ def save_features(
 ) -> Path:
     """Write a feature set (atomically) for :func:`load_features`."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
-    os.close(fd)
-    try:
-        np.savez_compressed(
-            tmp,
-            X=np.asarray(X, dtype=float),
-            y=np.asarray(y, dtype=str),
-            tools=np.asarray(tools, dtype=str),
-            environments=np.asarray(environments, dtype=str),
-            feature_version=np.asarray(FEATURE_VERSION),
-            source=np.asarray(source),
-        )
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; this is data to share
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as handle:  # a file object: numpy would append .npz to a name
+            np.savez_compressed(
+                handle,
+                X=np.asarray(X, dtype=float),
+                y=np.asarray(y, dtype=str),
+                tools=np.asarray(tools, dtype=str),
+                environments=np.asarray(environments, dtype=str),
+                feature_version=np.asarray(FEATURE_VERSION),
+                source=np.asarray(source),
+            )
+
+    return atomic_write(path, write)
 
 
 def load_features(path: str | os.PathLike[str] = DEFAULT_FEATURES) -> FeatureSet:

@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from datetime import UTC, datetime
@@ -40,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from ..demo.io import KROCO_LABELS
+from ..files import atomic_write_text
 from .classifier import SkillClassifier
 from .model_file import current_feature_version
 
@@ -233,20 +233,7 @@ class LongTermMemory:
         }
         text = json.dumps(doc, indent=1, allow_nan=False)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(
-            prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent
-        )
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                fh.write(text)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, self.path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
-        return self.path
+        return atomic_write_text(self.path, text)
 
     # --------------------------------------------------------------- adding data
 

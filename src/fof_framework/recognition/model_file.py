@@ -19,7 +19,6 @@ import importlib
 import json
 import os
 import pickle
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +26,7 @@ import joblib
 import sklearn
 from sklearn.utils.validation import check_is_fitted
 
+from ..files import atomic_write
 from .classifier import SkillClassifier
 
 __all__ = [
@@ -130,19 +130,13 @@ def save_model(
     payload = dict(header, estimator=classifier)
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            pickle.dump(header, fh, protocol=4)
-            joblib.dump(payload, fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return target
+
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as handle:
+            pickle.dump(header, handle, protocol=4)
+            joblib.dump(payload, handle)
+
+    return atomic_write(target, write)
 
 
 def read_header(path: str | os.PathLike[str]) -> dict[str, Any]:

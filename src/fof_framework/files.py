@@ -1,0 +1,69 @@
+"""Writing files atomically, with the permissions a Unix tool gives them.
+
+Every file fof_framework writes (KBs, task files, reports, demonstrations, models, feature
+sets, the long-term memory) goes through :func:`atomic_write`: the content is written to a
+temporary file in the target's directory, flushed to disk, and renamed over the target,
+so a crash or a full disk leaves either the old file or the new one, never a truncated
+one. The new file gets the mode ``open()`` would give it (``0o666`` less the umask), or
+the mode of the file it replaces; ``mkstemp`` alone would make every output private.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import stat
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+
+def _umask() -> int:
+    # The umask can only be read by setting it; set it straight back.
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def atomic_write(path: str | os.PathLike[str], write: Callable[[str], object]) -> Path:
+    """Write a file through ``write(temporary path)``, then rename it over ``path``.
+
+    Args:
+        path: the target; its directory must exist (a missing one is an error, not
+            created silently in a place the user did not mean).
+        write: writes the whole content to the path it is given (it may open it by name,
+            as h5py and numpy do).
+
+    Returns:
+        The target path.
+
+    Raises:
+        OSError: the directory is missing or not writable, or the write failed; the
+            target is then untouched.
+    """
+    target = Path(path)
+    directory = target.parent if str(target.parent) else Path(".")
+    mode = stat.S_IMODE(target.stat().st_mode) if target.exists() else 0o666 & ~_umask()
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    os.close(fd)
+    try:
+        write(tmp)
+        with open(tmp, "rb+") as handle:  # the writer may have closed it without a sync
+            os.fsync(handle.fileno())
+        os.chmod(tmp, mode)
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return target
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically (see :func:`atomic_write`)."""
+    return atomic_write(path, lambda tmp: Path(tmp).write_bytes(data))
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically (see :func:`atomic_write`)."""
+    return atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
