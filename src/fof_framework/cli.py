@@ -24,6 +24,7 @@ from . import __version__
 from .kb.errors import KBError, KBParseError, KBQueryError
 from .plugins import PluginError
 from .resources import example_workcell, shipped_dir
+from .vocabulary import RDF_FORMATS
 
 if TYPE_CHECKING:
     from .kb import KnowledgeBase
@@ -35,6 +36,7 @@ if TYPE_CHECKING:
 
 EXIT_INVALID = 1
 EXIT_MALFORMED = 2
+
 
 app = typer.Typer(
     name="fof",
@@ -573,8 +575,13 @@ def task_convert(
 
       fof task convert /tmp/pick.ttl /tmp/pick.yaml
     """
-    from .kb.taskfiles import rebase_workcell, save_task
+    from .files import OutputPathError, check_output
+    from .kb.taskfiles import YAML_SUFFIXES, rebase_workcell, save_task
 
+    try:
+        check_output(target, suffixes=(*YAML_SUFFIXES, *RDF_FORMATS), option="OUT")
+    except OutputPathError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED) from None
     spec = _load_task_or_exit(source)
     spec = rebase_workcell(spec, source, target)
     try:
@@ -621,7 +628,7 @@ def run(
       fof run tasks/pick_and_place.yaml --record run.h5
     """
     from .execution.session import open_session
-    from .files import atomic_write_text
+    from .files import OutputPathError, atomic_write_text, check_output
     from .tasks import TaskFileError
 
     def show(step: Any) -> None:
@@ -634,6 +641,17 @@ def run(
             line += f"\n          {escape(step.reason)}"
         out.print(line)
 
+    # Every output is checked before the robot moves: a bad path found after the run
+    # would lose the run.
+    try:
+        if report is not None:
+            check_output(report, suffixes=(".json",), option="--report")
+        if save_kb is not None:
+            check_output(save_kb, suffixes=tuple(RDF_FORMATS), option="--save-kb")
+        if record is not None:
+            check_output(record, suffixes=(".h5", ".hdf5"), option="--record")
+    except OutputPathError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED) from None
     try:
         session = open_session(task, kb_files=kb_files or [], gui=gui, seed=seed, on_step=show)
     except KBParseError as exc:
@@ -651,14 +669,33 @@ def run(
             f"in {result.wall_time:.1f} s ({result.real_time_factor:.0f}× real time)"
         )
         out.print(("[green]" if result.success else "[red]") + escape(summary) + "[/]")
+        # The report and the recording describe a failed run as well as a good one; the
+        # KB of a half-run task is not written (its world is not one the task leads to).
+        failed_writes: list[str] = []
+
+        def write(option: str, path: Path, action: Any) -> None:
+            try:
+                action()
+            except OSError as exc:
+                failed_writes.append(f"{option} {path}: {exc.strerror or exc}")
+
         if report is not None:
-            atomic_write_text(report, json.dumps(result.to_dict(), indent=2))
+            text = json.dumps(result.to_dict(), indent=2)
+            write("--report", report, lambda: atomic_write_text(report, text))
         if record is not None:
             from .execution.recording import write_sequence_file
 
             executor = session.executor
-            write_sequence_file(record, executor.samples, executor.sample_labels, result.task)
-        if save_kb is not None:
+            write(
+                "--record",
+                record,
+                lambda: write_sequence_file(
+                    record, executor.samples, executor.sample_labels, result.task
+                ),
+            )
+        if save_kb is not None and not result.success:
+            err.print(f"[yellow]not written[/]: --save-kb {escape(str(save_kb))} (the run failed)")
+        elif save_kb is not None:
             validation = session.kb.validate()
             if not validation.conforms:
                 for line in validation.lines():
@@ -666,7 +703,11 @@ def run(
                 raise _fail(
                     f"the resulting world violates the shapes; {save_kb} not written", EXIT_INVALID
                 )
-            session.kb.save(save_kb)
+            write("--save-kb", save_kb, lambda: session.kb.save(save_kb))
+        for message in failed_writes:
+            err.print(f"[bold red]error:[/] not written: {escape(message)}")
+    if failed_writes:
+        raise typer.Exit(EXIT_MALFORMED)
     raise typer.Exit(0 if result.success else EXIT_INVALID)
 
 

@@ -67,3 +67,42 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
     """Write ``text`` (UTF-8) to ``path`` atomically (see :func:`atomic_write`)."""
     return atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+
+
+class OutputPathError(ValueError):
+    """An output path that cannot be written (checked before the work that fills it)."""
+
+
+def check_output(
+    path: str | os.PathLike[str], *, suffixes: tuple[str, ...] = (), option: str = "output"
+) -> Path:
+    """Check that ``path`` can be written, before a command spends time producing it.
+
+    The folder must exist and accept a new file (probed by creating and removing a
+    temporary one, which also catches read-only and virtual file systems such as
+    ``/proc``), the path must not be a folder, and its suffix must be one of
+    ``suffixes`` (when given).
+
+    Args:
+        option: how the command names the path (``"--out"``), for the message.
+
+    Raises:
+        OutputPathError: naming the option, the path and what is wrong.
+    """
+    target = Path(path)
+    where = f"{option} {target}"
+    if target.is_dir():
+        raise OutputPathError(f"{where} is a folder; give a file name")
+    if suffixes and target.suffix.lower() not in suffixes:
+        raise OutputPathError(f"{where}: expected a {' or '.join(suffixes)} file")
+    folder = target.parent if str(target.parent) else Path(".")
+    if not folder.is_dir():
+        raise OutputPathError(f"{where}: folder {folder} does not exist")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".probe", dir=folder)
+    except OSError as exc:
+        raise OutputPathError(f"{where}: cannot write in {folder} ({exc.strerror})") from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(probe)
+    return target

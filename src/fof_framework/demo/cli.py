@@ -75,6 +75,21 @@ WrenchSignOption = Annotated[
 :data:`~fof_framework.constants.KROCO_WRENCH_SIGN`)."""
 
 
+def output(path: Path, suffixes: tuple[str, ...], option: str = "--out") -> Path:
+    """Check an output path before the work (see :func:`fof_framework.files.check_output`);
+    exit 2 with the reason when it cannot be written."""
+    from ..files import OutputPathError, check_output
+
+    try:
+        return check_output(path, suffixes=suffixes, option=option)
+    except OutputPathError as exc:
+        raise _fail(str(exc)) from None
+
+
+H5_SUFFIXES = (".h5", ".hdf5")
+"""Suffixes of the HDF5 demonstration files the commands write."""
+
+
 def _fail(message: str) -> typer.Exit:
     err.print(f"[bold red]error:[/] {escape(message)}")
     return typer.Exit(EXIT_MALFORMED)
@@ -224,6 +239,8 @@ def plot_demonstration(
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch
 
+    from ..files import atomic_write
+
     t = demo.times
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(10, 7), constrained_layout=True)
     panels = [
@@ -270,7 +287,7 @@ def plot_demonstration(
             title="labels",
         )
     axes[0].set_title(title or demo.name or "demonstration")
-    fig.savefig(path, dpi=100)
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
     plt.close(fig)
 
 
@@ -294,6 +311,7 @@ def plot(
 
       fof demo plot demos.h5 --index 3 --contacts --out demo.png
     """
+    output(out_path, (".png",))
     demos = read_file(file, gripper, wrench_sign)
     if not 0 <= index < len(demos):
         raise _fail(f"{file}: --index {index} out of range 0 … {len(demos) - 1}")
@@ -355,6 +373,7 @@ def synth(
         check_request(skill, tool, environment)
     except ValueError as error:
         raise _fail(str(error)) from None
+    output(out, H5_SUFFIXES)
     synth_command(skill, n, seed, out, tool=tool, environment=environment)
     typer.echo(f"wrote {out} ({n} demonstrations of {skill})")
 
@@ -379,6 +398,7 @@ def synth_task(
 
       fof demo synth-task --task stamping --n 5 --seed 0 --out stamping.h5
     """
+    output(out, H5_SUFFIXES)
     from .teaching.tasks import TASKS, synth_task_command
 
     if task not in TASKS:
@@ -439,6 +459,7 @@ def dataset_build(
         raise _fail(
             f"--physics-rate must be a multiple of 50 Hz (the sample rate), got {physics_rate}"
         )
+    output(out, H5_SUFFIXES)
     count, seconds = build_command(
         per_class, seed, out, processes=processes, teacher=teacher, time_step=1.0 / physics_rate
     )

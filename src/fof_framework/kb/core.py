@@ -21,6 +21,7 @@ from rdflib.term import Identifier, Node
 from ..files import atomic_write_text
 from ..geometry import Pose
 from ..resources import ontology_dir, ontology_file
+from ..vocabulary import RDF_FORMATS
 from . import parse_cache, queries
 from .backend import Backend, create_backend
 from .errors import KBError, KBParseError, KBQueryError, UnknownEntityError, UnknownPrefixError
@@ -30,24 +31,10 @@ from .sparql_eval import install as _install_bgp_ordering
 
 _install_bgp_ordering()
 
-_FORMATS = {
-    ".ttl": "turtle",
-    ".turtle": "turtle",
-    ".nt": "nt",
-    ".n3": "n3",
-    ".rdf": "xml",
-    ".owl": "xml",
-    ".xml": "xml",
-    ".jsonld": "json-ld",
-    ".json": "json-ld",
-    ".trig": "trig",
-    ".nq": "nquads",
-}
-
 
 def guess_format(path: str | Path) -> str:
     """rdflib format name from a file extension; Turtle when unknown."""
-    return _FORMATS.get(Path(path).suffix.lower(), "turtle")
+    return RDF_FORMATS.get(Path(path).suffix.lower(), "turtle")
 
 
 @dataclass(frozen=True)

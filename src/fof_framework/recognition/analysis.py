@@ -22,6 +22,7 @@ import numpy as np
 from sklearn.feature_selection import mutual_info_classif
 from sklearn.model_selection import StratifiedKFold, cross_val_score
 
+from ..files import atomic_write
 from .classifier import SkillClassifier, check_features, check_labels
 
 __all__ = [
@@ -139,7 +140,7 @@ def _save(fig: Any, path: str | os.PathLike[str]) -> Path:
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(out, dpi=100)
+    atomic_write(out, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
     return out
 
 

@@ -24,7 +24,11 @@ from rich.console import Console
 from rich.markup import escape
 
 from ..constants import KROCO_WRENCH_SIGN
-from ..demo.cli import Gripper, GripperOption, WrenchSignOption, read_file
+from ..demo.cli import Gripper, GripperOption, WrenchSignOption, output, read_file
+from ..vocabulary import RDF_FORMATS
+
+MODEL_SUFFIXES = (".joblib",)
+"""Suffix of the model files ``fof train`` and ``fof retrain`` write."""
 
 if TYPE_CHECKING:
     from ..demo.model import Demonstration
@@ -119,6 +123,7 @@ def train(
     from .evaluation import grid_search
     from .model_file import save_model
 
+    output(model, MODEL_SUFFIXES)
     _, dataset = _dataset(data, gripper, wrench_sign)
     began = time.perf_counter()
     if grid:
@@ -158,6 +163,8 @@ def evaluate(
     from .features import contact_features
 
     clf = _classifier(model)
+    if confusion is not None:
+        output(confusion, (".png",), "--confusion")
     demos, dataset = _dataset(data, gripper, wrench_sign)
     began = time.perf_counter()
     for row, seg in zip(dataset.index, dataset.segments, strict=True):
@@ -307,6 +314,15 @@ def recognize(
 
     if kb_file is not None and save_kb is None:
         raise _fail("--kb needs --save-kb OUT.ttl (the input KB is never overwritten)")
+    if save_kb is not None:
+        output(save_kb, tuple(RDF_FORMATS), "--save-kb")
+        if kb_file is not None and save_kb.resolve() == kb_file.resolve():
+            raise _fail(
+                f"--save-kb {save_kb} is the --kb input; the input KB is never overwritten, "
+                "give another file"
+            )
+    if memory is not None:
+        output(memory, (".json",), "--memory")
     corrections = _corrections(correct or [], KROCO_LABELS)
     if accept and corrections:
         raise _fail("use either --accept or --correct")
@@ -419,6 +435,9 @@ def retrain(
     from .memory import retrain as refit
     from .model_file import save_model
 
+    output(out_path, MODEL_SUFFIXES)
+    if not memory.is_file():
+        raise _fail(f"--memory {memory}: no such file (nothing to retrain on)")
     if data is None:
         base = load_features()
         x, y = base.X, base.y
@@ -460,6 +479,13 @@ def features(
       fof features --data kroco_sim.h5 --out features.npz
     """
     from .analysis import k_best_ablation, mutual_information_ranking, plot_ablation, plot_ranking
+
+    if out_path is not None:
+        output(out_path, (".npz",))
+    if plots is not None:
+        # --plots names a folder: an existing one is written into, a new one is made
+        # in a folder that exists
+        output(plots / "ranking.png" if plots.is_dir() else plots, (), "--plots")
     from .defaults import save_features
 
     _, dataset = _dataset(data, gripper, wrench_sign)
@@ -482,7 +508,7 @@ def features(
         for k, mean, std in ablation:
             out.print(f"k = {k:2d}: accuracy {mean:.3f} ± {std:.3f}")
         if plots is not None:
-            plots.mkdir(parents=True, exist_ok=True)
+            plots.mkdir(exist_ok=True)
             plot_ranking(ranking, plots / "ranking.png")
             plot_ablation(ablation, plots / "ablation.png")
             out.print(f"wrote {escape(str(plots / 'ranking.png'))}, ablation.png")

@@ -23,6 +23,7 @@ from sklearn.metrics import confusion_matrix, precision_recall_fscore_support
 from sklearn.model_selection import GridSearchCV, LeaveOneGroupOut, StratifiedKFold
 
 from ..demo.io import KROCO_LABELS
+from ..files import atomic_write
 from .classifier import SkillClassifier, check_features, check_labels
 
 __all__ = [
@@ -143,7 +144,7 @@ class ClassificationReport:
         fig.tight_layout()
         out = Path(path)
         out.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(out, dpi=100)
+        atomic_write(out, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
         return out
 
 
