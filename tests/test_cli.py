@@ -222,8 +222,31 @@ def test_help_and_validate_import_no_heavy_library() -> None:
     assert _loaded_by(["validate", workcell], HEAVY) == (0, [])
 
 
-@pytest.mark.parametrize("task", sorted((REPO / "tasks").glob("*.yaml")), ids=lambda p: p.name)
+TASK_FILES = sorted(p for p in (REPO / "tasks").iterdir() if p.suffix in (".yaml", ".ttl"))
+
+
+@pytest.mark.parametrize("task", TASK_FILES, ids=lambda p: p.name)
 def test_validate_of_a_task_file_alone_loads_its_workcell(task: Path) -> None:
     result = run_fof("validate", str(task))
     assert result.returncode == 0, result.stdout + result.stderr
     assert "conforms" in result.stdout
+
+
+def test_validate_of_a_ttl_task_names_a_missing_workcell_and_a_nan(tmp_path: Path) -> None:
+    text = (REPO / "tasks" / "pick_and_place_housing.ttl").read_text()
+    moved = tmp_path / "task.ttl"
+    moved.write_text(text)
+    result = run_fof("validate", str(moved))
+    assert result.returncode == 2
+    assert str(moved) in result.stderr and "workcell file not found" in result.stderr
+
+    workcell = REPO / "ontology" / "workcells" / "variable_workstation.ttl"
+    nan_task = tmp_path / "nan.ttl"
+    nan_task.write_text(
+        text.replace("../ontology/workcells/variable_workstation.ttl", str(workcell)).replace(
+            "fof:value 3e-01", 'fof:value "NaN"^^xsd:double'
+        )
+    )
+    result = run_fof("validate", str(nan_task))
+    assert result.returncode == 1
+    assert "'velocity_scale' has the value nan; expected a finite number" in result.stdout

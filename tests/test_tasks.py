@@ -110,6 +110,30 @@ BAD_TASKS = [
     ("task: t\nsteps:\n  - skill: pick\n    params:\n      object: zz:x\n", "prefixes", 5),
     ("task: t\nsteps: []\nsteps: []\n", "duplicate key 'steps'", 3),
     ("task: !!python/object:os.system ls\nsteps: []\n", "malformed YAML", 1),
+    (
+        "task: t\nsteps:\n  - skill: pick\n    params:\n      object: vw:HousingDesign\n"
+        "      velocity_scale: .nan\n",
+        "expects a finite number, got nan",
+        6,
+    ),
+    (
+        "task: t\nsteps:\n  - skill: pick\n    params:\n      object: vw:HousingDesign\n"
+        "      velocity_scale: -.inf\n",
+        "expects a finite number, got -inf",
+        6,
+    ),
+    (
+        "task: t\nsteps:\n  - skill: pick\n    params:\n      object: vw:HousingDesign\n"
+        f"      velocity_scale: {'x' * 400}\n",
+        r"expects float, got str 'x{60,}\.\.\.$",
+        6,
+    ),
+    (
+        "task: t\nsteps:\n  - skill: pick\n    params:\n      object: vw:HousingDesign\n"
+        f"      velocity_scale: {'9' * 400}\n",
+        "expects a finite number, got an integer of 400 digits",
+        6,
+    ),
 ]
 
 
@@ -122,6 +146,16 @@ def test_bad_task_files_name_the_line_and_the_expected_form(
     assert str(info.value).startswith("bad.yaml")
     if line is not None:
         assert info.value.line == line
+
+
+def test_exponent_floats_read_as_numbers() -> None:
+    """YAML 1.2 reads ``1e-1`` as a float; PyYAML's YAML 1.1 default would read a string."""
+    text = (
+        "task: t\nsteps:\n  - skill: pick\n    params:\n      object: vw:HousingDesign\n"
+        "      velocity_scale: 1e-1\n"
+    )
+    spec = parse_task_yaml(text, SkillRegistry.default(), path="t.yaml")
+    assert spec.steps[0].params["velocity_scale"] == pytest.approx(0.1)
 
 
 def test_world_check_catches_missing_individuals(tmp_path: Path) -> None:

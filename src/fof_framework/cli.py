@@ -85,15 +85,21 @@ def _open_kb(files: list[Path] | None) -> KnowledgeBase:
     from .tasks import TaskFileError
 
     paths = files or [example_workcell()]
-    # A task file brings its own workcell unless the command line names the world.
-    worlds_given = any(not is_yaml(path) for path in paths)
+    rdf_paths = [path for path in paths if not is_yaml(path)]
     try:
         kb = KnowledgeBase()
+        for path in rdf_paths:
+            kb.load(path)
+        # A task file (YAML, or RDF naming fof:workcellFile) brings its own workcell
+        # unless the command line also names a world.
+        worlds_given = any(kb.task_workcells(path) is None for path in rdf_paths)
+        if not worlds_given:
+            for path in rdf_paths:
+                for workcell in kb.task_workcells(path) or []:
+                    _load_workcell_once(kb, workcell, path)
         for path in paths:
             if is_yaml(path):
                 _load_task_into(kb, path, with_workcell=not worlds_given)
-            else:
-                kb.load(path)
     except KBParseError as exc:
         raise _fail(str(exc), EXIT_MALFORMED) from None
     except TaskFileError as exc:
@@ -110,16 +116,25 @@ def _load_task_into(kb: KnowledgeBase, path: Path, *, with_workcell: bool) -> No
 
     spec = load_task(path, kb.skill_registry)
     workcell = resolve_workcell(spec, path) if with_workcell else None
-    if workcell is not None and str(workcell) not in {str(Path(s).resolve()) for s in kb.sources}:
-        if not workcell.is_file():
-            raise TaskFileError(
-                str(path), f"workcell file {spec.workcell!r} not found (looked at {workcell})"
-            )
-        kb.load(workcell)
+    if workcell is not None:
+        _load_workcell_once(kb, workcell, path)
     try:
         kb.add_task(spec, check_world=False)
     except KBError as exc:
         raise TaskFileError(str(path), str(exc)) from None
+
+
+def _load_workcell_once(kb: KnowledgeBase, workcell: Path, task_path: Path) -> None:
+    """Load the workcell a task file names, unless it is loaded already."""
+    from .tasks import TaskFileError
+
+    if str(workcell) in {str(Path(source).resolve()) for source in kb.sources}:
+        return
+    if not workcell.is_file():
+        raise TaskFileError(
+            str(task_path), f"workcell file not found (looked at {workcell})", malformed=True
+        )
+    kb.load(workcell)
 
 
 def _iri(kb: KnowledgeBase, text: str) -> Any:

@@ -27,6 +27,7 @@ code sees such values as IRIs (:data:`fof_framework.kb.IRI`) and asks the KB abo
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -156,17 +157,27 @@ class SkillDeclaration:
 def check_literal(spec: ParameterSpec, value: Any) -> Any:
     """Return ``value`` converted to the parameter's literal type, or raise ``TypeError``.
 
-    ints are accepted for floats; bools are not accepted as numbers.
+    ints are accepted for floats; bools are not accepted as numbers; NaN and ±infinity are
+    not numbers a skill can use (a force of NaN would crash the controller mid-task).
     """
     expected = LITERAL_TYPES[spec.type]
     if expected is float and isinstance(value, int) and not isinstance(value, bool):
-        return float(value)
+        try:
+            return float(value)
+        except OverflowError:
+            raise TypeError(
+                f"parameter {spec.name!r} expects a finite number, got an integer of "
+                f"{len(str(abs(value)))} digits"
+            ) from None
     if expected in (int, float) and isinstance(value, bool):
         raise TypeError(f"parameter {spec.name!r} expects {spec.type}, got a boolean {value!r}")
     if not isinstance(value, expected):
+        shown = repr(value) if len(repr(value)) <= 80 else repr(value)[:77] + "..."
         raise TypeError(
-            f"parameter {spec.name!r} expects {spec.type}, got {type(value).__name__} {value!r}"
+            f"parameter {spec.name!r} expects {spec.type}, got {type(value).__name__} {shown}"
         )
+    if isinstance(value, float) and not math.isfinite(value):
+        raise TypeError(f"parameter {spec.name!r} expects a finite number, got {value!r}")
     return value
 
 

@@ -104,7 +104,18 @@ class TaskSpec:
 
 
 class _LineLoader(yaml.SafeLoader):
-    """SafeLoader that remembers the line of every mapping key and sequence item."""
+    """SafeLoader that remembers the line of every mapping key and sequence item.
+
+    It also reads ``1e1`` and ``-2E-3`` as floats, as YAML 1.2 and every person does;
+    YAML 1.1 (PyYAML's default) wants a dot in the mantissa and would read a string.
+    """
+
+
+_LineLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*|[0-9][0-9_]*\.[0-9_]*|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
 
 
 def _line_of(node: yaml.Node) -> int:

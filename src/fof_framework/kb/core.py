@@ -145,6 +145,7 @@ class KBCore:
         # Directory of the file each mesh geometry came from: relative fof:meshFile
         # paths are relative to it.
         self._file_base: dict[Node, Path] = {}
+        self._task_workcells: dict[str, list[Path]] = {}
         if ontology:
             self._load_builtin(ontology_file())
             for path in sorted((ontology_dir() / "alignment").glob("*.ttl")):
@@ -201,6 +202,20 @@ class KBCore:
         base = Path(source).resolve().parent
         for geometry, _, _ in graph.triples((None, FOF.meshFile, None)):
             self._file_base[geometry] = base
+        workcells = [
+            (base / str(workcell)).resolve()
+            for _, _, workcell in graph.triples((None, FOF.workcellFile, None))
+        ]
+        if workcells:
+            self._task_workcells[str(source)] = workcells
+
+    def task_workcells(self, source: str | Path) -> list[Path] | None:
+        """The workcell files a loaded RDF file's tasks name (``fof:workcellFile``).
+
+        Paths are resolved against the file's folder, as for YAML tasks. ``None`` when
+        the file holds no task that names a workcell, i.e. when it is a world of its own.
+        """
+        return self._task_workcells.get(str(source))
 
     def load_data(self, data: str, *, format: str = "turtle", name: str = "<string>") -> None:
         """Parse RDF text and merge it (see :meth:`load`)."""
