@@ -82,8 +82,13 @@ def test_a_failed_run_writes_its_report_but_not_its_kb(tmp_path: Path) -> None:
         f"task: broken\nworkcell: {WORKCELL}\nsteps:\n"
         "  - skill: place\n    params: {storage: vw:housing_storage}\n"
     )
-    report, kb = tmp_path / "r.json", tmp_path / "after.ttl"
-    result = run_fof("run", str(broken), "--report", str(report), "--save-kb", str(kb))
+    report, kb, record = tmp_path / "r.json", tmp_path / "after.ttl", tmp_path / "r.h5"
+    result = run_fof(
+        "run", str(broken), "--report", str(report), "--save-kb", str(kb), "--record", str(record)
+    )
     assert result.returncode == 1
     assert report.is_file() and '"outcome": "failure"' in report.read_text()
-    assert not kb.exists() and "not written" in result.stderr
+    assert not kb.exists() and "not written: --save-kb" in result.stderr
+    # the run stopped before the robot moved: nothing to record, and no traceback
+    assert not record.exists() and "not written: --record" in result.stderr
+    assert "Traceback" not in result.stdout + result.stderr

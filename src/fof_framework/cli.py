@@ -697,15 +697,25 @@ def run(
         if report is not None:
             text = json.dumps(result.to_dict(), indent=2)
             write("--report", report, lambda: atomic_write_text(report, text))
-        if record is not None:
+        executor = session.executor
+        if record is not None and len(executor.samples) < 2:
+            # A run that failed before the robot moved has nothing to record.
+            err.print(
+                f"[yellow]not written[/]: --record {escape(str(record))} "
+                f"({len(executor.samples)} samples recorded; the run stopped before moving)"
+            )
+        elif record is not None:
             from .execution.recording import write_sequence_file
 
-            executor = session.executor
             write(
                 "--record",
                 record,
                 lambda: write_sequence_file(
-                    record, executor.samples, executor.sample_labels, result.task
+                    record,
+                    executor.samples,
+                    executor.sample_labels,
+                    result.task,
+                    executor.sample_steps,
                 ),
             )
         if save_kb is not None and not result.success:

@@ -182,6 +182,32 @@ def test_reads_fof_run_recording(tmp_path: Path) -> None:
     assert read_sequence(path, vocabulary=None)[0].labels == tuple(labels)
 
 
+def test_consecutive_steps_of_one_skill_stay_two_segments(tmp_path: Path) -> None:
+    data = samples(60)
+    labels = ["move"] * 10 + ["press"] * 50
+    steps = [-1] * 10 + [0] * 20 + [1] * 30
+    path = tmp_path / "rec.h5"
+    write_sequence_file(path, list(data), labels, "vw:stamping", steps)
+    (demo,) = read_demonstrations(path)
+    assert [(s.start, s.end, s.label) for s in demo.segments] == [
+        (0, 10, "move"),
+        (10, 30, "press"),
+        (30, 60, "press"),
+    ]
+    # what a copy or a resampled copy keeps
+    assert demo.replace(name="x").segments == demo.segments
+    assert [s.label for s in demo.resample(25.0).segments] == ["move", "press", "press"]
+    # files whose labels say it all carry no segment attributes
+    plain = tmp_path / "plain.h5"
+    write_sequence_file(plain, list(data), labels, "vw:task", [0] * 10 + [1] * 50)
+    import h5py
+
+    with h5py.File(plain) as handle:
+        assert "segment_starts" not in handle["demos/0"].attrs
+    with h5py.File(path) as handle:
+        assert list(handle["demos/0"].attrs["segment_ends"]) == [10, 30, 60]
+
+
 def test_writers_reject_bad_labels(tmp_path: Path) -> None:
     with pytest.raises(DemonstrationError, match="not a KROCO class"):
         write_kroco(tmp_path / "k.h5", [Demonstration(samples(5), label="dance")])

@@ -86,6 +86,20 @@ def _task(tmp_path: Path, steps: str) -> Path:
     return path
 
 
+def test_recording_keeps_consecutive_steps_of_one_skill_apart(tmp_path: Path) -> None:
+    task = _task(
+        tmp_path,
+        "  - skill: move\n    params: {target: vw:fixture, height_offset: 0.25}\n"
+        "  - skill: move\n    params: {target: vw:housing_storage, height_offset: 0.25}\n",
+    )
+    recording = tmp_path / "run.h5"
+    result = run_fof("run", str(task), "--record", str(recording))
+    assert result.returncode == 0, result.stdout + result.stderr
+    stats = run_fof("demo", "stats", str(recording), "--format", "json")
+    assert stats.returncode == 0, stats.stderr
+    assert json.loads(stats.stdout)["labels"]["move"]["segments"] == 2
+
+
 def test_grasp_of_a_missing_object_fails_cleanly(tmp_path: Path, validated) -> None:
     task = _task(
         tmp_path,

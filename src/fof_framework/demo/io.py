@@ -23,7 +23,7 @@ import numpy as np
 
 from ..constants import KROCO_WRENCH_SIGN, SAMPLE_COLUMNS, SAMPLE_RATE, SAMPLE_WIDTH
 from ..files import atomic_write
-from .model import GRIPPER, Demonstration, DemonstrationError, Segment
+from .model import GRIPPER, Demonstration, DemonstrationError, Segment, segments_from_labels
 
 KROCO_LABELS: tuple[str, ...] = (
     "touch",
@@ -222,20 +222,12 @@ def _kroco_entry(
         for k, v in attrs.items()
         if k not in own
     }
-    segments = None
     try:
         if "fof_attributes" in attrs:
             extra = {**json.loads(_str(attrs["fof_attributes"])), **extra}
-        if all(k in attrs for k in _SEGMENT_ATTRS):
-            starts = np.asarray(attrs["segment_starts"]).reshape(-1)
-            ends = np.asarray(attrs["segment_ends"]).reshape(-1)
-            names_ = json.loads(_str(attrs["segment_labels"]))
-            segments = [
-                Segment(int(a), int(b), str(c))
-                for a, b, c in zip(starts, ends, names_, strict=True)
-            ]
     except (ValueError, TypeError) as error:
         raise DemonstrationError(f"{path}:{where}: malformed fof metadata ({error})") from None
+    segments = _read_segments(attrs, path, where)
     return Demonstration(
         _convert(raw, gripper, wrench_sign),
         sample_rate=SAMPLE_RATE,
@@ -251,6 +243,27 @@ def _kroco_entry(
 
 
 _SEGMENT_ATTRS = ("segment_starts", "segment_ends", "segment_labels")
+
+
+def _read_segments(attrs: Any, path: str | Path, where: str) -> list[Segment] | None:
+    """The fof segment attributes of a dataset or group (``None`` when absent)."""
+    if not all(k in attrs for k in _SEGMENT_ATTRS):
+        return None
+    try:
+        starts = np.asarray(attrs["segment_starts"]).reshape(-1)
+        ends = np.asarray(attrs["segment_ends"]).reshape(-1)
+        names = json.loads(_str(attrs["segment_labels"]))
+        return [
+            Segment(int(a), int(b), str(c)) for a, b, c in zip(starts, ends, names, strict=True)
+        ]
+    except (ValueError, TypeError) as error:
+        raise DemonstrationError(f"{path}:{where}: malformed fof segments ({error})") from None
+
+
+def _write_segments(attrs: Any, segments: Sequence[Segment]) -> None:
+    attrs["segment_starts"] = [seg.start for seg in segments]
+    attrs["segment_ends"] = [seg.end for seg in segments]
+    attrs["segment_labels"] = json.dumps([seg.label for seg in segments])
 
 
 def write_kroco(
@@ -296,9 +309,7 @@ def write_kroco(
                 # fof extensions, ignored by KROCO readers: ground-truth segments and
                 # the metadata attributes (JSON), so that nothing is lost in a round trip
                 if demo.segments:
-                    ds.attrs["segment_starts"] = [seg.start for seg in demo.segments]
-                    ds.attrs["segment_ends"] = [seg.end for seg in demo.segments]
-                    ds.attrs["segment_labels"] = json.dumps([seg.label for seg in demo.segments])
+                    _write_segments(ds.attrs, demo.segments)
                 ds.attrs["fof_attributes"] = json.dumps(dict(demo.attributes), default=_jsonable)
 
     atomic_write(path, write)
@@ -405,6 +416,7 @@ def _sequence_entry(
         source=str(path),
         attributes=attributes,
         labels=labels,
+        segments=_read_segments(group.attrs, path, where),
         min_samples=min_samples,
     )
 
@@ -436,14 +448,19 @@ def write_sequence(
             raise DemonstrationError(f"{what}: sequence files need a label for every sample")
         _check_vocabulary(labels, vocab, what)
         task = tasks[k] if tasks is not None else str(demo.attributes.get("task", demo.name or ""))
-        prepared.append((demo.data, labels, task))
+        # Segments are stored only where the labels alone would lose a boundary (two
+        # consecutive steps of the same skill).
+        explicit = demo.segments != segments_from_labels(labels)
+        prepared.append((demo.data, labels, task, demo.segments if explicit else None))
 
     def write(tmp: str) -> None:
         with h5py.File(tmp, "w") as handle:
             handle.attrs["sample_rate"] = SAMPLE_RATE
-            for k, (data, labels, task) in enumerate(prepared):
+            for k, (data, labels, task, segments) in enumerate(prepared):
                 group = handle.create_group(f"demos/{k}")
                 group.attrs["task"] = task
+                if segments is not None:
+                    _write_segments(group.attrs, segments)
                 group.create_dataset("data", data=data)
                 group.create_dataset(
                     "labels", data=np.array(list(labels), dtype=object), dtype=h5py.string_dtype()

@@ -326,7 +326,7 @@ class Demonstration:
         data, new_times, nearest = _resample(self._data, times, rate)
         labels = None if self._labels is None else [self._labels[i] for i in nearest]
         segments = None
-        if self._labels is None and self._segments:
+        if self._segments and self._segments_are_explicit():
             segs = []
             for seg in self._segments:
                 start = int(np.searchsorted(new_times, times[seg.start] - 0.5 / rate))
@@ -346,6 +346,11 @@ class Demonstration:
             start_time=float(new_times[0]),
         )
 
+    def _segments_are_explicit(self) -> bool:
+        """Whether the segments say more than the per-sample labels (e.g. a boundary
+        between two consecutive steps of the same skill)."""
+        return self._labels is None or self._segments != segments_from_labels(self._labels)
+
     def resample(self, rate: float = SAMPLE_RATE) -> Demonstration:
         """The same demonstration at ``rate`` Hz (itself if already at that rate)."""
         if math.isclose(rate, self.sample_rate):
@@ -359,7 +364,7 @@ class Demonstration:
             kwargs["labels"] = None
             kwargs["segments"] = None
         kwargs.update(changes)
-        if kwargs.get("labels") is not None and "segments" not in changes:
+        if changes.get("labels") is not None and "segments" not in changes:
             kwargs["segments"] = None
         return Demonstration(kwargs.pop("data"), **kwargs)
 
@@ -374,7 +379,7 @@ class Demonstration:
             "attributes": dict(self._attributes),
             "label": self.label,
             "labels": self._labels,
-            "segments": None if self._labels is not None else self._segments,
+            "segments": self._segments if self._segments_are_explicit() else None,
             "start_time": self.start_time,
             "min_samples": 1,
         }

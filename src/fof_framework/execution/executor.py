@@ -117,7 +117,9 @@ class Executor:
         self.on_tick = on_tick
         self.samples: list[np.ndarray] = []
         self.sample_labels: list[str] = []
+        self.sample_steps: list[int] = []
         self._current_skill = "move"
+        self._current_step = -1
         self._stop_requested = False
         self._ticks = 0
         self._ticks_per_sample = max(1, round(1.0 / (SAMPLE_RATE * robot.dt)))
@@ -189,6 +191,7 @@ class Executor:
         """
         transaction = self.kb.begin()
         self._current_skill = skill_name
+        self._current_step = index
         start = self.robot.state().time
         record = StepRecord(index, str(step), skill_name, label, "success", start, start)
         try:
@@ -296,6 +299,7 @@ class Executor:
         if self._ticks % self._ticks_per_sample == 0:
             self.samples.append(self.robot.state().sample())
             self.sample_labels.append(self._current_skill)
+            self.sample_steps.append(self._current_step)
 
     def sync_tool_pose(self) -> None:
         """Write the tool's current pose (flange relative to the robot base) into the KB."""
