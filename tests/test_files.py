@@ -8,7 +8,13 @@ from pathlib import Path
 
 import pytest
 
-from fof_framework.files import atomic_write, atomic_write_bytes, atomic_write_text
+from fof_framework.files import (
+    OutputChangedError,
+    atomic_write,
+    atomic_write_bytes,
+    atomic_write_text,
+    file_state,
+)
 
 
 def _mode(path: Path) -> int:
@@ -53,3 +59,22 @@ def test_a_missing_directory_is_an_error_not_created(tmp_path: Path) -> None:
     with pytest.raises(FileNotFoundError):
         atomic_write_text(tmp_path / "nodir" / "x.ttl", "text")
     assert not (tmp_path / "nodir").exists()
+
+
+def test_a_target_written_by_someone_else_meanwhile_is_not_replaced(tmp_path: Path) -> None:
+    target = tmp_path / "kb.ttl"
+    started = file_state(target)  # the command starts: no file yet
+    assert started is None
+    target.write_text("the other run's world")  # another process saves first
+    with pytest.raises(OutputChangedError, match="was created while this command ran"):
+        atomic_write_text(target, "this run's world", unchanged_since=started)
+    assert target.read_text() == "the other run's world"
+    assert [p.name for p in tmp_path.iterdir()] == ["kb.ttl"]
+
+    started = file_state(target)
+    atomic_write_text(target, "mine", unchanged_since=started)  # nobody else: replaced
+    assert target.read_text() == "mine"
+    started = file_state(target)
+    os.utime(target, ns=(0, 0))
+    with pytest.raises(OutputChangedError, match="changed while this command ran"):
+        atomic_write_text(target, "again", unchanged_since=started)

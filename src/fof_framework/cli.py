@@ -615,6 +615,14 @@ def run(
     kb_files: Annotated[
         list[Path] | None, typer.Option("--kb", "-k", help="Extra RDF file to load (repeatable).")
     ] = None,
+    workcell: Annotated[
+        Path | None,
+        typer.Option(
+            "--workcell",
+            "-w",
+            help="World to run in instead of the task's workcell, e.g. a KB saved by --save-kb.",
+        ),
+    ] = None,
     gui: Annotated[bool, typer.Option("--gui", help="Show the pybullet GUI.")] = False,
     report: Annotated[
         Path | None, typer.Option("--report", help="Write the execution trace as JSON.")
@@ -641,9 +649,11 @@ def run(
       fof run tasks/pick_and_place.yaml --report run.json --save-kb after.ttl
 
       fof run tasks/pick_and_place.yaml --record run.h5
+
+      fof run tasks/pick_and_place.yaml --workcell after.ttl   (continue in a saved world)
     """
     from .execution.session import open_session
-    from .files import OutputPathError, atomic_write_text, check_output
+    from .files import OutputPathError, atomic_write_text, check_output, file_state
     from .tasks import TaskFileError
 
     def show(step: Any) -> None:
@@ -667,8 +677,18 @@ def run(
             check_output(record, suffixes=(".h5", ".hdf5"), option="--record")
     except OutputPathError as exc:
         raise _fail(str(exc), EXIT_MALFORMED) from None
+    # Two runs saving to one file: the second to finish refuses instead of silently
+    # replacing what the first wrote.
+    save_kb_state = None if save_kb is None else file_state(save_kb)
     try:
-        session = open_session(task, kb_files=kb_files or [], gui=gui, seed=seed, on_step=show)
+        session = open_session(
+            task,
+            kb_files=kb_files or [],
+            workcell=workcell,
+            gui=gui,
+            seed=seed,
+            on_step=show,
+        )
     except KBParseError as exc:
         raise _fail(str(exc), EXIT_MALFORMED) from None
     except TaskFileError as exc:
@@ -728,7 +748,11 @@ def run(
                 raise _fail(
                     f"the resulting world violates the shapes; {save_kb} not written", EXIT_INVALID
                 )
-            write("--save-kb", save_kb, lambda: session.kb.save(save_kb))
+            write(
+                "--save-kb",
+                save_kb,
+                lambda: session.kb.save(save_kb, unchanged_since=save_kb_state),
+            )
         for message in failed_writes:
             err.print(f"[bold red]error:[/] not written: {escape(message)}")
     if failed_writes:

@@ -11,11 +11,15 @@ the mode of the file it replaces; ``mkstemp`` alone would make every output priv
 from __future__ import annotations
 
 import contextlib
+import enum
+import errno
 import os
 import stat
 import tempfile
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Final, Literal
 
 
 def _umask() -> int:
@@ -25,7 +29,47 @@ def _umask() -> int:
     return mask
 
 
-def atomic_write(path: str | os.PathLike[str], write: Callable[[str], object]) -> Path:
+@dataclass(frozen=True)
+class FileState:
+    """What identifies one version of a file: inode, size and modification time."""
+
+    inode: int
+    size: int
+    mtime_ns: int
+
+
+def file_state(path: str | os.PathLike[str]) -> FileState | None:
+    """The current :class:`FileState` of ``path`` (``None`` when there is no such file)."""
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        return None
+    return FileState(info.st_ino, info.st_size, info.st_mtime_ns)
+
+
+class OutputChangedError(OSError):
+    """The target was created or changed by someone else while the command worked."""
+
+
+class Unchecked(enum.Enum):
+    """Type of :data:`UNCHECKED`, the default of ``unchanged_since``."""
+
+    UNCHECKED = "unchecked"
+
+
+UNCHECKED: Final = Unchecked.UNCHECKED
+"""Default of ``unchanged_since``: replace the target whatever happened to it."""
+
+#: What ``unchanged_since`` accepts.
+ExpectedState = FileState | None | Literal[Unchecked.UNCHECKED]
+
+
+def atomic_write(
+    path: str | os.PathLike[str],
+    write: Callable[[str], object],
+    *,
+    unchanged_since: ExpectedState = UNCHECKED,
+) -> Path:
     """Write a file through ``write(temporary path)``, then rename it over ``path``.
 
     Args:
@@ -33,11 +77,16 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[str], object]) -
             created silently in a place the user did not mean).
         write: writes the whole content to the path it is given (it may open it by name,
             as h5py and numpy do).
+        unchanged_since: the :func:`file_state` of the target when the command started
+            (``None``: it did not exist). If the target is different now, another process
+            wrote it in the meantime and nothing is replaced, instead of the last writer
+            silently winning.
 
     Returns:
         The target path.
 
     Raises:
+        OutputChangedError: the target changed since ``unchanged_since``.
         OSError: the directory is missing or not writable, or the write failed; the
             target is then untouched.
     """
@@ -51,6 +100,13 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[str], object]) -
         with open(tmp, "rb+") as handle:  # the writer may have closed it without a sync
             os.fsync(handle.fileno())
         os.chmod(tmp, mode)
+        if unchanged_since is not UNCHECKED and file_state(target) != unchanged_since:
+            what = "was created" if unchanged_since is None else "changed"
+            raise OutputChangedError(
+                errno.EEXIST,
+                f"{target} {what} while this command ran (another process wrote it?); "
+                "not overwritten",
+            )
         os.replace(tmp, target)
     except BaseException:
         with contextlib.suppress(OSError):
@@ -59,14 +115,24 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[str], object]) -
     return target
 
 
-def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
+def atomic_write_bytes(
+    path: str | os.PathLike[str], data: bytes, *, unchanged_since: ExpectedState = UNCHECKED
+) -> Path:
     """Write ``data`` to ``path`` atomically (see :func:`atomic_write`)."""
-    return atomic_write(path, lambda tmp: Path(tmp).write_bytes(data))
+    return atomic_write(
+        path, lambda tmp: Path(tmp).write_bytes(data), unchanged_since=unchanged_since
+    )
 
 
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
+def atomic_write_text(
+    path: str | os.PathLike[str], text: str, *, unchanged_since: ExpectedState = UNCHECKED
+) -> Path:
     """Write ``text`` (UTF-8) to ``path`` atomically (see :func:`atomic_write`)."""
-    return atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+    return atomic_write(
+        path,
+        lambda tmp: Path(tmp).write_text(text, encoding="utf-8"),
+        unchanged_since=unchanged_since,
+    )
 
 
 class OutputPathError(ValueError):

@@ -86,6 +86,27 @@ def _task(tmp_path: Path, steps: str) -> Path:
     return path
 
 
+@pytest.mark.slow
+def test_a_saved_world_is_the_workcell_of_the_next_run(tmp_path: Path) -> None:
+    task = str(REPO / "tasks" / "turn_valve.yaml")
+    first, second = tmp_path / "v1.ttl", tmp_path / "sub" / "v2.ttl"
+    second.parent.mkdir()
+    assert run_fof("run", task, "--save-kb", str(first)).returncode == 0
+    # a saved KB is a world of its own, not a task file that names a workcell
+    checked = run_fof("validate", str(first))
+    assert checked.returncode == 0, checked.stdout + checked.stderr
+    result = run_fof("run", task, "--workcell", str(first), "--save-kb", str(second))
+    assert result.returncode == 0, result.stdout + result.stderr
+    kb = KnowledgeBase()
+    kb.load(second)
+    runs = kb.query("SELECT ?r WHERE { ?r a fof:Execution ; fof:outcome 'success' }")
+    assert len(runs) == 2  # the same task, a second execution of it
+    assert Path(kb.design("vw:BoredHousingDesign").geometry.mesh_file).is_file()
+    # the world remembers the two quarter turns: a third would pass the valve's limit
+    third = run_fof("run", task, "--workcell", str(second))
+    assert third.returncode == 1 and "outside its limits" in third.stdout
+
+
 def test_recording_keeps_consecutive_steps_of_one_skill_apart(tmp_path: Path) -> None:
     task = _task(
         tmp_path,

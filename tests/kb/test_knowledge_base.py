@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -17,6 +18,7 @@ from fof_framework.kb import (
     KBParseError,
     KBQueryError,
     KnowledgeBase,
+    SkillError,
     UnknownEntityError,
     UnknownPrefixError,
     WorldStateError,
@@ -58,6 +60,9 @@ def test_save_round_trips_without_tbox(tmp_path: Path, kb: KnowledgeBase) -> Non
     kb.save(out)
     original = Graph().parse(example_workcell())
     saved = Graph().parse(out)
+    # mesh paths are rewritten for the new folder (see the test below); all else is equal
+    for graph in (original, saved):
+        graph.remove((None, FOF.meshFile, None))
     assert isomorphic(original, saved)
     assert (FOF.Artifact, None, None) not in saved  # TBox stays out of saved ABox files
 
@@ -191,6 +196,35 @@ def test_design_properties_for_simulation(kb: KnowledgeBase) -> None:
     assert {"vw:housing_1", "vw:table", "vw:robot", "vw:gripper", "vw:box_staple"} <= artifacts
     with pytest.raises(UnknownEntityError, match="not a fof:Design"):
         kb.design("vw:housing_1")
+
+
+def test_a_saved_kb_finds_its_meshes_from_another_folder(tmp_path: Path) -> None:
+    kb = KnowledgeBase()
+    kb.load(example_workcell())
+    saved = tmp_path / "deep" / "er" / "world.ttl"
+    saved.parent.mkdir(parents=True)
+    kb.save(saved)
+    again = KnowledgeBase()
+    again.load(saved)
+    mesh = Path(again.design("vw:BoredHousingDesign").geometry.mesh_file)
+    assert mesh.is_file() and mesh.name == "housing_with_bore.obj"
+    assert mesh.resolve() == Path(kb.design("vw:BoredHousingDesign").geometry.mesh_file).resolve()
+
+
+def test_adding_a_task_twice_reuses_it_and_a_different_one_is_refused() -> None:
+    from fof_framework.kb.taskfiles import load_task
+    from fof_framework.resources import shipped_dir
+    from fof_framework.tasks import StepSpec
+
+    spec = load_task(shipped_dir("tasks") / "pick_and_place_housing.yaml")
+    kb = KnowledgeBase()
+    kb.load(example_workcell())
+    first = kb.add_task(spec)
+    assert kb.add_task(spec) == first
+    assert len(kb.read_task(first).steps) == len(spec.steps)
+    other = replace(spec, steps=(*spec.steps[:2], StepSpec("open_gripper")))
+    with pytest.raises(SkillError, match=r"already exists .* differ from step 2 on"):
+        kb.add_task(other)
 
 
 def test_design_without_geometry_is_reported() -> None:

@@ -69,6 +69,20 @@ def test_add_accept_correct_persist_reload(tmp_path):
     assert rec.feature_version == FV
 
 
+def test_two_sessions_on_one_memory_never_lose_a_sample(tmp_path):
+    from fof_framework.files import OutputChangedError
+
+    path = tmp_path / "memory.json"
+    first = LongTermMemory(path, feature_version=FV)
+    second = LongTermMemory(path, feature_version=FV)  # opened before first saved
+    first.accept(np.zeros(30), "press")
+    with pytest.raises(OutputChangedError, match="while this command ran"):
+        second.accept(np.ones(30), "push")
+    assert len(LongTermMemory(path, feature_version=FV)) == 1  # first's sample is kept
+    first.accept(np.ones(30), "touch")  # the same session goes on saving
+    assert len(LongTermMemory(path, feature_version=FV)) == 2
+
+
 def test_correct_label_must_be_in_vocabulary(tmp_path):
     mem = LongTermMemory(tmp_path / "m.json", feature_version=FV)
     with pytest.raises(ValueError, match=r"'wobble'.*vocabulary.*'touch'"):

@@ -44,6 +44,7 @@ def open_session(
     task_file: str | Path,
     *,
     kb_files: Iterable[str | Path] = (),
+    workcell: str | Path | None = None,
     gui: bool = False,
     seed: int = 0,
     time_step: float = EXECUTION_TIME_STEP,
@@ -53,6 +54,10 @@ def open_session(
     """Load a task file (YAML or TTL) with its workcell and extra KB files; build the sim.
 
     Args:
+        kb_files: extra RDF files loaded into the world (e.g. more artifacts).
+        workcell: the world to run in instead of the task's ``workcell`` (e.g. a KB saved
+            by ``fof run --save-kb``; the task it holds is reused, the run is a new
+            execution of it).
         validate: check the world and the task against the SHACL shapes before anything
             is built (a run in a world that violates them would move the robot through
             a model that is wrong, e.g. two artifacts on one place).
@@ -62,7 +67,11 @@ def open_session(
         InvalidWorldError: the world with the task violates the shapes.
     """
     spec = load_task(task_file)
-    kb = world_for_task(spec, task_file)
+    if workcell is None:
+        kb = world_for_task(spec, task_file)
+    else:
+        kb = KnowledgeBase()
+        kb.load(workcell)
     for path in kb_files:
         kb.load(path)
     task = kb.add_task(spec, check_world=True)

@@ -8,6 +8,7 @@ directly.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import lru_cache
@@ -18,7 +19,7 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.query import Result
 from rdflib.term import Identifier, Node
 
-from ..files import atomic_write_text
+from ..files import UNCHECKED, ExpectedState, atomic_write_text
 from ..geometry import Pose
 from ..resources import ontology_dir, ontology_file
 from ..vocabulary import RDF_FORMATS
@@ -206,7 +207,8 @@ class KBCore:
             (base / str(workcell)).resolve()
             for _, _, workcell in graph.triples((None, FOF.workcellFile, None))
         ]
-        if workcells:
+        # A KB saved after a run names its task's workcell too, but is a world itself.
+        if workcells and (None, RDF.type, FOF.Workcell) not in graph:
             self._task_workcells[str(source)] = workcells
 
     def task_workcells(self, source: str | Path) -> list[Path] | None:
@@ -232,17 +234,32 @@ class KBCore:
         return graph
 
     def save(
-        self, path: str | Path, *, format: str | None = None, include_builtin: bool = False
+        self,
+        path: str | Path,
+        *,
+        format: str | None = None,
+        include_builtin: bool = False,
+        unchanged_since: ExpectedState = UNCHECKED,
     ) -> None:
         """Write the KB atomically: a temporary file next to ``path`` is renamed over it.
 
         A crash mid-save leaves either the old file or the new one, never a truncated one.
+        Relative ``fof:meshFile`` paths are rewritten relative to the new file's folder, so
+        that the saved KB loads as a workcell from wherever it is written.
+
+        Args:
+            unchanged_since: see :func:`fof_framework.files.atomic_write` (refuse to
+                replace a file another process wrote since the command started).
         """
         target = Path(path)
-        text = self.abox(include_builtin=include_builtin).serialize(
-            format=serializer_format(format or guess_format(target))
-        )
-        atomic_write_text(target, text)
+        graph = self.abox(include_builtin=include_builtin)
+        folder = target.resolve().parent
+        for geometry, _, mesh in list(graph.triples((None, FOF.meshFile, None))):
+            if geometry in self._file_base and not Path(str(mesh)).is_absolute():
+                moved = os.path.relpath(self._file_base[geometry] / str(mesh), folder)
+                graph.set((geometry, FOF.meshFile, Literal(Path(moved).as_posix())))
+        text = graph.serialize(format=serializer_format(format or guess_format(target)))
+        atomic_write_text(target, text, unchanged_since=unchanged_since)
 
     @property
     def prefixes(self) -> dict[str, str]:

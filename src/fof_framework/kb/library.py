@@ -447,9 +447,32 @@ class SkillLibrary(KBCore):
         Every step is checked against its skill declaration and, with ``check_world``,
         against the current world (IRI values must name existing individuals of the
         parameter's class). Nothing is written if any step is invalid.
+
+        A KB saved after a run holds its task; adding the same task again (same steps)
+        returns the task already there, so that a re-run adds a new execution to it.
+
+        Raises:
+            SkillError: an invalid step, or another task of the same name in the KB.
         """
         from .library import task_triples
 
+        iri = task_iri(spec.name)
+        if self.backend.value(iri, RDF.type) is not None:
+            existing = read_task(self, iri)
+            if existing.steps == tuple(spec.steps):
+                return iri
+            differs = next(
+                (
+                    i
+                    for i, (a, b) in enumerate(zip(existing.steps, spec.steps, strict=False))
+                    if a != b
+                ),
+                min(len(existing.steps), len(spec.steps)),
+            )
+            raise SkillError(
+                f"task {self.qname(iri)} already exists in the knowledge base with other "
+                f"steps (they differ from step {differs} on); rename one of the two tasks"
+            )
         iri, triples = task_triples(self, spec, check_world=check_world)
         self.backend.apply(add=triples)
         self._invalidate()

@@ -367,6 +367,8 @@ def recognize(
                 mem.add(r.z, r.skill, final, provenance=where)
         except (MemoryFormatError, ValueError) as error:
             raise _fail(str(error)) from None
+        except OSError as error:
+            raise _fail(f"--memory {path}: {error.strerror or error}") from None
         out.print(f"memory {escape(str(path))}: {len(mem)} samples")
     if save_kb is not None:
         _record_in_kb(file, index, demo, results, finals, kb_file, save_kb)

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from ..demo.io import KROCO_LABELS
-from ..files import atomic_write_text
+from ..files import atomic_write_text, file_state
 from .classifier import SkillClassifier
 from .model_file import current_feature_version
 
@@ -171,6 +171,9 @@ class LongTermMemory:
         self.n_features = int(n_features)
         self.autosave = autosave
         self._records: list[MemoryRecord] = []
+        # The version of the file this memory was read from: a save refuses to replace
+        # a file another process wrote in between (its samples would be lost).
+        self._file_state = file_state(self.path)
         if self.path.exists():
             self._load()
 
@@ -222,7 +225,12 @@ class LongTermMemory:
         self._records = records
 
     def save(self) -> Path:
-        """Write the memory atomically (temp file in the same directory + ``os.replace``)."""
+        """Write the memory atomically (temp file in the same directory + ``os.replace``).
+
+        Raises:
+            OutputChangedError: another process wrote the file since this memory read it
+                (nothing is replaced; open the memory again and add the samples again).
+        """
         doc = {
             "format": MEMORY_FORMAT,
             "format_version": MEMORY_FORMAT_VERSION,
@@ -233,7 +241,9 @@ class LongTermMemory:
         }
         text = json.dumps(doc, indent=1, allow_nan=False)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        return atomic_write_text(self.path, text)
+        written = atomic_write_text(self.path, text, unchanged_since=self._file_state)
+        self._file_state = file_state(self.path)
+        return written
 
     # --------------------------------------------------------------- adding data
 
