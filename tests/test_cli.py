@@ -6,6 +6,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -85,7 +86,7 @@ def test_query_formats() -> None:
 
 def test_query_syntax_error_exits_2() -> None:
     result = run_fof("query", "SELEC ?x WHERE { ?x ?p ?o }")
-    assert result.returncode == 2 and "SPARQL error" in result.stderr
+    assert result.returncode == 2 and "SPARQL syntax error at line 1, column 1" in result.stderr
 
 
 def test_pose_text_and_json() -> None:
@@ -250,3 +251,31 @@ def test_validate_of_a_ttl_task_names_a_missing_workcell_and_a_nan(tmp_path: Pat
     result = run_fof("validate", str(nan_task))
     assert result.returncode == 1
     assert "'velocity_scale' has the value nan; expected a finite number" in result.stdout
+
+
+def test_help_texts_keep_their_brackets() -> None:
+    """Rich markup eats ``[x, y, z]`` in help texts unless it is escaped (``\\[``)."""
+    import re
+
+    from typer.main import get_command
+    from typer.testing import CliRunner
+
+    from fof_framework.cli import app
+
+    def commands(group: Any, path: list[str]) -> Any:
+        for name, sub in getattr(group, "commands", {}).items():
+            if hasattr(sub, "commands"):
+                yield from commands(sub, [*path, name])
+            else:
+                yield [*path, name], sub
+
+    lost = []
+    for path, command in commands(get_command(app), []):
+        rendered = CliRunner().invoke(app, [*path, "--help"], env={"COLUMNS": "300"}).stdout
+        flat = " ".join(rendered.split())
+        texts = [command.help or "", *(getattr(p, "help", None) or "" for p in command.params)]
+        for text in texts:
+            for bracketed in re.findall(r"(?<!\\)\[[^\]]*\]", text):
+                if " ".join(bracketed.split()) not in flat:
+                    lost.append((" ".join(path), bracketed))
+    assert not lost

@@ -234,13 +234,19 @@ def query(
     """
     if fmt not in ("table", "csv", "json"):
         raise _fail(f"--format must be table, csv or json, got {fmt!r}", EXIT_MALFORMED)
+    source = "the query"
     if sparql == "-":
-        sparql = sys.stdin.read()
+        sparql, source = sys.stdin.read(), "standard input"
     elif sparql.startswith("@"):
+        from .files import InputFileError, read_text
+
+        source = sparql[1:]
         try:
-            sparql = Path(sparql[1:]).read_text(encoding="utf-8")
-        except OSError as exc:
-            raise _fail(f"cannot read query file {sparql[1:]}: {exc}", EXIT_MALFORMED) from None
+            sparql = read_text(source, what="SPARQL file")
+        except InputFileError as exc:
+            raise _fail(str(exc), EXIT_MALFORMED) from None
+    if not sparql.strip():
+        raise _fail(f"{source}: empty; expected a SPARQL SELECT or ASK", EXIT_MALFORMED)
     kb = _open_kb(kb_files)
     try:
         result = kb.query(sparql)
@@ -280,7 +286,7 @@ def pose(
 ) -> None:
     """Pose of an entity in the world (or relative to another frame).
 
-    JSON output is {"position": [x, y, z], "quaternion": [x, y, z, w]}.
+    JSON output is {"position": \\[x, y, z], "quaternion": \\[x, y, z, w]}.
 
     Examples:
 
@@ -677,6 +683,12 @@ def run(
             check_output(record, suffixes=(".h5", ".hdf5"), option="--record")
     except OutputPathError as exc:
         raise _fail(str(exc), EXIT_MALFORMED) from None
+    if gui:
+        from .sim.world import display_problem
+
+        problem = display_problem()
+        if problem is not None:
+            raise _fail(f"--gui needs a display: {problem}", EXIT_MALFORMED)
     # Two runs saving to one file: the second to finish refuses instead of silently
     # replacing what the first wrote.
     save_kb_state = None if save_kb is None else file_state(save_kb)

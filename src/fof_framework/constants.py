@@ -66,3 +66,10 @@ DATASET_TIME_STEP = 2e-3
 """Physics step of ``fof dataset build``, s (500 Hz: the 50 Hz samples average 10
 sub-steps; on the 8 teaching scripts it gives the same force peaks as 1 kHz to a few per
 cent at 0.6× the cost, docs/teaching.md)."""
+
+MAX_TEXT_INPUT_BYTES = 256 * 1024 * 1024
+"""Largest text input (RDF, YAML task, SPARQL file) read by default, bytes (256 MiB).
+
+A workcell of many thousands of artifacts is a few MB; a bigger file is almost surely
+a mistake (a wrong path, a disk image) that would fill the memory before the parser
+fails. ``FOF_MAX_INPUT_MB`` raises or lowers the bound."""

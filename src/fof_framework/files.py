@@ -1,4 +1,11 @@
-"""Writing files atomically, with the permissions a Unix tool gives them.
+"""Reading input files with clear errors, and writing files atomically.
+
+Inputs: :func:`input_problem` says why a path cannot be read as an input file (missing,
+a folder, a device such as ``/dev/null``, empty, too large) and :func:`read_text` reads a
+UTF-8 text input with those checks, so that every reader names the same problems the
+same way.
+
+Outputs, with the permissions a Unix tool gives them.
 
 Every file fof_framework writes (KBs, task files, reports, demonstrations, models, feature
 sets, the long-term memory) goes through :func:`atomic_write`: the content is written to a
@@ -19,7 +26,7 @@ import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Final, Literal
+from typing import Any, Final, Literal
 
 
 def _umask() -> int:
@@ -172,3 +179,109 @@ def check_output(
     with contextlib.suppress(OSError):
         os.unlink(probe)
     return target
+
+
+class InputFileError(ValueError):
+    """An input path that cannot be read; the message names the path and the problem."""
+
+
+def max_text_input_bytes() -> int:
+    """The bound on text inputs: ``FOF_MAX_INPUT_MB``, else ``MAX_TEXT_INPUT_BYTES``."""
+    from .constants import MAX_TEXT_INPUT_BYTES
+
+    value = os.environ.get("FOF_MAX_INPUT_MB")
+    if not value:
+        return MAX_TEXT_INPUT_BYTES
+    try:
+        return int(float(value) * 1024 * 1024)
+    except ValueError:
+        raise InputFileError(f"FOF_MAX_INPUT_MB={value!r}: expected a number of MB") from None
+
+
+def input_problem(
+    path: str | os.PathLike[str],
+    *,
+    max_bytes: int | None = None,
+    allow_pipe: bool = False,
+    allow_empty: bool = False,
+) -> str | None:
+    """Why ``path`` cannot be read as an input file, or ``None`` when it can.
+
+    Args:
+        max_bytes: refuse regular files larger than this.
+        allow_pipe: accept a FIFO (e.g. ``<(command)`` in a shell) for streamed text.
+        allow_empty: accept an empty file (an empty Turtle file is a valid, empty graph;
+            an empty HDF5 or model file is not a file of that kind).
+    """
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        return "no such file"
+    except NotADirectoryError:
+        return "no such file (a folder on the path is a file)"
+    except PermissionError:
+        return "permission denied"
+    except OSError as exc:
+        return f"cannot be read ({exc.strerror or exc})"
+    if stat.S_ISDIR(info.st_mode):
+        return "is a folder; expected a file"
+    if stat.S_ISFIFO(info.st_mode) and allow_pipe:
+        return None
+    if not stat.S_ISREG(info.st_mode):
+        kind = "a character device" if stat.S_ISCHR(info.st_mode) else "not a regular file"
+        return f"is {kind}; expected a file"
+    if info.st_size == 0 and not allow_empty:
+        return "is empty"
+    if max_bytes is not None and info.st_size > max_bytes:
+        return (
+            f"is {info.st_size / 2**20:.1f} MB, more than the {max_bytes / 2**20:.0f} MB "
+            "read by default (set FOF_MAX_INPUT_MB to read it)"
+        )
+    return None
+
+
+def check_input(path: str | os.PathLike[str], **checks: Any) -> Path:
+    """``path`` as a :class:`Path` if it can be read (see :func:`input_problem`).
+
+    Raises:
+        InputFileError: ``"<path>: <problem>"``.
+    """
+    problem = input_problem(path, **checks)
+    if problem is not None:
+        raise InputFileError(f"{path}: {problem}")
+    return Path(path)
+
+
+def read_text(path: str | os.PathLike[str], *, what: str = "file") -> str:
+    """A UTF-8 text input (at most :func:`max_text_input_bytes`), checked as :func:`check_input`.
+
+    Args:
+        what: what the file is, for the message (``"SPARQL file"``).
+
+    Raises:
+        InputFileError: naming the path and the problem (not UTF-8: the byte offset).
+    """
+    limit = max_text_input_bytes()
+    problem = input_problem(path, max_bytes=limit, allow_pipe=True, allow_empty=True)
+    if problem is not None:
+        raise InputFileError(f"{path}: {problem}")
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read(limit + 1)
+    except OSError as exc:
+        raise InputFileError(f"{path}: cannot read {what} ({exc.strerror or exc})") from None
+    if len(data) > limit:
+        raise InputFileError(f"{path}: more than the {limit / 2**20:.0f} MB read by default")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputFileError(f"{path}: {not_utf8(data, exc, what)}") from None
+
+
+def not_utf8(data: bytes, error: UnicodeDecodeError, what: str = "file") -> str:
+    """The message for text that is not UTF-8: where the first bad byte is."""
+    line = data[: error.start].count(b"\n") + 1
+    return (
+        f"{what} is not UTF-8 text (byte 0x{data[error.start]:02x} at line {line}, offset "
+        f"{error.start}); save it as UTF-8"
+    )

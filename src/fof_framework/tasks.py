@@ -282,7 +282,9 @@ def parse_task_yaml(text: str, registry: SkillRegistry, *, path: str = "<string>
 def _parse_task(text: str, registry: SkillRegistry, path: str) -> TaskSpec:
     root = _compose(text, path)
     if root is None:
-        raise TaskFileError(path, "empty task file; expected a mapping with 'task' and 'steps'")
+        raise TaskFileError(
+            path, "empty task file; expected a mapping with 'task' and 'steps'", malformed=True
+        )
     top = _mapping(root, path, "task file")
     _check_keys(top, TASK_KEYS, path, "task file")
     for required in ("task", "steps"):
@@ -382,11 +384,13 @@ def _parse_step(
 
 def load_task_yaml(path: str | Path, registry: SkillRegistry | None = None) -> TaskSpec:
     """Read a YAML task file (see :func:`parse_task_yaml`)."""
-    file = Path(path)
+    from .files import InputFileError, read_text
+
     try:
-        text = file.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise TaskFileError(str(path), f"cannot read task file: {exc}", malformed=True) from None
+        text = read_text(path, what="task file")
+    except InputFileError as exc:
+        reason = str(exc).removeprefix(f"{path}: ")
+        raise TaskFileError(str(path), reason, malformed=True) from None
     return parse_task_yaml(text, registry or SkillRegistry.default(), path=str(path))
 
 

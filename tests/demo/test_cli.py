@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
 from fof_framework.demo import Demonstration
 from fof_framework.demo.io import write_csv, write_kroco, write_sequence
@@ -89,6 +90,31 @@ def test_errors_exit_2(files: dict[str, Path], tmp_path: Path) -> None:
 
 HEAVY = ("sklearn", "pybullet", "matplotlib", "h5py", "joblib", "scipy")
 """Modules `fof --help` must not load (issue 9: fast command line)."""
+
+
+def test_a_bad_demonstration_does_not_block_the_good_ones(files: dict[str, Path]) -> None:
+    import h5py
+
+    from fof_framework.cli import app
+
+    kroco = files["kroco"]
+    with h5py.File(kroco, "r+") as handle:
+        data = handle["data/0"][()]
+        data[3, 9] = 1e300
+        handle["data/0"][...] = data
+    runner = CliRunner()
+    stats = runner.invoke(app, ["demo", "stats", str(kroco), "--format", "json"])
+    assert stats.exit_code == 0, stats.output
+    payload = json.loads(stats.stdout)
+    assert payload["demonstrations"] == 2 and payload["skipped"][0]["entry"] == "/data/0"
+    assert "skipped" in stats.stderr and "f_z = 1e+300" in stats.stderr
+    one = runner.invoke(app, ["demo", "stats", str(kroco), "--index", "2", "--format", "json"])
+    assert one.exit_code == 0 and json.loads(one.stdout)["demonstrations"] == 1
+    bad = runner.invoke(app, ["demo", "stats", str(kroco), "--index", "0"])
+    assert bad.exit_code == 2 and "f_z = 1e+300 at sample 3" in bad.stderr
+    check = runner.invoke(app, ["dataset", "check", str(kroco), "--format", "json"])
+    assert check.exit_code == 1  # a check names an unreadable entry and fails
+    assert json.loads(check.stdout)["unreadable"][0]["entry"] == "/data/0"
 
 
 def test_cli_modules_import_light() -> None:

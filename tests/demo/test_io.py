@@ -420,3 +420,26 @@ print(before, "fof_framework.skill" in sys.modules)
     )
     assert result.returncode == 0, result.stderr
     assert result.stdout.split() == ["False", "True"]
+
+
+def test_one_bad_demonstration_does_not_block_reading_a_good_one(tmp_path: Path) -> None:
+    path = tmp_path / "k.h5"
+    write_kroco(path, [Demonstration(samples(30), label="press") for _ in range(3)])
+    with h5py.File(path, "r+") as handle:  # demonstration 1 gets a corrupt force
+        data = handle["data/1"][()]
+        data[5, 7] = 1e300
+        handle["data/1"][...] = data
+    with pytest.raises(DemonstrationError, match=r"data/1.*outside"):
+        read_demonstrations(path)
+    (good,) = read_demonstrations(path, index=2)
+    assert good.name.endswith("/data/2")
+    errors: list[tuple[str, str]] = []
+    assert len(read_demonstrations(path, errors=errors)) == 2
+    assert [entry for entry, _ in errors] == ["/data/1"]
+    with pytest.raises(DemonstrationError, match="index 3 out of range 0 … 2"):
+        read_demonstrations(path, index=3)
+    csv_path = tmp_path / "d.csv"
+    write_csv(csv_path, Demonstration(samples(5)))
+    assert len(read_demonstrations(csv_path, index=0)) == 1
+    with pytest.raises(DemonstrationError, match="index 1 out of range 0 … 0"):
+        read_demonstrations(csv_path, index=1)

@@ -72,6 +72,9 @@ def test_segments_slice_and_segment_data() -> None:
         (lambda d: _set(d, 7, 14, 2.0), "grasp status"),
         (lambda d: _set(d, 4, 13, 1.5), "gripper opening g = 1.5 at sample 4"),
         (lambda d: _set(d, 4, 13, -0.1), "gripper opening"),
+        (lambda d: _set(d, 6, 7, 1e300), r"f_x = 1e\+300 at sample 6 is outside ±100000"),
+        (lambda d: _set(d, 2, 12, -2e5), r"tau_z = -200000 at sample 2 is outside"),
+        (lambda d: _set(d, 9, 1, 5e3), r"p_y = 5000 at sample 9 is outside ±1000 m"),
     ],
 )
 def test_validation_errors(mutate, match) -> None:

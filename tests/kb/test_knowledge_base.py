@@ -97,8 +97,25 @@ def test_query_binds_variables_and_never_pastes_them(kb: KnowledgeBase) -> None:
 
 
 def test_sparql_syntax_error_is_clear(kb: KnowledgeBase) -> None:
-    with pytest.raises(KBQueryError, match="SPARQL error"):
+    with pytest.raises(KBQueryError, match="SPARQL syntax error at line 1, column 1"):
         kb.query("SELEC ?x WHERE { ?x ?p ?o }")
+
+
+def test_sparql_errors_point_into_the_users_text_not_the_prefix_header(
+    kb: KnowledgeBase,
+) -> None:
+    # fof: and vw: make the KB prepend two PREFIX lines the user never wrote
+    with pytest.raises(KBQueryError) as info:
+        kb.query("SELECT ?a\nWHERE { ?a fof:idealizedByDesign vw:HousingDesign\n  LIMIT 2")
+    message = str(info.value)
+    assert message.startswith("SPARQL syntax error at line 3, column 3")
+    assert message.splitlines()[1:] == ["    LIMIT 2", "    ^"]
+
+
+def test_sparql_evaluation_errors_are_query_errors(kb: KnowledgeBase) -> None:
+    # rdflib evaluates while the rows are read; that must not escape as a re.error
+    with pytest.raises(KBQueryError, match=r"invalid regular expression '\(' in REGEX"):
+        kb.query('SELECT * WHERE { ?s ?p ?o FILTER(REGEX(STR(?o), "(")) }')
 
 
 def test_iri_resolution(kb: KnowledgeBase) -> None:

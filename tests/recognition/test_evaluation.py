@@ -38,6 +38,18 @@ def test_cross_validate_stratified(data):
     json.dumps(res.to_dict())
 
 
+def test_cross_validation_that_cannot_be_split_says_why(data):
+    X, y, _ = data
+    keep = np.concatenate([np.flatnonzero(y == c)[:2] for c in np.unique(y)])
+    with pytest.raises(ValueError, match=r"5-fold .* at least 5 segments .* \(use 2 folds"):
+        cross_validate(X[keep], y[keep], folds=5)
+    assert len(cross_validate(X[keep], y[keep], folds=2).fold_accuracies) == 2
+    with pytest.raises(ValueError, match="leave-one-group-out needs at least 2 groups"):
+        cross_validate(X, y, groups=["gripper"] * len(y))
+    with pytest.raises(ValueError, match="at least 2 folds"):
+        cross_validate(X, y, folds=1)
+
+
 def test_cross_validate_leave_one_group_out_with_missing_class(data):
     X, y, _ = data
     groups = np.tile(["tool_a", "tool_b", "tool_c"], len(y) // 3)

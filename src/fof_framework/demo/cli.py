@@ -101,13 +101,15 @@ def read_file(
     wrench_sign: int = KROCO_WRENCH_SIGN,
     *,
     errors: list[tuple[str, str]] | None = None,
+    index: int | None = None,
 ) -> list[Demonstration]:
     """:func:`~fof_framework.demo.io.read_demonstrations` for a command: exit 2 with the
     message on an unreadable file, a bad option or a file without demonstrations.
 
     With ``errors`` (a list), a demonstration invalid on its own is skipped, reported on
     stderr and appended to it (training and evaluation keep the rest); without it the
-    first one ends the command (``--index`` counts the file's demonstrations).
+    first one ends the command. With ``index`` (``--index``, counting the file's
+    demonstrations) only that one is read, so a bad neighbour does not block it.
     """
     from .io import read_demonstrations
     from .model import DemonstrationError
@@ -116,7 +118,7 @@ def read_file(
         raise _fail(f"--wrench-sign must be 1 or -1, got {wrench_sign}")
     try:
         demos = read_demonstrations(
-            path, gripper=gripper.value, wrench_sign=wrench_sign, errors=errors
+            path, gripper=gripper.value, wrench_sign=wrench_sign, errors=errors, index=index
         )
     except DemonstrationError as exc:  # its message names the file and the entry
         raise _fail(str(exc)) from None
@@ -182,16 +184,17 @@ def stats(
     wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
 ) -> None:
     """Per-label counts, durations, peak ‖f‖ and ‖τ‖, share of samples above 5 N."""
-    demos = read_file(file, gripper, wrench_sign)
-    if index is not None:
-        if not 0 <= index < len(demos):
-            raise _fail(f"{file}: --index {index} out of range 0 … {len(demos) - 1}")
-        demos = [demos[index]]
+    # All demonstrations: the bad ones are skipped and named; one: only it is read.
+    skipped: list[tuple[str, str]] = []
+    demos = read_file(
+        file, gripper, wrench_sign, errors=skipped if index is None else None, index=index
+    )
     result = label_stats(demos)
     if format is Format.json:
         payload = {
             "file": str(file),
             "demonstrations": len(demos),
+            "skipped": [{"entry": entry, "reason": reason} for entry, reason in skipped],
             "samples": sum(len(d) for d in demos),
             "force_threshold": FORCE_THRESHOLD,
             "labels": result,
@@ -312,10 +315,7 @@ def plot(
       fof demo plot demos.h5 --index 3 --contacts --out demo.png
     """
     output(out_path, (".png",))
-    demos = read_file(file, gripper, wrench_sign)
-    if not 0 <= index < len(demos):
-        raise _fail(f"{file}: --index {index} out of range 0 … {len(demos) - 1}")
-    demo = demos[index]
+    (demo,) = read_file(file, gripper, wrench_sign, index=index)
     title = f"{file.name} [{index}]" + (f" — {demo.label}" if demo.label else "")
     found: list[tuple[int, int]] = []
     if contacts:
@@ -479,7 +479,8 @@ def dataset_check(
 
     Press peaks within ±20 % of the commanded force, touches light, slides without
     lift-off, pushes that move the object, inserts deeper than the hole entry, turns that
-    rotate the mechanism, no force spikes. Exits 1 when a demonstration fails a check.
+    rotate the mechanism, no force spikes. Exits 1 when a demonstration fails a check or
+    cannot be read at all (it is named and the others are still checked).
 
     Example:
 
@@ -487,10 +488,15 @@ def dataset_check(
     """
     from .teaching.quality import failed, physics_checks
 
-    demos = read_file(file, gripper, wrench_sign)
+    unreadable: list[tuple[str, str]] = []
+    demos = read_file(file, gripper, wrench_sign, errors=unreadable)
     results = physics_checks(demos)
     if format is Format.json:
-        payload = {"file": str(file), "demonstrations": len(demos)}
+        payload = {
+            "file": str(file),
+            "demonstrations": len(demos),
+            "unreadable": [{"entry": entry, "reason": reason} for entry, reason in unreadable],
+        }
         out.print_json(json.dumps({**payload, "checks": [r.to_dict() for r in results]}))
     else:
         table = Table(title=f"{file} — physics checks on {len(demos)} demonstration(s)")
@@ -504,5 +510,5 @@ def dataset_check(
             failing = ", ".join(n.removeprefix(f"{file}:") for n in r.failures)
             table.add_row(r.name, r.skill, r.limit, passed, worst, failing)
         out.print(table)
-    if failed(results):
+    if failed(results) or unreadable:
         raise typer.Exit(1)

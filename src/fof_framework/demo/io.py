@@ -22,7 +22,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ..constants import KROCO_WRENCH_SIGN, SAMPLE_COLUMNS, SAMPLE_RATE, SAMPLE_WIDTH
-from ..files import atomic_write
+from ..files import InputFileError, atomic_write, input_problem, read_text
 from .model import GRIPPER, Demonstration, DemonstrationError, Segment, segments_from_labels
 
 KROCO_LABELS: tuple[str, ...] = (
@@ -85,6 +85,9 @@ def _h5py():
 
 
 def _open_h5(path: str | Path):
+    problem = input_problem(path)
+    if problem is not None:
+        raise DemonstrationError(f"{path}: {problem}")
     h5py = _h5py()
     try:
         return h5py.File(path, "r")
@@ -148,6 +151,7 @@ def read_kroco(
     wrench_sign: int = KROCO_WRENCH_SIGN,
     min_samples: int = 2,
     errors: list[tuple[str, str]] | None = None,
+    index: int | None = None,
 ) -> list[Demonstration]:
     """Read a KROCO file: datasets ``data/<i>`` (N × 15) with attributes ``label`` (class
     id), ``label_string``, ``tool``, ``environment``, ``hash``; top-level ``labels``.
@@ -161,6 +165,8 @@ def read_kroco(
             width, NaN, too short, unknown class id, …) is skipped and ``(path inside the
             file, message)`` appended to it, so that one bad entry does not cost the rest;
             without it the first one raises.
+        index: read only the ``index``-th demonstration (file order), leaving the others
+            unchecked, so that a bad entry does not block looking at a good one.
 
     Returns demonstrations in Eq. 3.3 conventions, labelled with the class name.
 
@@ -176,7 +182,7 @@ def read_kroco(
         if "labels" in handle:
             names = tuple(_str(x) for x in np.asarray(handle["labels"][()]).reshape(-1))
         demos = []
-        for key in _sort_keys(handle["data"].keys()):
+        for key in _chosen(path, _sort_keys(handle["data"].keys()), index):
             try:
                 demo = _kroco_entry(path, handle, key, names, gripper, wrench_sign, min_samples)
             except DemonstrationError as error:
@@ -243,6 +249,18 @@ def _kroco_entry(
 
 
 _SEGMENT_ATTRS = ("segment_starts", "segment_ends", "segment_labels")
+
+
+def _chosen(path: str | Path, keys: list[str], index: int | None) -> list[str]:
+    """All ``keys``, or only the ``index``-th one."""
+    if index is None:
+        return keys
+    if not 0 <= index < len(keys):
+        raise DemonstrationError(
+            f"{path}: demonstration index {index} out of range "
+            + (f"0 … {len(keys) - 1}" if keys else "(the file holds none)")
+        )
+    return [keys[index]]
 
 
 def _read_segments(attrs: Any, path: str | Path, where: str) -> list[Segment] | None:
@@ -346,6 +364,7 @@ def read_sequence(
     vocabulary: Iterable[str] | Literal[_Default.RECORDING] | None = _Default.RECORDING,
     min_samples: int = 2,
     errors: list[tuple[str, str]] | None = None,
+    index: int | None = None,
 ) -> list[Demonstration]:
     """Read a sequence file (``demos/<k>/data`` N × 15, ``demos/<k>/labels`` N strings,
     attribute ``task``; file attribute ``sample_rate``), e.g. one from ``fof run --record``.
@@ -354,6 +373,7 @@ def read_sequence(
         vocabulary: allowed labels (default :func:`recording_labels`); ``None``: any.
         errors: as in :func:`read_kroco`: skip a demonstration that is invalid on its own
             and append ``(path inside the file, message)``; without it the first raises.
+        index: as in :func:`read_kroco`: only the ``index``-th demonstration.
 
     Raises:
         DemonstrationError: missing groups or datasets, wrong shapes, labels not matching
@@ -369,7 +389,7 @@ def read_sequence(
             raise DemonstrationError(f"{path}: missing group /demos (expected a sequence file)")
         rate = float(np.asarray(handle.attrs.get("sample_rate", SAMPLE_RATE)))
         demos = []
-        for key in _sort_keys(handle["demos"].keys()):
+        for key in _chosen(path, _sort_keys(handle["demos"].keys()), index):
             try:
                 demo = _sequence_entry(path, handle, key, rate, vocab, min_samples)
             except DemonstrationError as error:
@@ -483,9 +503,9 @@ def read_csv(path: str | Path, *, rate: float = SAMPLE_RATE, min_samples: int = 
             invalid samples or timestamps.
     """
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise DemonstrationError(f"{path}: no such file") from None
+        text = read_text(path, what="CSV file")
+    except InputFileError as exc:
+        raise DemonstrationError(str(exc)) from None
     rows = list(csv.reader(text.splitlines()))
     if not rows:
         raise DemonstrationError(
@@ -584,6 +604,7 @@ def read_demonstrations(
     wrench_sign: int = KROCO_WRENCH_SIGN,
     vocabulary: Iterable[str] | Literal[_Default.RECORDING] | None = _Default.RECORDING,
     errors: list[tuple[str, str]] | None = None,
+    index: int | None = None,
 ) -> list[Demonstration]:
     """All demonstrations of a KROCO, sequence or CSV file, by its layout (:func:`detect_format`).
 
@@ -598,6 +619,7 @@ def read_demonstrations(
             looked up only when a sequence file is read); ``None``: any.
         errors: KROCO and sequence files: skip a demonstration that is invalid on its own
             and append ``(path inside the file, message)`` (see :func:`read_kroco`).
+        index: read only the ``index``-th demonstration (a CSV file holds one, index 0).
 
     Raises:
         DemonstrationError: missing or malformed file, or (without ``errors``) an invalid
@@ -609,10 +631,11 @@ def read_demonstrations(
         raise ValueError(f"gripper convention must be 'kroco' or 'fof', got {gripper!r}")
     kind = detect_format(path)
     if kind == "csv":
+        _chosen(path, ["0"], index)
         return [read_csv(path)]
     if kind == "sequence":
-        return read_sequence(path, vocabulary=vocabulary, errors=errors)
-    return read_kroco(path, gripper=gripper, wrench_sign=wrench_sign, errors=errors)
+        return read_sequence(path, vocabulary=vocabulary, errors=errors, index=index)
+    return read_kroco(path, gripper=gripper, wrench_sign=wrench_sign, errors=errors, index=index)
 
 
 __all__ = [

@@ -45,6 +45,13 @@ QUATERNION_ERROR_TOLERANCE = 0.1
 """``| |q| − 1 |`` above this is an error."""
 GRIPPER_TOLERANCE = 1e-9
 
+MAX_ABS_POSITION = 1e3
+"""Largest |p| component accepted, m: no robot cell is a kilometre wide."""
+MAX_ABS_WRENCH = 1e5
+"""Largest |f| (N) or |τ| (Nm) component accepted. Wrist force/torque sensors measure up
+to a few kN; values beyond this are a corrupt file or a unit error, and squaring them in
+the features would overflow (1e300² = inf)."""
+
 
 class DemonstrationError(ValueError):
     """Invalid demonstration data or a malformed demonstration file.
@@ -244,6 +251,18 @@ class Demonstration:
                 f"{what}: {int(bad.sum())} non-finite value(s) (NaN/inf), first at sample "
                 f"{row} column {COLUMNS[col]}; expected finite numbers"
             )
+        for columns, limit, unit in (
+            (POSITION, MAX_ABS_POSITION, "m"),
+            (slice(FORCE.start, TORQUE.stop), MAX_ABS_WRENCH, "N or Nm"),
+        ):
+            beyond = np.abs(arr[:, columns]) > limit
+            if beyond.any():
+                row, col = np.argwhere(beyond)[0]
+                name = COLUMNS[columns.start + col]
+                raise DemonstrationError(
+                    f"{what}: {name} = {arr[row, columns.start + col]:.6g} at sample {row} is "
+                    f"outside ±{limit:g} {unit} (a corrupt file or a unit error?)"
+                )
         norms = np.linalg.norm(arr[:, QUATERNION], axis=1)
         dev = np.abs(norms - 1.0)
         worst = int(np.argmax(dev))

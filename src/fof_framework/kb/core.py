@@ -9,6 +9,7 @@ directly.
 from __future__ import annotations
 
 import os
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import lru_cache
@@ -19,7 +20,14 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.query import Result
 from rdflib.term import Identifier, Node
 
-from ..files import UNCHECKED, ExpectedState, atomic_write_text
+from ..files import (
+    UNCHECKED,
+    ExpectedState,
+    atomic_write_text,
+    input_problem,
+    max_text_input_bytes,
+    not_utf8,
+)
 from ..geometry import Pose
 from ..resources import ontology_dir, ontology_file
 from ..vocabulary import RDF_FORMATS
@@ -160,11 +168,16 @@ class KBCore:
                 graph.parse(data=data, format=fmt or "turtle")
             else:
                 path = Path(source)
-                if not path.is_file():
-                    raise KBParseError(name, "no such file")
+                problem = input_problem(path, max_bytes=max_text_input_bytes(), allow_empty=True)
+                if problem is not None:
+                    raise KBParseError(name, problem)
                 graph.parse(path, format=fmt or guess_format(path))
         except KBParseError:
             raise
+        except UnicodeDecodeError as exc:
+            raw = data.encode() if data is not None else Path(source).read_bytes()
+            bad_line = raw[: exc.start].count(b"\n") + 1
+            raise KBParseError(name, not_utf8(raw, exc, "RDF file"), bad_line) from None
         except SyntaxError as exc:  # rdflib's BadSyntax; .lines is 0-based
             line = getattr(exc, "lines", None)
             reason = getattr(exc, "_why", None) or str(exc)
@@ -351,22 +364,24 @@ class KBCore:
             True
 
         Raises:
-            KBQueryError: a syntax error or an evaluation failure.
+            KBQueryError: a syntax error (with the line and column in ``sparql``) or an
+                evaluation failure (e.g. an invalid regular expression).
         """
-        header = "\n".join(
-            f"PREFIX {p}: <{ns}>"
+        header = "".join(
+            f"PREFIX {p}: <{ns}>\n"
             for p, ns in self._prefixes.items()
             if f"{p}:" in sparql and f"PREFIX {p}:" not in sparql
         )
         try:
-            result = self.backend.query(
-                f"{header}\n{sparql}", {k: _to_node(v) for k, v in bindings.items()}
+            # rdflib evaluates lazily: errors of the evaluation surface while the rows
+            # are read, so reading them belongs inside the try.
+            return self._wrap(
+                self.backend.query(header + sparql, {k: _to_node(v) for k, v in bindings.items()})
             )
         except KBError:
             raise
         except Exception as exc:
-            raise KBQueryError(f"SPARQL error: {exc}") from exc
-        return self._wrap(result)
+            raise KBQueryError(_sparql_error(exc, sparql, header.count("\n"))) from exc
 
     def named_query(self, name: str, *, native: bool = True, **bindings: Any) -> QueryResult:
         """Run one of :data:`~fof_framework.kb.queries.NAMED_QUERIES` with bound variables.
@@ -465,7 +480,26 @@ class KBCore:
         return len(self.backend)
 
 
-@lru_cache(maxsize=16)
+def _sparql_error(exc: Exception, sparql: str, header_lines: int) -> str:
+    """A message for a failed query; syntax errors point into the user's own text."""
+    if isinstance(exc, re.error):
+        return (
+            f"SPARQL evaluation error: invalid regular expression {exc.pattern!r} in REGEX "
+            f"({exc.msg} at position {exc.pos})"
+        )
+    line, column = getattr(exc, "lineno", None), getattr(exc, "col", None)
+    if not (isinstance(line, int) and isinstance(column, int)) or line <= header_lines:
+        return f"SPARQL error: {type(exc).__name__}: {exc}"
+    line -= header_lines
+    lines = sparql.splitlines() or [""]
+    text = lines[min(line, len(lines)) - 1]
+    reason = getattr(exc, "msg", None) or str(exc)
+    return (
+        f"SPARQL syntax error at line {line}, column {column}: {reason}\n"
+        f"  {text}\n  {' ' * (column - 1)}^"
+    )
+
+
 @lru_cache(maxsize=16)
 def _parsed_builtin(path: Path) -> Graph:
     """Shipped ontology files, parsed once per process (treat as read-only)."""

@@ -23,7 +23,7 @@ from sklearn.feature_selection import mutual_info_classif
 from sklearn.model_selection import StratifiedKFold, cross_val_score
 
 from ..files import atomic_write
-from .classifier import SkillClassifier, check_features, check_labels
+from .classifier import SkillClassifier, check_features, check_folds, check_labels
 
 __all__ = [
     "AblationRow",
@@ -118,6 +118,7 @@ def k_best_ablation(
     bad = [k for k in ks if not 1 <= k <= len(ids)]
     if bad:
         raise ValueError(f"k values {bad} outside 1 … {len(ids)}")
+    check_folds(ya, folds)
     cv = StratifiedKFold(n_splits=folds, shuffle=True, random_state=random_state)
     rows = []
     for k in ks:

@@ -45,6 +45,8 @@ __all__ = [
     "DEFAULT_GAMMA",
     "SkillClassifier",
     "check_features",
+    "check_folds",
+    "check_groups",
     "check_labels",
 ]
 
@@ -106,6 +108,41 @@ def check_labels(y: Any, labels: Sequence[Hashable] | None = None, *, what: str 
                 f"{what} contains label(s) {unknown} not in the vocabulary {tuple(labels)}"
             )
     return arr
+
+
+def check_folds(y: Any, folds: int) -> None:
+    """Refuse a stratified ``folds``-fold split that cannot be made (thesis 4.3.2: 5 folds).
+
+    Every class needs at least ``folds`` samples, one per test fold.
+
+    Raises:
+        ValueError: naming the classes with too few samples and their counts.
+    """
+    if folds < 2:
+        raise ValueError(f"cross-validation needs at least 2 folds, got {folds}")
+    names, counts = np.unique(np.asarray(y).reshape(-1), return_counts=True)
+    if len(names) == 0:
+        raise ValueError("cross-validation needs labelled samples; there are none")
+    short = [(str(n), int(c)) for n, c in zip(names.tolist(), counts, strict=True) if c < folds]
+    if short:
+        listed = ", ".join(f"{name} ({count})" for name, count in short)
+        fewest = min(count for _, count in short)
+        hint = f"use {fewest} folds or fewer" if fewest >= 2 else "add demonstrations"
+        raise ValueError(
+            f"{folds}-fold cross-validation needs at least {folds} segments of every skill; "
+            f"too few of: {listed} ({hint})"
+        )
+
+
+def check_groups(groups: NDArray) -> None:
+    """Refuse leave-one-group-out over fewer than two groups (nothing would be held out)."""
+    distinct = sorted({str(g) for g in groups.tolist()})
+    if len(distinct) < 2:
+        raise ValueError(
+            f"leave-one-group-out needs at least 2 groups; every segment has {distinct[0]!r}"
+            if distinct
+            else "leave-one-group-out needs groups; none given"
+        )
 
 
 def _class_order(present: NDArray, labels: Sequence[Hashable] | None) -> NDArray[np.intp]:

@@ -241,7 +241,10 @@ def cv(
         groups = dataset.tools
     elif group_by is GroupBy.environment:
         groups = dataset.environments
-    result = cross_validate(dataset.X, dataset.y, folds=folds, groups=groups)
+    try:
+        result = cross_validate(dataset.X, dataset.y, folds=folds, groups=groups)
+    except ValueError as error:
+        raise _fail(f"{data}: {error}") from None
     pooled = float(np.mean(result.predictions == dataset.y))
     if fmt is Format.json:
         out.print(
@@ -327,10 +330,7 @@ def recognize(
     if accept and corrections:
         raise _fail("use either --accept or --correct")
     clf = _classifier(model)
-    demos = read_file(file, gripper, wrench_sign)
-    if not 0 <= index < len(demos):
-        raise _fail(f"{file}: --index {index} out of range 0 … {len(demos) - 1}")
-    demo = demos[index]
+    (demo,) = read_file(file, gripper, wrench_sign, index=index)
     results = SkillRecognizer(clf).recognize(demo)
     if not results:
         out.print("no contact segment (‖f‖ ≤ 5 N and ‖τ‖ ≤ 2 Nm throughout)")
@@ -350,6 +350,11 @@ def recognize(
             f"segment {k}: samples {s.start}–{s.end} ({s.duration(demo.sample_rate):.2f} s) → "
             f"[bold]{r.skill}[/]   ({ranked}, …){note}"
         )
+    pairs = len(clf.classes_) - 1
+    out.print(
+        f"[dim]scores: one-vs-one contests won out of {pairs} (thesis 4.2.4's SVM), plus a "
+        "confidence within ±1/3; not probabilities[/]"
+    )
     if accept or corrections:
         path = memory or _default_memory()
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -438,8 +443,12 @@ def retrain(
     from .model_file import save_model
 
     output(out_path, MODEL_SUFFIXES)
-    if not memory.is_file():
-        raise _fail(f"--memory {memory}: no such file (nothing to retrain on)")
+    from ..files import input_problem
+
+    problem = input_problem(memory)
+    if problem is not None:
+        nothing = " (nothing to retrain on)" if problem in ("no such file", "is empty") else ""
+        raise _fail(f"--memory {memory}: {problem}{nothing}")
     if data is None:
         base = load_features()
         x, y = base.X, base.y
@@ -503,10 +512,13 @@ def features(
         )
         out.print(f"wrote {escape(str(out_path))}")
     if rank or plots is not None:
-        ranking = mutual_information_ranking(dataset.X, dataset.y)
+        try:
+            ranking = mutual_information_ranking(dataset.X, dataset.y)
+            ablation = k_best_ablation(dataset.X, dataset.y, ranking)
+        except ValueError as error:
+            raise _fail(f"{data}: {error}") from None
         for position, (fid, name, score) in enumerate(ranking, 1):
             out.print(f"{position:2d}. ID {fid:2d} {name:<34} {score:.3f}")
-        ablation = k_best_ablation(dataset.X, dataset.y, ranking)
         for k, mean, std in ablation:
             out.print(f"k = {k:2d}: accuracy {mean:.3f} ± {std:.3f}")
         if plots is not None:

@@ -24,7 +24,7 @@ from sklearn.model_selection import GridSearchCV, LeaveOneGroupOut, StratifiedKF
 
 from ..demo.io import KROCO_LABELS
 from ..files import atomic_write
-from .classifier import SkillClassifier, check_features, check_labels
+from .classifier import SkillClassifier, check_features, check_folds, check_groups, check_labels
 
 __all__ = [
     "CVResult",
@@ -229,9 +229,11 @@ def cross_validate(
         ga = np.asarray(groups).reshape(-1)
         if len(ga) != len(ya):
             raise ValueError(f"groups has {len(ga)} entries but y has {len(ya)}")
+        check_groups(ga)
         splits = list(LeaveOneGroupOut().split(Xa, ya, ga))
     else:
         ga = None
+        check_folds(ya, folds)
         cv = StratifiedKFold(n_splits=folds, shuffle=True, random_state=random_state)
         splits = list(cv.split(Xa, ya))
 

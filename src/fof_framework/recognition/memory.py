@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from ..demo.io import KROCO_LABELS
-from ..files import atomic_write_text, file_state
+from ..files import InputFileError, atomic_write_text, file_state, read_text
 from .classifier import SkillClassifier
 from .model_file import current_feature_version
 
@@ -182,8 +182,10 @@ class LongTermMemory:
     def _load(self) -> None:
         p = self.path
         try:
-            doc = json.loads(p.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            doc = json.loads(read_text(p, what="long-term memory"))
+        except InputFileError as exc:
+            raise MemoryFormatError(f"{exc}; the file was left untouched") from None
+        except json.JSONDecodeError as exc:
             raise MemoryFormatError(
                 f"{p}: cannot read long-term memory ({type(exc).__name__}: {exc}); the file "
                 "was left untouched"

@@ -26,7 +26,7 @@ import joblib
 import sklearn
 from sklearn.utils.validation import check_is_fitted
 
-from ..files import atomic_write
+from ..files import atomic_write, input_problem
 from .classifier import SkillClassifier
 
 __all__ = [
@@ -147,6 +147,11 @@ def read_header(path: str | os.PathLike[str]) -> dict[str, Any]:
         ModelFormatError: not a model file (naming the file and what was found).
     """
     p = Path(path)
+    problem = input_problem(p)
+    if problem == "no such file":
+        raise FileNotFoundError(f"{p}: no such file")
+    if problem is not None:
+        raise ModelFormatError(f"{p}: {problem}")
     try:
         with open(p, "rb") as fh:
             header = _PlainUnpickler(fh).load()

@@ -18,7 +18,11 @@ reads the applied force to 1e-3 N from either side of the pair).
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import ctypes.util
 import math
+import os
+import sys
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -149,6 +153,31 @@ class Contact:
     force_on_a: NDArray
 
 
+def display_problem() -> str | None:
+    """Why pybullet's GUI cannot open here (``None`` when it can, as far as we can tell).
+
+    On Linux the GUI needs an X server; pybullet calls ``exit(1)`` when it cannot reach
+    one, so the connection is tried first with Xlib itself. Other platforms are not checked.
+    """
+    if not sys.platform.startswith("linux"):
+        return None
+    display = os.environ.get("DISPLAY")
+    if not display:
+        return "DISPLAY is not set (run headless, without --gui, or use xvfb-run)"
+    library = ctypes.util.find_library("X11")
+    if library is None:
+        return None  # cannot probe; let pybullet try
+    xlib = ctypes.CDLL(library)
+    xlib.XOpenDisplay.restype = ctypes.c_void_p
+    xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
+    handle = xlib.XOpenDisplay(display.encode())
+    if not handle:
+        return f"cannot connect to the X server at DISPLAY={display}"
+    xlib.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    xlib.XCloseDisplay(handle)
+    return None
+
+
 class SimWorld:
     """A pybullet scene of the KB's workcell.
 
@@ -169,6 +198,11 @@ class SimWorld:
     def __init__(self, kb: KnowledgeBase, gui: bool = False, time_step: float = 1e-3) -> None:
         self.kb = kb
         self.time_step = float(time_step)
+        if gui:
+            problem = display_problem()
+            if problem is not None:
+                # pybullet would end the whole process (exit 1) instead of raising.
+                raise RuntimeError(f"the pybullet GUI needs a display: {problem}")
         self.client: int = pb.connect(pb.GUI if gui else pb.DIRECT)
         if self.client < 0:
             raise RuntimeError("could not connect to pybullet")
