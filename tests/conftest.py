@@ -6,6 +6,7 @@ import os
 import shutil
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -22,6 +23,17 @@ def _own_parse_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
     """Tests use a parse cache of their own (kb/parse_cache.py), not the user's."""
     # (a run with FOF_CACHE_DIR set uses that one: running twice tests a warm cache)
     os.environ.setdefault("FOF_CACHE_DIR", str(tmp_path_factory.mktemp("fof_cache")))
+    # models the tests train are trusted in a store of their own, not the user's
+    os.environ["FOF_TRUST_STORE"] = str(tmp_path_factory.mktemp("trust") / "trusted.json")
+
+
+@pytest.fixture(autouse=True)
+def _fresh_workspace_policy() -> Iterator[None]:
+    """The workspace policy a test (or an in-process ``fof --allow-path``) sets ends with it."""
+    from fof_framework.workspace import set_policy
+
+    yield
+    set_policy(None)
 
 
 def _validated(kb: KnowledgeBase, what: str) -> KnowledgeBase:
@@ -53,12 +65,18 @@ def validated():
 
 
 def run_fof(
-    *args: str, input: str | None = None, cwd: Path | None = None
+    *args: str,
+    input: str | None = None,
+    cwd: Path | None = None,
+    env: dict[str, str] | None = None,
 ) -> subprocess.CompletedProcess:
-    """Run the real ``fof`` entry point (the installed console script when present)."""
+    """Run the real ``fof`` entry point (the installed console script when present).
+
+    ``env`` adds to (or overrides) the test process's environment.
+    """
     exe = shutil.which("fof", path=str(Path(sys.executable).parent)) or shutil.which("fof")
     command = [exe] if exe else [sys.executable, "-m", "fof_framework"]
-    env = {**os.environ, "COLUMNS": "200", "NO_COLOR": "1", "TERM": "dumb"}
+    env = {**os.environ, "COLUMNS": "200", "NO_COLOR": "1", "TERM": "dumb", **(env or {})}
     return subprocess.run(
         [*command, *args],
         capture_output=True,

@@ -236,10 +236,13 @@ def test_validate_of_a_task_file_alone_loads_its_workcell(task: Path) -> None:
 def test_validate_of_a_ttl_task_names_a_missing_workcell_and_a_nan(tmp_path: Path) -> None:
     text = (REPO / "tasks" / "pick_and_place_housing.ttl").read_text()
     moved = tmp_path / "task.ttl"
-    moved.write_text(text)
+    moved.write_text(text.replace("../ontology/workcells/variable_workstation.ttl", "cell.ttl"))
     result = run_fof("validate", str(moved))
     assert result.returncode == 2
     assert str(moved) in result.stderr and "workcell file not found" in result.stderr
+    moved.write_text(text)  # its ../ontology/… now leads outside the task's folder
+    result = run_fof("validate", str(moved))
+    assert result.returncode == 2 and "outside the workspace" in result.stderr
 
     workcell = REPO / "ontology" / "workcells" / "variable_workstation.ttl"
     nan_task = tmp_path / "nan.ttl"

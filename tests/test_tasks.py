@@ -125,7 +125,7 @@ BAD_TASKS = [
     (
         "task: t\nsteps:\n  - skill: pick\n    params:\n      object: vw:HousingDesign\n"
         f"      velocity_scale: {'x' * 400}\n",
-        r"expects float, got str 'x{60,}\.\.\.$",
+        r"expects float, got str 'x{30,}\.\.\.x+'$",
         6,
     ),
     (
@@ -133,6 +133,31 @@ BAD_TASKS = [
         f"      velocity_scale: {'9' * 400}\n",
         "expects a finite number, got an integer of 400 digits",
         6,
+    ),
+]
+
+
+def _alias_bomb(levels: int = 9) -> str:
+    anchors = "&a0 [x, x, x, x, x, x, x, x, x]" + "".join(
+        f", &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]" for i in range(1, levels + 1)
+    )
+    return (
+        f"task: t\nlabel: [{anchors}]\nsteps:\n  - skill: press\n    params:\n"
+        f"      force: *a{levels}\n"
+    )
+
+
+BAD_TASKS += [
+    (_alias_bomb(), "YAML aliases expand to 8.34e\\+09 nodes, more than 1,000,000", None),
+    (
+        "task: t\nsteps:\n  - skill: press\n    params:\n      force: &x [1, *x]\n",
+        "a YAML alias refers to a node that contains it",
+        None,
+    ),
+    (
+        f"task: t\nsteps:\n  - skill: press\n    params:\n      force: {'9' * 5000}\n",
+        "malformed YAML: cannot read this value \\(Exceeds the limit",
+        5,
     ),
 ]
 

@@ -94,8 +94,11 @@ def _open_kb(files: list[Path] | None) -> KnowledgeBase:
         # unless the command line also names a world.
         worlds_given = any(kb.task_workcells(path) is None for path in rdf_paths)
         if not worlds_given:
+            from .kb.taskfiles import workspace_reference
+
             for path in rdf_paths:
-                for workcell in kb.task_workcells(path) or []:
+                for written in kb.task_workcells(path) or []:
+                    workcell = workspace_reference(written, path, "workcell")
                     _load_workcell_once(kb, workcell, path)
         for path in paths:
             if is_yaml(path):
@@ -172,9 +175,11 @@ def validate(
     report = kb.validate()
     consistency: tuple[bool, str] | None = None
     if reason:
+        from .workspace import WorkspaceError
+
         try:
             consistency = kb.check_consistency()
-        except KBError as exc:
+        except (KBError, WorkspaceError) as exc:
             raise _fail(str(exc), EXIT_MALFORMED) from None
     ok = report.conforms and (consistency is None or consistency[0])
     if fmt == "json":
@@ -561,7 +566,7 @@ def task_show(
     try:
         check_task(spec, file)
     except TaskFileError as exc:
-        raise _fail(str(exc), EXIT_INVALID) from None
+        raise _fail(str(exc), EXIT_MALFORMED if exc.malformed else EXIT_INVALID) from None
     except KBParseError as exc:
         raise _fail(str(exc), EXIT_MALFORMED) from None
     out.print(
@@ -825,8 +830,38 @@ def _main(
     version: Annotated[
         bool, typer.Option("--version", callback=_version, is_eager=True, help="Show the version.")
     ] = False,
+    allow_path: Annotated[
+        list[Path] | None,
+        typer.Option(
+            "--allow-path",
+            metavar="DIR",
+            help="Let paths written inside files (workcell:, fof:meshFile, JSON-LD contexts, "
+            "HDF5 links) reach this folder too (repeatable; default: the referring file's "
+            "folder, the working directory, the installed resources).",
+        ),
+    ] = None,
+    allow_network: Annotated[
+        bool,
+        typer.Option(
+            "--allow-network",
+            help="Let SPARQL SERVICE/FROM, remote JSON-LD contexts and owl:imports use the "
+            "network (default: offline).",
+        ),
+    ] = False,
 ) -> None:
     """fof_framework command line."""
+    from .workspace import AccessPolicy, current_policy, set_policy
+
+    set_policy(None)  # each invocation starts from the environment's policy
+    if allow_path or allow_network:
+        base = current_policy()
+        roots = tuple(p.expanduser().resolve() for p in allow_path or ())
+        set_policy(
+            AccessPolicy(
+                allow_network=allow_network or base.allow_network,
+                allowed_roots=(*base.allowed_roots, *roots),
+            )
+        )
 
 
 from .recognition.cli import register as _register_recognition  # noqa: E402

@@ -28,6 +28,7 @@ code sees such values as IRIs (:data:`fof_framework.kb.IRI`) and asks the KB abo
 from __future__ import annotations
 
 import math
+import reprlib
 from abc import ABC, abstractmethod
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -154,6 +155,23 @@ class SkillDeclaration:
         )
 
 
+def short_repr(value: Any, limit: int = 80) -> str:
+    """``repr(value)`` cut to ``limit`` characters, computed in bounded time.
+
+    Error messages quote values from files; a value built from YAML aliases can be
+    billions of elements long, and a plain ``repr`` of it would fill the memory.
+    """
+    shortener = reprlib.Repr()
+    shortener.maxlevel = 3
+    shortener.maxlist = shortener.maxtuple = shortener.maxdict = shortener.maxset = 6
+    shortener.maxstring = shortener.maxother = shortener.maxlong = limit
+    try:
+        text = shortener.repr(value)
+    except ValueError:  # an int beyond Python's digit limit for str()
+        text = f"<{type(value).__name__} too large to show>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def check_literal(spec: ParameterSpec, value: Any) -> Any:
     """Return ``value`` converted to the parameter's literal type, or raise ``TypeError``.
 
@@ -172,9 +190,9 @@ def check_literal(spec: ParameterSpec, value: Any) -> Any:
     if expected in (int, float) and isinstance(value, bool):
         raise TypeError(f"parameter {spec.name!r} expects {spec.type}, got a boolean {value!r}")
     if not isinstance(value, expected):
-        shown = repr(value) if len(repr(value)) <= 80 else repr(value)[:77] + "..."
         raise TypeError(
-            f"parameter {spec.name!r} expects {spec.type}, got {type(value).__name__} {shown}"
+            f"parameter {spec.name!r} expects {spec.type}, got {type(value).__name__} "
+            f"{short_repr(value)}"
         )
     if isinstance(value, float) and not math.isfinite(value):
         raise TypeError(f"parameter {spec.name!r} expects a finite number, got {value!r}")

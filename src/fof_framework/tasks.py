@@ -30,7 +30,7 @@ from typing import Any
 
 import yaml
 
-from .skill import LITERAL_TYPES, ParameterSpec, SkillRegistry, check_literal
+from .skill import LITERAL_TYPES, ParameterSpec, SkillRegistry, check_literal, short_repr
 from .vocabulary import PREFIXES
 
 TASK_KEYS = {"task", "label", "comment", "workcell", "prefixes", "steps"}
@@ -122,18 +122,73 @@ def _line_of(node: yaml.Node) -> int:
     return node.start_mark.line + 1
 
 
+MAX_YAML_NODES = 1_000_000
+"""Most YAML nodes a task file may expand to (aliases counted at every use): a 5 000-step
+task has about 75 000; ``&a [*b, *b, …]`` chains ("billion laughs") reach billions."""
+
+
 def _compose(text: str, path: str) -> yaml.Node | None:
     try:
-        return yaml.compose(text, Loader=_LineLoader)
+        root = yaml.compose(text, Loader=_LineLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = mark.line + 1 if mark is not None else None
         problem = getattr(exc, "problem", None) or str(exc)
         raise TaskFileError(path, f"malformed YAML: {problem}", line, malformed=True) from None
+    if root is not None:
+        expanded = _expanded_size(root)
+        if expanded < 0:
+            raise TaskFileError(
+                path, "a YAML alias refers to a node that contains it (recursive)", malformed=True
+            )
+        if expanded > MAX_YAML_NODES:
+            raise TaskFileError(
+                path,
+                f"YAML aliases expand to {expanded:.3g} nodes, more than {MAX_YAML_NODES:,} "
+                "(an alias bomb?); a task file needs no aliases",
+                malformed=True,
+            )
+    return root
+
+
+def _expanded_size(root: yaml.Node) -> int:
+    """Nodes of the document with every alias expanded, counted in linear time (shared
+    nodes are sized once); −1 for a recursive alias (``&a [*a]``), which never ends."""
+    sizes: dict[int, int] = {}
+    open_nodes: set[int] = set()  # on the current path: meeting one again is a cycle
+    stack: list[tuple[yaml.Node, bool]] = [(root, False)]
+    while stack:  # post-order without recursion: deep documents do not overflow
+        node, children_done = stack.pop()
+        children = _children(node)
+        if children_done:
+            open_nodes.discard(id(node))
+            sizes[id(node)] = 1 + sum(sizes[id(child)] for child in children)
+            continue
+        if id(node) in sizes:
+            continue
+        if id(node) in open_nodes:
+            return -1
+        open_nodes.add(id(node))
+        stack.append((node, True))
+        stack.extend((child, False) for child in children if id(child) not in sizes)
+    return sizes[id(root)]
+
+
+def _children(node: yaml.Node) -> list[yaml.Node]:
+    if isinstance(node, yaml.SequenceNode):
+        return list(node.value)
+    if isinstance(node, yaml.MappingNode):
+        return [item for pair in node.value for item in pair]
+    return []
 
 
 def _construct(node: yaml.Node) -> Any:
-    return _LineLoader("").construct_object(node, deep=True)
+    try:
+        return _LineLoader("").construct_object(node, deep=True)
+    except ValueError as exc:  # e.g. an integer beyond Python's 4 300-digit limit
+        raise yaml.constructor.ConstructorError(
+            None, None, f"cannot read this value ({exc})", node.start_mark
+        ) from None
 
 
 def _mapping(node: yaml.Node, path: str, what: str) -> dict[str, tuple[yaml.Node, yaml.Node]]:
@@ -144,7 +199,7 @@ def _mapping(node: yaml.Node, path: str, what: str) -> dict[str, tuple[yaml.Node
         key = _construct(key_node)
         if not isinstance(key, str):
             raise TaskFileError(
-                path, f"{what}: keys must be strings, got {key!r}", _line_of(key_node)
+                path, f"{what}: keys must be strings, got {short_repr(key)}", _line_of(key_node)
             )
         if key in result:
             raise TaskFileError(path, f"{what}: duplicate key {key!r}", _line_of(key_node))
@@ -167,7 +222,9 @@ def _check_keys(
 def _scalar_str(node: yaml.Node, path: str, what: str) -> str:
     value = _construct(node)
     if not isinstance(value, str):
-        raise TaskFileError(path, f"{what} must be a string, got {value!r}", _line_of(node))
+        raise TaskFileError(
+            path, f"{what} must be a string, got {short_repr(value)}", _line_of(node)
+        )
     return value
 
 
@@ -232,7 +289,7 @@ def _output_ref(
     if not isinstance(step, int) or isinstance(step, bool) or not 0 <= step < index:
         raise TypeError(
             f"parameter {spec.name!r}: from_step must be the index of an earlier step "
-            f"(0..{index - 1}), got {step!r}"
+            f"(0..{index - 1}), got {short_repr(step)}"
         )
     outputs = registry.get(previous[step].skill).outputs
     declared = {o.name: o for o in outputs}
@@ -255,7 +312,7 @@ def _parameter_value(spec: ParameterSpec, raw: Any, prefixes: Mapping[str, str])
     if not isinstance(raw, str):
         raise TypeError(
             f"parameter {spec.name!r} expects an IRI of a {spec.type} (prefixed name or "
-            f"<full IRI>), got {type(raw).__name__} {raw!r}"
+            f"<full IRI>), got {type(raw).__name__} {short_repr(raw)}"
         )
     try:
         return Ref(expand_iri(raw, prefixes))

@@ -118,3 +118,33 @@ def test_integer_labelled_model_round_trip(tmp_path, data):
     back = load_model(path, expected_feature_version=FV)
     assert back.predict(X).dtype.kind == "i"
     np.testing.assert_array_equal(back.predict(X), y)
+
+
+def test_only_models_written_or_trusted_here_are_unpickled(tmp_path, fitted, monkeypatch):
+    from fof_framework.recognition.model_file import (
+        UntrustedModelError,
+        is_trusted,
+        trust_model,
+        trust_store_path,
+    )
+
+    monkeypatch.setenv("FOF_TRUST_STORE", str(tmp_path / "store.json"))
+    path = save_model(fitted, tmp_path / "mine.joblib", feature_version=FV)
+    assert is_trusted(path) and trust_store_path() == tmp_path / "store.json"
+    # a model file from elsewhere: same layout, other bytes (another user's training)
+    foreign = tmp_path / "foreign.joblib"
+    foreign.write_bytes(path.read_bytes() + b"\0")
+    unpickled = []
+    monkeypatch.setattr("joblib.load", lambda *a, **k: unpickled.append(a))
+    with pytest.raises(UntrustedModelError, match=r"foreign.joblib: not a model this user"):
+        load_model(foreign, expected_feature_version=FV)
+    assert unpickled == []  # refused before anything was unpickled
+    monkeypatch.undo()
+    monkeypatch.setenv("FOF_TRUST_STORE", str(tmp_path / "store.json"))
+    assert load_model(foreign, expected_feature_version=FV, trust=True).n_features_in_ == 30
+    assert load_model(foreign, expected_feature_version=FV)  # trusted from now on
+    # a trusted file that changes is a new file
+    path.write_bytes(path.read_bytes() + b"\0\0")
+    with pytest.raises(UntrustedModelError):
+        load_model(path, expected_feature_version=FV)
+    assert trust_model(path) and load_model(path, expected_feature_version=FV) is not None

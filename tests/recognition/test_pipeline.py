@@ -85,6 +85,14 @@ def test_cli_train_evaluate_cv_recognize(tmp_path):
     assert "→ press_and_slide" in r.stdout
     bad = run_fof("evaluate", "--model", str(train), "--data", str(test))
     assert bad.returncode == 2 and "train.h5" in bad.stderr
+    # the same model at another user's: a pickle from elsewhere is not loaded unasked
+    elsewhere = {"FOF_TRUST_STORE": str(tmp_path / "other_user" / "trusted.json")}
+    r = run_fof("recognize", str(test), "--index", "5", "--model", str(model), env=elsewhere)
+    assert r.returncode == 2 and "not a model this user trained or trusted" in r.stderr
+    args = ("recognize", str(test), "--index", "5", "--model", str(model), "--trust-model")
+    assert run_fof(*args, env=elsewhere).returncode == 0
+    again = run_fof("recognize", str(test), "--index", "5", "--model", str(model), env=elsewhere)
+    assert again.returncode == 0, again.stderr
 
 
 def test_bad_demonstrations_are_reported_and_the_rest_evaluated(tmp_path):

@@ -90,11 +90,53 @@ def _open_h5(path: str | Path):
         raise DemonstrationError(f"{path}: {problem}")
     h5py = _h5py()
     try:
-        return h5py.File(path, "r")
+        handle = h5py.File(path, "r")
     except FileNotFoundError:
         raise DemonstrationError(f"{path}: no such file") from None
     except OSError as exc:
         raise DemonstrationError(f"{path}: not a readable HDF5 file ({exc})") from None
+    try:
+        _check_links(handle, Path(path))
+    except BaseException:
+        handle.close()
+        raise
+    return handle
+
+
+def _check_links(handle: Any, path: Path) -> None:
+    """Refuse an HDF5 file whose links or datasets read other files outside the workspace.
+
+    External links, external raw storage and virtual datasets make h5py open other files
+    silently; a demonstration file from elsewhere could point them anywhere
+    (:mod:`fof_framework.workspace`).
+    """
+    from ..workspace import WorkspaceError, check_reference
+
+    h5py = _h5py()
+    refused: list[str] = []  # raising inside h5py's visitor would corrupt its lock
+
+    def check(target: str, what: str) -> None:
+        try:
+            check_reference(target, base=path.parent, what=what)
+        except WorkspaceError as exc:
+            refused.append(str(exc))
+
+    def visit(name: str, link: Any) -> None:
+        if isinstance(link, h5py.ExternalLink):
+            check(link.filename, f"HDF5 external link /{name} →")
+        elif isinstance(link, h5py.HardLink):
+            node = handle[name]
+            if isinstance(node, h5py.Dataset):
+                for entry in node.external or ():
+                    check(entry[0], f"HDF5 external storage of /{name} →")
+                if node.is_virtual:
+                    for source in node.virtual_sources():
+                        if source.file_name != ".":
+                            check(source.file_name, f"HDF5 virtual dataset /{name} →")
+
+    handle.visititems_links(visit)
+    if refused:
+        raise DemonstrationError(f"{path}: {refused[0]}")
 
 
 def _str(value: Any) -> str:

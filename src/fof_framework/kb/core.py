@@ -154,7 +154,7 @@ class KBCore:
         # Directory of the file each mesh geometry came from: relative fof:meshFile
         # paths are relative to it.
         self._file_base: dict[Node, Path] = {}
-        self._task_workcells: dict[str, list[Path]] = {}
+        self._task_workcells: dict[str, list[str]] = {}
         if ontology:
             self._load_builtin(ontology_file())
             for path in sorted((ontology_dir() / "alignment").glob("*.ttl")):
@@ -165,13 +165,18 @@ class KBCore:
         name = str(source)
         try:
             if data is not None:
+                if fmt == "json-ld":
+                    _check_jsonld_contexts(data, None, name)
                 graph.parse(data=data, format=fmt or "turtle")
             else:
                 path = Path(source)
                 problem = input_problem(path, max_bytes=max_text_input_bytes(), allow_empty=True)
                 if problem is not None:
                     raise KBParseError(name, problem)
-                graph.parse(path, format=fmt or guess_format(path))
+                chosen = fmt or guess_format(path)
+                if chosen == "json-ld":
+                    _check_jsonld_contexts(path.read_bytes(), path.parent, name)
+                graph.parse(path, format=chosen)
         except KBParseError:
             raise
         except UnicodeDecodeError as exc:
@@ -216,19 +221,18 @@ class KBCore:
         base = Path(source).resolve().parent
         for geometry, _, _ in graph.triples((None, FOF.meshFile, None)):
             self._file_base[geometry] = base
-        workcells = [
-            (base / str(workcell)).resolve()
-            for _, _, workcell in graph.triples((None, FOF.workcellFile, None))
-        ]
+        workcells = [str(w) for _, _, w in graph.triples((None, FOF.workcellFile, None))]
         # A KB saved after a run names its task's workcell too, but is a world itself.
         if workcells and (None, RDF.type, FOF.Workcell) not in graph:
             self._task_workcells[str(source)] = workcells
 
-    def task_workcells(self, source: str | Path) -> list[Path] | None:
+    def task_workcells(self, source: str | Path) -> list[str] | None:
         """The workcell files a loaded RDF file's tasks name (``fof:workcellFile``).
 
-        Paths are resolved against the file's folder, as for YAML tasks. ``None`` when
-        the file holds no task that names a workcell, i.e. when it is a world of its own.
+        Paths as written: relative ones are relative to the file's folder, as for YAML
+        tasks (:func:`~fof_framework.kb.taskfiles.workspace_reference` resolves and checks
+        them). ``None`` when the file holds no task that names a workcell, i.e. when it is
+        a world of its own.
         """
         return self._task_workcells.get(str(source))
 
@@ -372,6 +376,8 @@ class KBCore:
             for p, ns in self._prefixes.items()
             if f"{p}:" in sparql and f"PREFIX {p}:" not in sparql
         )
+        if _MAY_REACH_OUT.search(sparql):
+            _check_remote_parts(header + sparql)
         try:
             # rdflib evaluates lazily: errors of the evaluation surface while the rows
             # are read, so reading them belongs inside the try.
@@ -478,6 +484,80 @@ class KBCore:
 
     def __len__(self) -> int:
         return len(self.backend)
+
+
+def _check_jsonld_contexts(text: str | bytes, base: Path | None, name: str) -> None:
+    """Refuse JSON-LD contexts that rdflib would fetch from elsewhere: remote ones unless
+    the network is allowed, local ones outside the workspace (:mod:`..workspace`)."""
+    import json
+    from urllib.parse import unquote, urlparse
+
+    from ..workspace import WorkspaceError, check_network, check_reference
+
+    try:
+        document = json.loads(text)
+    except (ValueError, UnicodeDecodeError):
+        return  # not JSON: the parser reports it
+
+    def references(node: Any) -> Iterator[str]:
+        if isinstance(node, dict):
+            for key, value in node.items():
+                if key in ("@context", "@import"):
+                    for item in value if isinstance(value, list) else [value]:
+                        if isinstance(item, str):
+                            yield item
+                yield from references(value)
+        elif isinstance(node, list):
+            for value in node:
+                yield from references(value)
+
+    for reference in references(document):
+        url = urlparse(reference)
+        try:
+            if url.scheme in ("http", "https"):
+                check_network(f"JSON-LD @context <{reference}>")
+            else:
+                local = unquote(url.path) if url.scheme == "file" else reference
+                check_reference(local, base=base, what="JSON-LD @context")
+        except WorkspaceError as exc:
+            raise KBParseError(name, str(exc)) from None
+
+
+_MAY_REACH_OUT = re.compile(r"(?i)\b(SERVICE|FROM)\b")
+
+
+def _check_remote_parts(text: str) -> None:
+    """Refuse ``SERVICE`` (a request to another endpoint) and ``FROM`` / ``FROM NAMED``
+    (rdflib loads those graphs from their IRIs) unless the workspace policy allows the
+    network (:mod:`fof_framework.workspace`)."""
+    from rdflib.plugins.sparql.parser import parseQuery
+    from rdflib.plugins.sparql.parserutils import CompValue
+
+    from ..workspace import WorkspaceError, check_network
+
+    try:
+        parsed = parseQuery(text)
+    except Exception:
+        return  # a syntax error: the query call reports it with its position
+
+    def parts(node: Any) -> Iterator[tuple[str, Any]]:
+        if isinstance(node, CompValue):
+            yield node.name, node
+            for value in node.values():
+                yield from parts(value)
+        elif isinstance(node, list | tuple) or type(node).__name__ == "ParseResults":
+            for value in node:
+                yield from parts(value)
+
+    for name, node in parts(parsed):
+        try:
+            if name == "ServiceGraphPattern":
+                check_network(f"SPARQL SERVICE <{node.get('term')}>")
+            elif name == "DatasetClause":
+                graph = node.get("default") or node.get("named")
+                check_network(f"SPARQL FROM <{graph}> (rdflib loads the graph from its IRI)")
+        except WorkspaceError as exc:
+            raise KBQueryError(str(exc)) from None
 
 
 def _sparql_error(exc: Exception, sparql: str, header_lines: int) -> str:

@@ -36,7 +36,17 @@ def check_consistency(graph: Graph, *, java: str | None = None) -> tuple[bool, s
 
     Returns:
         ``(True, "consistent")`` or ``(False, <reasoner explanation>)``.
+
+    Raises:
+        WorkspaceError: the graph has ``owl:imports``, which owlready2 would fetch from
+            the network, and the workspace policy does not allow the network.
     """
+    from rdflib.namespace import OWL
+
+    from ..workspace import check_network
+
+    for _, _, imported in graph.triples((None, OWL.imports, None)):
+        check_network(f"owl:imports <{imported}> (the reasoner loads imported ontologies)")
     import owlready2
 
     owlready2.JAVA_EXE = find_java(java)

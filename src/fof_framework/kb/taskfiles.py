@@ -22,6 +22,7 @@ from ..tasks import (
     task_to_yaml,
     used_prefixes,
 )
+from ..workspace import WorkspaceError, check_reference
 from .core import guess_format
 from .errors import KBError, KBParseError, SkillError
 from .knowledge_base import KnowledgeBase
@@ -37,11 +38,23 @@ def is_yaml(path: str | Path) -> bool:
 
 
 def resolve_workcell(spec: TaskSpec, task_path: str | Path) -> Path | None:
-    """Absolute path of the task's workcell file (relative paths are relative to the task)."""
+    """Absolute path of the task's workcell file (relative paths are relative to the task).
+
+    Raises:
+        TaskFileError: the path leads outside the workspace (:mod:`fof_framework.workspace`;
+            the file is not opened, so nothing of it appears in the message).
+    """
     if spec.workcell is None:
         return None
-    workcell = Path(spec.workcell)
-    return workcell if workcell.is_absolute() else (Path(task_path).parent / workcell).resolve()
+    return workspace_reference(spec.workcell, task_path, "workcell")
+
+
+def workspace_reference(target: str, referrer: str | Path, what: str) -> Path:
+    """A path written in the task or RDF file ``referrer``, checked against the workspace."""
+    try:
+        return check_reference(target, base=Path(referrer).parent, what=what)
+    except WorkspaceError as exc:
+        raise TaskFileError(str(referrer), str(exc), malformed=True) from None
 
 
 def world_for_task(

@@ -8,7 +8,6 @@ add, remove, turn a mechanism.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -16,6 +15,7 @@ from rdflib import Literal, URIRef
 from rdflib.term import Node
 
 from ..geometry import Pose
+from ..workspace import WorkspaceError, check_reference
 from .backend import Triple
 from .core import _python, _uri, _uri_or_none
 from .errors import KBError, UnknownEntityError, WorldStateError
@@ -228,9 +228,14 @@ class WorldState(Frames):
             mesh = self.backend.value(geometry_node, FOF.meshFile)
             if mesh is None:
                 raise KBError(f"{self.qname(iri)}: mesh geometry lacks fof:meshFile")
-            mesh_path = Path(str(mesh))
-            if not mesh_path.is_absolute() and geometry_node in self._file_base:
-                mesh_path = self._file_base[geometry_node] / mesh_path
+            # The file that declared the mesh is where a relative path starts, and the
+            # workspace is where any path must end (a workcell is a file from elsewhere).
+            try:
+                mesh_path = check_reference(
+                    str(mesh), base=self._file_base.get(geometry_node), what="mesh file"
+                )
+            except WorkspaceError as exc:
+                raise KBError(f"{self.qname(iri)}: {exc}") from None
             geometry = Geometry(
                 "mesh",
                 mesh_file=str(mesh_path),

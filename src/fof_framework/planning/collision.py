@@ -29,7 +29,6 @@ All distances are in metres; the internal frame is the robot base frame.
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import weakref
 from collections.abc import Iterable, Sequence
@@ -94,18 +93,6 @@ def coal_geometry(geometry: Any) -> coal.CollisionGeometry:
     if kind == "mesh":
         return mesh_hull(geometry.mesh_file, geometry.mesh_scale)
     raise ValueError(f"unsupported geometry {geometry!r}: expected box, cylinder or mesh")
-
-
-def _kb_mesh_path(kb: Any, geometry: Any) -> Any:
-    """``geometry`` with a relative fof:meshFile resolved against the KB's source files."""
-    mesh_file = getattr(geometry, "mesh_file", None)
-    if getattr(geometry, "kind", None) != "mesh" or mesh_file is None:
-        return geometry
-    for source in [] if Path(mesh_file).is_absolute() else getattr(kb, "sources", []):
-        candidate = Path(source).parent / mesh_file
-        if candidate.is_file():
-            return dataclasses.replace(geometry, mesh_file=str(candidate))
-    return geometry
 
 
 @dataclass
@@ -189,7 +176,7 @@ class CollisionScene:
             design = kb.design_of(a)
             if design is None:
                 continue
-            geometry = coal_geometry(_kb_mesh_path(kb, kb.design(design).geometry))
+            geometry = coal_geometry(kb.design(design).geometry)
             name = kb.qname(a)
             if robot_iri is not None and _below(kb, a, robot_iri):
                 gripper = kb.local_pose(a)[0]
@@ -200,7 +187,7 @@ class CollisionScene:
             scene.add_object(name, geometry, kb.world_pose(a), rebuild=False)
             if kb.is_instance(a, "fof:RevoluteMechanism"):  # the handle at its current angle
                 info = kb.mechanism(a)
-                handle = coal_geometry(_kb_mesh_path(kb, kb.design(info.handle_design).geometry))
+                handle = coal_geometry(kb.design(info.handle_design).geometry)
                 scene.add_object(f"{name}/handle", handle, kb.handle_pose(a), rebuild=False)
                 scene._parts.add(f"{name}/handle")
         scene._rebuild()

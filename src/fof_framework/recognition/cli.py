@@ -61,11 +61,23 @@ def _fail(message: str) -> typer.Exit:
 
 ModelOption = Annotated[
     Path | None,
-    typer.Option("--model", help="Model file (fof train); default: the shipped default model."),
+    typer.Option(
+        "--model",
+        help="Model file (fof train); default: the shipped default model. A model file is a "
+        "pickle: only files this user trained (or trusted with --trust-model) are loaded.",
+    ),
+]
+TrustOption = Annotated[
+    bool,
+    typer.Option(
+        "--trust-model",
+        help="Trust the --model file although it was not trained here (loading it runs "
+        "code stored in it); it is added to the trust store.",
+    ),
 ]
 
 
-def _classifier(model: Path | None) -> SkillClassifier:
+def _classifier(model: Path | None, trust: bool = False) -> SkillClassifier:
     from .defaults import default_classifier
     from .model_file import ModelFormatError, load_model
 
@@ -75,7 +87,7 @@ def _classifier(model: Path | None) -> SkillClassifier:
         except ValueError as error:
             raise _fail(str(error)) from None
     try:
-        return load_model(model)
+        return load_model(model, trust=trust)
     except (OSError, ModelFormatError) as error:
         raise _fail(str(error)) from None
 
@@ -141,6 +153,7 @@ def train(
 def evaluate(
     data: DataOption,
     model: ModelOption = None,
+    trust_model: TrustOption = False,
     confusion: Annotated[
         Path | None, typer.Option("--confusion", help="Write the confusion matrix as PNG.")
     ] = None,
@@ -162,7 +175,7 @@ def evaluate(
     from .evaluation import ClassificationReport
     from .features import contact_features
 
-    clf = _classifier(model)
+    clf = _classifier(model, trust_model)
     if confusion is not None:
         output(confusion, (".png",), "--confusion")
     demos, dataset = _dataset(data, gripper, wrench_sign)
@@ -273,6 +286,7 @@ def _default_memory() -> Path:
 def recognize(
     file: Annotated[Path, typer.Argument(help="Demonstration file (KROCO, sequence or CSV).")],
     model: ModelOption = None,
+    trust_model: TrustOption = False,
     index: Annotated[int, typer.Option("--index", "-i", help="Demonstration index.")] = 0,
     accept: Annotated[
         bool, typer.Option("--accept", help="Accept the top skill of every segment (memory).")
@@ -329,7 +343,7 @@ def recognize(
     corrections = _corrections(correct or [], KROCO_LABELS)
     if accept and corrections:
         raise _fail("use either --accept or --correct")
-    clf = _classifier(model)
+    clf = _classifier(model, trust_model)
     (demo,) = read_file(file, gripper, wrench_sign, index=index)
     results = SkillRecognizer(clf).recognize(demo)
     if not results:

@@ -9,13 +9,24 @@ loading it can execute arbitrary code, so model files must come from a trusted s
 checks format, layout version and feature version, so a wrong or stale file is refused
 before anything is unpickled (this guards against wrong files, not malicious ones).
 
+Against malicious ones: the **trust store** (:func:`trust_store_path`, a JSON file in the
+user's data folder) lists the SHA-256 of every model file this user wrote
+(:func:`save_model`, i.e. ``fof train`` / ``fof retrain``) or explicitly trusted
+(:func:`trust_model`, ``--trust-model``). :func:`load_model` unpickles only files whose
+digest is listed, and hashes and unpickles the same bytes, so the file cannot be swapped
+between the check and the load. A model file from elsewhere is refused with a message
+saying why until the user trusts it.
+
 The feature version (``features.FEATURE_VERSION``) is looked up lazily, so the classifier
 can be saved and loaded without the feature module.
 """
 
 from __future__ import annotations
 
+import datetime
+import hashlib
 import importlib
+import io
 import json
 import os
 import pickle
@@ -26,17 +37,22 @@ import joblib
 import sklearn
 from sklearn.utils.validation import check_is_fitted
 
-from ..files import atomic_write, input_problem
+from ..files import atomic_write, atomic_write_text, file_state, input_problem
 from .classifier import SkillClassifier
 
 __all__ = [
     "FORMAT",
     "FORMAT_VERSION",
     "ModelFormatError",
+    "UntrustedModelError",
     "current_feature_version",
+    "file_digest",
+    "is_trusted",
     "load_model",
     "read_header",
     "save_model",
+    "trust_model",
+    "trust_store_path",
 ]
 
 FORMAT = "fof-skill-classifier"
@@ -54,6 +70,68 @@ don't check)."""
 
 class ModelFormatError(ValueError):
     """A model file is unreadable, of another format or incompatible with this code."""
+
+
+class UntrustedModelError(ModelFormatError):
+    """A model file whose digest is not in the trust store (it was written elsewhere)."""
+
+
+TRUST_STORE_FORMAT = "fof-trusted-models"
+
+
+def trust_store_path() -> Path:
+    """The trust store: ``$FOF_TRUST_STORE``, else
+    ``$XDG_DATA_HOME/fof_framework/trusted_models.json`` (``~/.local/share/…``)."""
+    explicit = os.environ.get("FOF_TRUST_STORE")
+    if explicit:
+        return Path(explicit)
+    base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
+    return Path(base) / "fof_framework" / "trusted_models.json"
+
+
+def file_digest(data: bytes) -> str:
+    """SHA-256 of a model file's bytes, hex."""
+    return hashlib.sha256(data).hexdigest()
+
+
+def _trusted() -> dict[str, Any]:
+    path = trust_store_path()
+    if not path.is_file():
+        return {}
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise ModelFormatError(f"{path}: unreadable trust store ({exc})") from None
+    if not isinstance(doc, dict) or doc.get("format") != TRUST_STORE_FORMAT:
+        raise ModelFormatError(f"{path}: not a {TRUST_STORE_FORMAT} file")
+    models = doc.get("models", {})
+    return models if isinstance(models, dict) else {}
+
+
+def is_trusted(path: str | os.PathLike[str]) -> bool:
+    """Whether the model file's current bytes are in the trust store."""
+    return file_digest(Path(path).read_bytes()) in _trusted()
+
+
+def trust_model(path: str | os.PathLike[str], *, data: bytes | None = None) -> str:
+    """Add the model file (its current bytes, or ``data``) to the trust store.
+
+    Returns:
+        The digest recorded.
+    """
+    digest = file_digest(Path(path).read_bytes() if data is None else data)
+    store = trust_store_path()
+    state = file_state(store)
+    models = _trusted()
+    if digest not in models:
+        models[digest] = {
+            "path": str(Path(path).resolve()),
+            "trusted": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        }
+        store.parent.mkdir(parents=True, exist_ok=True)
+        text = json.dumps({"format": TRUST_STORE_FORMAT, "models": models}, indent=1)
+        atomic_write_text(store, text, unchanged_since=state)
+    return digest
 
 
 def current_feature_version() -> str:
@@ -131,12 +209,13 @@ def save_model(
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
 
-    def write(tmp: str) -> None:
-        with open(tmp, "wb") as handle:
-            pickle.dump(header, handle, protocol=4)
-            joblib.dump(payload, handle)
-
-    return atomic_write(target, write)
+    buffer = io.BytesIO()
+    pickle.dump(header, buffer, protocol=4)
+    joblib.dump(payload, buffer)
+    data = buffer.getvalue()
+    written = atomic_write(target, lambda tmp: Path(tmp).write_bytes(data))
+    trust_model(target, data=data)  # this user wrote it: loading it back is safe
+    return written
 
 
 def read_header(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -146,17 +225,22 @@ def read_header(path: str | os.PathLike[str]) -> dict[str, Any]:
         FileNotFoundError: no such file.
         ModelFormatError: not a model file (naming the file and what was found).
     """
-    p = Path(path)
+    return _header(_model_bytes(Path(path)), Path(path))
+
+
+def _model_bytes(p: Path) -> bytes:
     problem = input_problem(p)
     if problem == "no such file":
         raise FileNotFoundError(f"{p}: no such file")
     if problem is not None:
         raise ModelFormatError(f"{p}: {problem}")
+    return p.read_bytes()
+
+
+def _header(data: bytes, p: Path) -> dict[str, Any]:
     try:
-        with open(p, "rb") as fh:
+        with io.BytesIO(data) as fh:
             header = _PlainUnpickler(fh).load()
-    except FileNotFoundError:
-        raise
     except _ForbiddenObjectError as exc:
         raise ModelFormatError(
             f"{p}: not a {FORMAT} file (expected a plain-data header, found an object of "
@@ -176,8 +260,12 @@ def load_model(
     path: str | os.PathLike[str],
     *,
     expected_feature_version: str | None = _CURRENT,
+    trust: bool = False,
 ) -> SkillClassifier:
     """Load a classifier written by :func:`save_model`.
+
+    Only files in the trust store are unpickled (see the module docstring); ``trust``
+    adds this one first (the user vouches for its source).
 
     Checks, before unpickling the estimator: the header is plain data, ``format`` is
     ``"fof-skill-classifier"``, ``format_version`` equals :data:`FORMAT_VERSION` and
@@ -185,15 +273,18 @@ def load_model(
     ``features.FEATURE_VERSION``; ``None`` skips that check). The header fields are
     available afterwards as the estimator's ``model_info_``.
 
-    .. warning:: The estimator part is a joblib pickle; only load files from trusted
-       sources (the header check guards against wrong files, not malicious ones).
+    .. warning:: The estimator part is a joblib pickle; only trust files from trusted
+       sources (the header check guards against wrong files, the trust store against
+       files from elsewhere).
 
     Raises:
         FileNotFoundError: no such file.
+        UntrustedModelError: the file is not in the trust store and ``trust`` is false.
         ModelFormatError: each failed check, naming the file and expected vs found values.
     """
     p = Path(path)
-    header = read_header(p)
+    data = _model_bytes(p)  # checked, hashed and unpickled: the same bytes
+    header = _header(data, p)
     if header.get("format_version") != FORMAT_VERSION:
         raise ModelFormatError(
             f"{p}: expected format_version {FORMAT_VERSION}, found {header.get('format_version')!r}"
@@ -208,8 +299,19 @@ def load_model(
             f"{p}: expected feature_version {expected_feature_version!r}, found "
             f"{header.get('feature_version')!r} (retrain the model on current features)"
         )
+    if trust:
+        trust_model(p, data=data)
+    elif file_digest(data) not in _trusted():
+        raise UntrustedModelError(
+            f"{p}: not a model this user trained or trusted (its SHA-256 is not in "
+            f"{trust_store_path()}). A model file is a pickle and loading it runs code "
+            "stored in it; if you trust its source, pass --trust-model (Python: "
+            "load_model(path, trust=True) or trust_model(path))"
+        )
     try:
-        with open(p, "rb") as fh:
+        # buffered: joblib peeks at the compression magic, and would seek a bare BytesIO
+        # back to the start (the header) to read it again
+        with io.BufferedReader(io.BytesIO(data)) as fh:
             _PlainUnpickler(fh).load()  # skip the header
             payload = joblib.load(fh)
     except Exception as exc:

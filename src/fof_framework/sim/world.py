@@ -378,24 +378,13 @@ class SimWorld:
         """Mass of a link of a body (link −1 = base), kg."""
         return float(pb.getDynamicsInfo(body, link, physicsClientId=self.client)[0])
 
-    def mesh_path(self, mesh_file: str) -> str:
-        """Resolve a ``fof:meshFile``: absolute as is; relative against the KB's sources.
-
-        A relative path is relative to the directory of the TTL that defines the mesh;
-        the first source file whose directory holds the file wins (then the working
-        directory). Raises ``FileNotFoundError`` naming the path and the places searched.
-        """
-        path = Path(mesh_file)
-        if path.is_absolute():
-            candidates = [path]
-        else:
-            candidates = [Path(source).parent / path for source in self.kb.sources]
-            candidates.append(path)
-        for candidate in candidates:
-            if candidate.is_file():
-                return str(candidate)
-        searched = ", ".join(str(c) for c in candidates)
-        raise FileNotFoundError(f"mesh file {mesh_file!r} not found (looked at {searched})")
+    @staticmethod
+    def mesh_path(mesh_file: str) -> str:
+        """A ``fof:meshFile`` as :meth:`KnowledgeBase.design` resolved it (absolute, in the
+        workspace), checked to exist. Raises ``FileNotFoundError`` naming the path."""
+        if not Path(mesh_file).is_file():
+            raise FileNotFoundError(f"mesh file {mesh_file} not found")
+        return mesh_file
 
     def _register(self, artifact: IRI, body: int) -> None:
         self._body_of[artifact] = body
