@@ -32,6 +32,15 @@ def test_example_main_job() -> None:
     assert result.returncode == 0, result.stderr
     assert "conforms" in result.stdout
     assert "vw:housing_1" in result.stdout and "pick" in result.stdout
+    # From a checkout, the task shown is the checkout's own file, not the installed copy.
+    assert "fof run tasks/pick_and_place.yaml" in result.stdout, result.stdout
+
+
+def test_example_on_another_workcell_says_why_it_does_not_run(tmp_path: Path) -> None:
+    result = run_fof("example", "--workcell", WORKCELL, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "not run" in result.stdout and f"--workcell {WORKCELL}" in result.stdout
+    assert "success" not in result.stdout
 
 
 def test_validate_conforming_and_violating(tmp_path: Path) -> None:

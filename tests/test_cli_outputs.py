@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from typer.testing import CliRunner
 
 from .conftest import REPO, run_fof
 
@@ -92,3 +93,30 @@ def test_a_failed_run_writes_its_report_but_not_its_kb(tmp_path: Path) -> None:
     # the run stopped before the robot moved: nothing to record, and no traceback
     assert not record.exists() and "not written: --record" in result.stderr
     assert "Traceback" not in result.stdout + result.stderr
+
+
+@pytest.mark.sim
+def test_step_lines_do_not_land_on_the_spinner_in_a_terminal(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """stdout and stderr share a terminal: the spinner is taken down for each step line."""
+    import io
+    import re
+
+    from rich.console import Console
+
+    from fof_framework import cli
+
+    terminal = io.StringIO()
+    for name, stderr in (("out", False), ("err", True)):
+        console = Console(
+            file=terminal, force_terminal=True, width=200, stderr=stderr, highlight=False
+        )
+        monkeypatch.setattr(cli, name, console)
+    result = CliRunner().invoke(cli.app, ["run", str(REPO / "tasks" / "pick_and_place.yaml")])
+    assert result.exit_code == 0, result.output
+    plain = re.sub(r"\x1b\[[0-9;?]*[A-Za-z]", "", terminal.getvalue())
+    step_lines = [line for line in re.split(r"[\r\n]", plain) if " step " in line]
+    assert len(step_lines) == 3, plain
+    for line in step_lines:
+        assert line.startswith("success"), f"a step line shares the spinner's line: {line!r}"

@@ -7,10 +7,13 @@ malformed input (bad TTL/YAML/SPARQL syntax, missing files) or bad usage.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 import sys
+import threading
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -72,6 +75,26 @@ KbOption = Annotated[
         help="RDF file to load (repeatable). Default: the shipped example workcell.",
     ),
 ]
+
+
+@contextlib.contextmanager
+def _status_after_delay(text: str) -> Iterator[Callable[[str], None]]:
+    """A spinner on stderr that appears only once the work has taken
+    :data:`~fof_framework.constants.PROGRESS_DELAY` seconds; yields a function that
+    changes its text (what is being done now)."""
+    from .constants import PROGRESS_DELAY
+
+    status = err.status(escape(text))
+    timer = threading.Timer(PROGRESS_DELAY, status.start)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield lambda now: status.update(escape(now))
+    finally:
+        timer.cancel()
+        if timer.is_alive():
+            timer.join()
+        status.stop()
 
 
 def _fail(message: str, code: int) -> typer.Exit:
@@ -171,8 +194,10 @@ def validate(
     """
     if fmt not in ("text", "json"):
         raise _fail(f"--format must be text or json, got {fmt!r}", EXIT_MALFORMED)
-    kb = _open_kb(files)
-    report = kb.validate()
+    names = ", ".join(str(f) for f in files)
+    with _status_after_delay(f"reading {names}") as show:
+        kb = _open_kb(files)
+        report = kb.validate(progress=show)
     consistency: tuple[bool, str] | None = None
     if reason:
         from .workspace import WorkspaceError
@@ -202,7 +227,6 @@ def validate(
             payload["owl_consistent"], payload["owl_message"] = consistency
         out.print_json(json.dumps(payload))
     else:
-        names = ", ".join(str(f) for f in files)
         if report.conforms:
             out.print(f"[green]conforms[/]: {escape(names)} ({len(kb)} triples)")
         else:
@@ -675,7 +699,16 @@ def run(
         line += f"  [dim]({step.end_time - step.start_time:.1f} s)[/]"
         if step.reason:
             line += f"\n          {escape(step.reason)}"
+        # The spinner (stderr) and the step lines (stdout) share a terminal: take the
+        # spinner down while a line is written, or the line lands on the spinner's.
+        if spinning:
+            spinner.stop()
         out.print(line)
+        if spinning:
+            spinner.start()
+
+    spinner = err.status(f"running {escape(str(task))}")
+    spinning = False
 
     # Every output is checked before the robot moves: a bad path found after the run
     # would lose the run.
@@ -713,8 +746,10 @@ def run(
     except KBError as exc:
         raise _fail(str(exc), EXIT_INVALID) from None
     with session:
-        with err.status(f"running {task}"):
+        with spinner:
+            spinning = True
             result = session.run()
+            spinning = False
         robot_time = result.end_time - result.start_time
         summary = (
             f"{result.outcome}: {len(result.steps)} skill(s), {robot_time:.1f} s robot time "
@@ -813,10 +848,29 @@ def example(
     out.print(_skills_table(kb.skill_registry))
     if not report.conforms:
         raise typer.Exit(EXIT_INVALID)
-    if run_task and workcell is None:  # the shipped task is written for the shipped workcell
-        task = shipped_dir("tasks") / "pick_and_place.yaml"
+    if run_task and workcell is not None:
+        # The shipped task names entities of the shipped workcell (vw:housing_storage …).
+        out.print(
+            "\n[yellow]not run[/]: the shipped task tasks/pick_and_place.yaml is written for "
+            "the shipped workcell; run a task of yours on this one with "
+            f"[bold]fof run TASK --workcell {escape(str(workcell))}[/]"
+        )
+    elif run_task:
+        task = _shown_task_path(shipped_dir("tasks") / "pick_and_place.yaml")
         out.print(f"\n[bold]fof run {escape(str(task))}[/]")
         run(task, kb_files=None, gui=False, report=None, save_kb=None, record=None, seed=0)
+
+
+def _shown_task_path(shipped: Path) -> Path:
+    """The copy of a shipped task a person can open: ``tasks/<name>`` of the checkout
+    they work in when it is the same file, else the installed one."""
+    local = Path("tasks") / shipped.name
+    try:
+        if local.resolve() == shipped.resolve() or local.read_bytes() == shipped.read_bytes():
+            return local
+    except OSError:
+        pass
+    return shipped
 
 
 def _version(value: bool) -> None:

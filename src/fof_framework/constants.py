@@ -73,3 +73,7 @@ MAX_TEXT_INPUT_BYTES = 256 * 1024 * 1024
 A workcell of many thousands of artifacts is a few MB; a bigger file is almost surely
 a mistake (a wrong path, a disk image) that would fill the memory before the parser
 fails. ``FOF_MAX_INPUT_MB`` raises or lowers the bound."""
+
+PROGRESS_DELAY = 1.0
+"""Seconds a command works silently before it shows a spinner with what it is doing on
+stderr (``fof validate`` of a long task or a big workcell); shorter work shows nothing."""

@@ -103,8 +103,9 @@ class TaskSpec:
 # --------------------------------------------------------------------- YAML parsing
 
 
-class _LineLoader(yaml.SafeLoader):
-    """SafeLoader that remembers the line of every mapping key and sequence item.
+class _LineLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
+    """SafeLoader (libyaml's parser where PyYAML has it: 5x faster on long tasks) that
+    remembers the line of every mapping key and sequence item.
 
     It also reads ``1e1`` and ``-2E-3`` as floats, as YAML 1.2 and every person does;
     YAML 1.1 (PyYAML's default) wants a dot in the mantissa and would read a string.

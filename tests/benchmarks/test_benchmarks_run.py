@@ -66,3 +66,18 @@ def test_bench_teaching_names_an_unknown_skill() -> None:
     result = _run("bench_teaching.py", "--skills", "juggle")
     assert result.returncode == 2
     assert "unknown skill(s) ['juggle']" in result.stderr
+
+
+def test_bench_validation_runs_small() -> None:
+    result = _run(
+        "bench_validation.py",
+        "--steps",
+        "40",
+        "--artifacts",
+        "200",
+        "--repeat",
+        "1",
+        "--reference",
+    )
+    assert result.returncode == 0, result.stderr
+    assert "validate task, 40 steps" in result.stdout and "pySHACL alone" in result.stdout

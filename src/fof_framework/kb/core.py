@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 import re
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -459,15 +459,19 @@ class KBCore:
         self._world_cache.clear()
         self._local_cache.clear()
 
-    def validate(self) -> Any:
+    def validate(self, *, progress: Callable[[str], None] | None = None) -> Any:
         """Validate the whole KB against the SHACL shapes.
+
+        Args:
+            progress: called with a line saying what is being checked now (for a
+                spinner; validation of a long task takes seconds).
 
         Returns:
             A :class:`~fof_framework.kb.validation.ValidationReport`.
         """
         from .validation import validate_graph
 
-        return validate_graph(self.backend.triples((None, None, None)))
+        return validate_graph(self.backend.triples((None, None, None)), progress=progress)
 
     def check_consistency(self, *, java: str | None = None) -> tuple[bool, str]:
         """OWL consistency of the KB with owlready2's HermiT reasoner.

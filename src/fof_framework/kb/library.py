@@ -286,6 +286,9 @@ def task_triples(
         value = getattr(spec, key)
         if value is not None:
             triples.append((iri, predicate, Literal(value)))
+    # Every step's name list, not a slice per step: _check_output_ref bounds references
+    # by the step index, and slicing made long tasks quadratic.
+    skill_names = [s.skill for s in spec.steps]
     for index, step in enumerate(spec.steps):
         try:
             _, step_triples = skill_instance_triples(
@@ -296,7 +299,7 @@ def task_triples(
                 step.params,
                 step.label,
                 check_world=check_world,
-                earlier=[s.skill for s in spec.steps[:index]],
+                earlier=skill_names,
             )
         except SkillError as exc:
             raise SkillError(f"task {spec.name!r}, step {index}: {exc}") from None

@@ -27,7 +27,7 @@ of the pseudo shape ``fofsh:IllTypedLiteralCheck`` (not in the shapes files).
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from decimal import Decimal
 from functools import lru_cache
@@ -44,6 +44,7 @@ from rdflib.term import Identifier, Node
 from .. import resources
 from . import parse_cache
 from .namespaces import PREFIXES, SH
+from .native_constraints import GraphIndex, Solver, solver_for
 
 __all__ = ["ValidationReport", "Violation", "load_shapes", "validate_graph"]
 
@@ -188,7 +189,11 @@ def _is_uncomparable(node: Node) -> bool:
 
 
 def validate_graph(
-    data: Graph | Iterable[tuple[Node, Node, Node]], shapes: Graph | None = None
+    data: Graph | Iterable[tuple[Node, Node, Node]],
+    shapes: Graph | None = None,
+    *,
+    native: bool = True,
+    progress: Callable[[str], None] | None = None,
 ) -> ValidationReport:
     """Validate a knowledge-base graph against the SHACL shapes (thesis Sec. 8.1.4).
 
@@ -196,6 +201,12 @@ def validate_graph(
         data: TBox (``fof.ttl``) plus ABox in one graph, or its triples. It is not
             modified (the triples are read once, into the graph pySHACL works on).
         shapes: shapes graph; default :func:`load_shapes` ``()``.
+        native: evaluate the skill-instance and task constraints that have a native
+            evaluator (:mod:`fof_framework.kb.native_constraints`) in Python instead of
+            through pySHACL; same report, linear in the number of steps. ``False`` runs
+            every constraint through pySHACL (the reference the evaluators are tested
+            against).
+        progress: called with a line saying what is being checked now.
 
     Returns:
         The report; violations sorted by focus node, path, message (then shape,
@@ -230,6 +241,9 @@ def validate_graph(
     # and caller-supplied graphs stay untouched.
     shapes_copy = Graph()
     shapes_copy += shapes_graph
+    natives = _take_native_constraints(shapes_copy) if native else []
+    if progress is not None:
+        progress(f"validating {len(work):,} triples against the SHACL shapes")
     conforms, results, _text = pyshacl.validate(
         work,
         shacl_graph=shapes_copy,
@@ -244,12 +258,164 @@ def validate_graph(
     )
     assert isinstance(results, Graph)
     violations = pre_violations + _read_results(results, shapes_graph, work)
+    if progress is not None and natives:
+        progress(f"checking the skill and task constraints of {len(work):,} triples")
+    index = GraphIndex(work)
+    native_violations = [v for c in natives for v in c.violations(work, index)]
+    violations += native_violations
     violations.sort(
         key=lambda v: (v.focus_node, v.path or "", v.message, v.shape, v.constraint, v.value or "")
     )
     return ValidationReport(
-        conforms=bool(conforms) and not pre_violations, violations=tuple(violations)
+        conforms=bool(conforms) and not pre_violations and not native_violations,
+        violations=tuple(violations),
     )
+
+
+# ------------------------------------------------------------ native constraints
+
+_SHAPE_REFERENCES = (
+    SH.node,
+    SH.property,
+    SH.qualifiedValueShape,
+    SH["not"],
+    RDF.first,
+)
+"""Predicates through which a shape is used inside another shape (sh:and/or/xone lists
+reference their members with rdf:first)."""
+
+
+@dataclass(frozen=True)
+class _NativeConstraint:
+    """A SHACL-SPARQL constraint taken out of pySHACL's hands (see native_constraints)."""
+
+    shape: URIRef
+    constraint: Node
+    solve: Solver
+    messages: tuple[Literal, ...]
+    shape_messages: tuple[Literal, ...]
+    severity: str
+    shapes: Graph
+
+    def violations(self, data: Graph, index: GraphIndex) -> list[Violation]:
+        """The results pySHACL would report, built the same way from the query's rows
+        (``SPARQLConstraintComponent._evaluate_sparql_constraint``)."""
+        rows_by_focus: dict[Node, list[tuple[Any, ...]]] = {}
+        for row in self.solve(index, _focus_nodes(self.shapes, self.shape, data)):
+            bound = dict(row)
+            this = bound.pop("this")
+            path = bound.pop("path", None)
+            value = bound.pop("value", None)
+            key = (this, path, value, tuple(sorted(bound.items())))
+            seen = rows_by_focus.setdefault(this, [])
+            if key not in seen:
+                seen.append(key)
+        found = []
+        for keys in rows_by_focus.values():
+            for this, path, value, extra in keys:
+                value = this if value is None else value
+                fields: dict[str, Node] = {**dict(extra), "this": this, "value": value}
+                if path is not None:
+                    fields["path"] = path
+                templates = [m for m in self.messages if m not in self.shape_messages]
+                texts = sorted(
+                    {_substitute(str(m), fields) for m in (*templates, *self.shape_messages)}
+                )
+                focus_text = _format(this)
+                value_text = _format(value)
+                path_text = _format(path) if path is not None else None
+                message = (
+                    "; ".join(texts)
+                    if texts
+                    else _generic_message("SPARQLConstraintComponent", value_text)
+                )
+                message = _fill_placeholders(message, focus_text, value_text, path_text)
+                if isinstance(this, BNode):
+                    anchor = _anchor(data, this)
+                    if anchor is not None:
+                        message = f"{message} (the {anchor})"
+                found.append(
+                    Violation(
+                        focus_node=focus_text,
+                        path=path_text,
+                        constraint="SPARQLConstraintComponent",
+                        shape=str(self.shape),
+                        message=message,
+                        severity=self.severity,
+                        value=value_text,
+                    )
+                )
+        return found
+
+
+def _substitute(template: str, fields: Mapping[str, Node]) -> str:
+    """pySHACL's message substitution: ``{?var}`` / ``{$var}`` -> ``str(term)``."""
+    for name, term in fields.items():
+        text = str(term)
+        template = template.replace("{?" + name + "}", text).replace("{$" + name + "}", text)
+    return template
+
+
+def _take_native_constraints(shapes: Graph) -> list[_NativeConstraint]:
+    """Remove the constraints with a native evaluator from ``shapes`` and return them.
+
+    Only constraints of named node shapes that are not used inside other shapes, have
+    plain targets (no SPARQL targets, no implicit class targets) and are not
+    deactivated qualify; everything else stays with pySHACL.
+    """
+    taken = []
+    for shape, constraint in list(shapes.subject_objects(SH.sparql)):
+        if not isinstance(shape, URIRef) or (shape, RDF.type, SH.NodeShape) not in shapes:
+            continue
+        if any((None, predicate, shape) in shapes for predicate in _SHAPE_REFERENCES):
+            continue
+        if shapes.value(shape, SH.target) is not None or any(
+            (shape, RDF.type, cls) in shapes for cls in (rdflib.RDFS.Class, rdflib.OWL.Class)
+        ):
+            continue
+        if _is_true(shapes.value(shape, SH.deactivated)) or _is_true(
+            shapes.value(constraint, SH.deactivated)
+        ):
+            continue
+        select = shapes.value(constraint, SH.select)
+        solve = solver_for(shape, str(select)) if select is not None else None
+        if solve is None:
+            continue
+        severity = shapes.value(shape, SH.severity)
+        taken.append(
+            _NativeConstraint(
+                shape=shape,
+                constraint=constraint,
+                solve=solve,
+                messages=tuple(_literals(shapes.objects(constraint, SH.message))),
+                shape_messages=tuple(_literals(shapes.objects(shape, SH.message))),
+                severity=_local_name(severity) if severity is not None else "Violation",
+                shapes=shapes,
+            )
+        )
+        shapes.remove((shape, SH.sparql, constraint))
+    return taken
+
+
+def _literals(nodes: Iterable[Node]) -> Iterator[Literal]:
+    return (node for node in nodes if isinstance(node, Literal))
+
+
+def _is_true(node: Node | None) -> bool:
+    return isinstance(node, Literal) and node.value is True
+
+
+def _focus_nodes(shapes: Graph, shape: URIRef, data: Graph) -> list[Node]:
+    """Focus nodes of ``shape`` as pySHACL's ``Shape.focus_nodes`` finds them."""
+    found: set[Node] = set(shapes.objects(shape, SH.targetNode))
+    for target_class in shapes.objects(shape, SH.targetClass):
+        for cls in {target_class, *data.transitive_subjects(rdflib.RDFS.subClassOf, target_class)}:
+            found.update(data.subjects(RDF.type, cls))
+    for predicate in shapes.objects(shape, SH.targetSubjectsOf):
+        found.update(s for s, _o in data.subject_objects(predicate))
+    for predicate in shapes.objects(shape, SH.targetObjectsOf):
+        found.update(o for _s, o in data.subject_objects(predicate))
+    return sorted(found, key=_format)
 
 
 # ------------------------------------------------------------------- result parsing
