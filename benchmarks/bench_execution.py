@@ -166,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
     console = Console(width=110)
     task = Path(args.task)
     if not task.is_file():
-        console.print(f"task file {task} does not exist (nothing to benchmark)")
+        console.print(f"task file {task} does not exist (nothing to benchmark)", soft_wrap=True)
         return 2
     profile = cProfile.Profile() if args.profile else None
     runs = [run_once(task, args.seed, profile) for _ in range(max(1, args.repeat))]

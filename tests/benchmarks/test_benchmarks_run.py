@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -18,6 +19,8 @@ def _run(script: str, *args: str) -> subprocess.CompletedProcess[str]:
         text=True,
         timeout=600,
         cwd=REPO,
+        # A wide terminal for the scripts that size their tables to it (bench_validation).
+        env={**os.environ, "COLUMNS": "300"},
     )
 
 

@@ -291,7 +291,7 @@ def test_random_tasks_get_the_same_report_as_pyshacl(steps: list[dict]) -> None:
     assert native == reference
 
 
-def test_a_long_task_is_checked_in_one_pass_per_constraint() -> None:
+def test_a_5000_step_task_is_validated_and_its_two_defects_found() -> None:
     """5 000 steps: every step and every parameter is looked at a bounded number of
     times (the pySHACL queries ran once per step, the task ones over all step pairs)."""
     graph = _declarations()

@@ -16,6 +16,11 @@ the query *text* each time; rdflib re-parses it on every call (about 15 ms). The
 graph is therefore copied into a graph whose ``query`` method parses each distinct query
 text only once (:class:`_PreparedQueryGraph`), which makes a full workcell validate in a
 fraction of a second. The copy also guarantees that the caller's graph is never touched.
+Evaluating the small queries is still several milliseconds each, once per focus node:
+the SPARQL constraints of the shapes whose focus nodes grow with a task or a workcell
+run as native evaluators instead (:mod:`.native_constraints`, same report, decision
+0006), taken out of the shapes graph pySHACL gets and turned into results here the way
+pySHACL's ``SPARQLConstraintComponent`` builds them.
 
 Robustness: rdflib parses ``"NaN"^^xsd:decimal`` to ``Decimal("NaN")``, and pySHACL's
 range constraints (``sh:minInclusive`` ...) then raise ``decimal.InvalidOperation``
@@ -201,11 +206,11 @@ def validate_graph(
         data: TBox (``fof.ttl``) plus ABox in one graph, or its triples. It is not
             modified (the triples are read once, into the graph pySHACL works on).
         shapes: shapes graph; default :func:`load_shapes` ``()``.
-        native: evaluate the skill-instance and task constraints that have a native
-            evaluator (:mod:`fof_framework.kb.native_constraints`) in Python instead of
-            through pySHACL; same report, linear in the number of steps. ``False`` runs
-            every constraint through pySHACL (the reference the evaluators are tested
-            against).
+        native: evaluate the SHACL-SPARQL constraints that have a native evaluator
+            (:mod:`fof_framework.kb.native_constraints`: skill instances, tasks, frames,
+            transforms, places, occupations) in Python instead of through pySHACL; same
+            report, linear in the size of tasks and workcells. ``False`` runs every
+            constraint through pySHACL (the reference the evaluators are tested against).
         progress: called with a line saying what is being checked now.
 
     Returns:
@@ -259,7 +264,7 @@ def validate_graph(
     assert isinstance(results, Graph)
     violations = pre_violations + _read_results(results, shapes_graph, work)
     if progress is not None and natives:
-        progress(f"checking the skill and task constraints of {len(work):,} triples")
+        progress(f"checking the task and world constraints of {len(work):,} triples")
     index = GraphIndex(work)
     native_violations = [v for c in natives for v in c.violations(work, index)]
     violations += native_violations
