@@ -155,6 +155,13 @@ def test_a_changed_query_falls_back_to_pyshacl() -> None:
 
 # ------------------------------------------------------------ random broken tasks
 
+_EQUIVALENCE = settings(
+    max_examples=60,
+    deadline=None,
+    derandomize=True,  # the same examples in CI and here; unseeded sweeps are run by hand
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+
 _NAMES = ("target", "force", "height_offset", "thing", "x")
 _SKILL_TYPES = (EX.Produce, EX.Consume, EX.Sub, EX.Untyped)
 _VALUES: tuple[Node, ...] = (
@@ -277,12 +284,7 @@ def _abox(steps: list[dict]) -> Graph:
     return graph
 
 
-@settings(
-    max_examples=60,
-    deadline=None,
-    derandomize=True,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+@_EQUIVALENCE
 @given(st.lists(_step, min_size=1, max_size=4))
 def test_random_tasks_get_the_same_report_as_pyshacl(steps: list[dict]) -> None:
     graph = _with_tbox(_abox(steps))
@@ -372,12 +374,7 @@ def _world(frames: list[dict]) -> Graph:
     return graph
 
 
-@settings(
-    max_examples=60,
-    deadline=None,
-    derandomize=True,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
+@_EQUIVALENCE
 @given(st.lists(_frame, min_size=1, max_size=5))
 def test_random_worlds_get_the_same_report_as_pyshacl(frames: list[dict]) -> None:
     graph = _with_tbox(_world(frames))

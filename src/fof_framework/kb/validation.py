@@ -329,16 +329,9 @@ class _NativeConstraint:
                 focus_text = _format(this)
                 value_text = _format(value)
                 path_text = _format(path) if path is not None else None
-                message = (
-                    "; ".join(texts)
-                    if texts
-                    else _generic_message("SPARQLConstraintComponent", value_text)
+                message = _message(
+                    texts, "SPARQLConstraintComponent", this, data, value_text, path_text
                 )
-                message = _fill_placeholders(message, focus_text, value_text, path_text)
-                if isinstance(this, BNode):
-                    anchor = _anchor(data, this)
-                    if anchor is not None:
-                        message = f"{message} (the {anchor})"
                 found.append(
                     Violation(
                         focus_node=focus_text,
@@ -463,13 +456,7 @@ def _read_results(results: Graph, shapes: Graph, data: Graph) -> list[Violation]
         else:
             shape_text = owners[shape_node] = _owner_shape(shapes, shape_node)
         messages = sorted({str(m) for m in results.objects(result, SH.resultMessage)})
-        message = "; ".join(messages) if messages else _generic_message(constraint, value_text)
-        message = _fill_placeholders(message, focus_text, value_text, path_text)
-        if isinstance(focus, BNode):
-            # Blank nodes (transforms, geometries) mean nothing to a user: say whose they are.
-            anchor = _anchor(data, focus)
-            if anchor is not None:
-                message = f"{message} (the {anchor})"
+        message = _message(messages, constraint, focus, data, value_text, path_text)
         violations.append(
             Violation(
                 focus_node=focus_text,
@@ -482,6 +469,27 @@ def _read_results(results: Graph, shapes: Graph, data: Graph) -> list[Violation]
             )
         )
     return violations
+
+
+def _message(
+    messages: list[str],
+    constraint: str,
+    focus: Node | None,
+    data: Graph,
+    value_text: str | None,
+    path_text: str | None,
+) -> str:
+    """The result's messages joined (or a generic one), placeholders filled, and for a
+    blank focus node where it hangs: transforms and geometries mean nothing to a user
+    by their blank-node id."""
+    focus_text = _format(focus) if focus is not None else ""
+    message = "; ".join(messages) if messages else _generic_message(constraint, value_text)
+    message = _fill_placeholders(message, focus_text, value_text, path_text)
+    if isinstance(focus, BNode):
+        anchor = _anchor(data, focus)
+        if anchor is not None:
+            message = f"{message} (the {anchor})"
+    return message
 
 
 def _format(node: Node) -> str:
