@@ -291,3 +291,35 @@ def test_help_texts_keep_their_brackets() -> None:
                 if " ".join(bracketed.split()) not in flat:
                     lost.append((" ".join(path), bracketed))
     assert not lost
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("validate", WORKCELL, "--format", "json"),
+        ("query", "SELECT (COUNT(*) AS ?n) WHERE { ?s ?p ?o }", "--format", "json"),
+        ("pose", "vw:housing_1", "--format", "json"),
+        ("demo", "stats", "{kroco}", "--format", "json"),
+        ("dataset", "check", "{kroco}", "--format", "json"),
+    ],
+    ids=lambda args: " ".join(args[:2]),
+)
+def test_json_output_is_only_json_even_with_messages(tmp_path: Path, args: tuple[str, ...]) -> None:
+    """With ``--format json`` stdout holds one JSON document; notes go to stderr."""
+    import h5py
+    import numpy as np
+
+    from fof_framework.demo import Demonstration
+    from fof_framework.demo.io import write_kroco
+
+    from .demo.helpers import samples
+
+    kroco = tmp_path / "k.h5"
+    write_kroco(kroco, [Demonstration(samples(80), label="press")] * 2)
+    with h5py.File(kroco, "r+") as handle:  # one bad entry: a "skipped" note on stderr
+        handle["data"]["1"][5, 7] = np.nan
+    result = run_fof(*(a.replace("{kroco}", str(kroco)) for a in args))
+    assert result.returncode in (0, 1), result.stderr
+    json.loads(result.stdout)
+    if "{kroco}" in args:
+        assert "skipped" in result.stderr

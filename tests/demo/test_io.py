@@ -443,3 +443,57 @@ def test_one_bad_demonstration_does_not_block_reading_a_good_one(tmp_path: Path)
     assert len(read_demonstrations(csv_path, index=0)) == 1
     with pytest.raises(DemonstrationError, match="index 1 out of range 0 … 0"):
         read_demonstrations(csv_path, index=1)
+
+
+def _kroco_with_top_labels(path: Path, labels: np.ndarray, *, entry_labels: bool) -> Path:
+    """Three demonstrations; top-level ``labels`` replaced by ``labels`` (other tools)."""
+    demos = [
+        Demonstration(samples(60, seed=k), label=name)
+        for k, name in enumerate(("push", "press", "push"))
+    ]
+    write_kroco(path, demos)
+    with h5py.File(path, "r+") as handle:
+        del handle["labels"]
+        handle["labels"] = labels
+        if not entry_labels:
+            for key in handle["data"]:
+                del handle["data"][key].attrs["label"]
+    return path
+
+
+def test_kroco_labels_may_be_one_class_id_per_demonstration(tmp_path: Path) -> None:
+    ids = np.array([KROCO_LABELS.index(n) for n in ("push", "press", "push")], dtype=np.int64)
+    for entry_labels in (False, True):
+        path = _kroco_with_top_labels(
+            tmp_path / f"v{entry_labels}.h5", ids, entry_labels=entry_labels
+        )
+        assert [d.label for d in read_kroco(path)] == ["push", "press", "push"]
+    as_floats = _kroco_with_top_labels(tmp_path / "f.h5", ids.astype(float), entry_labels=False)
+    assert [d.label for d in read_kroco(as_floats)] == ["push", "press", "push"]
+
+
+@pytest.mark.parametrize(
+    ("labels", "message"),
+    [
+        (np.array([7, 6]), r"2 class ids for 3 demonstrations"),
+        (np.array([7, 6, 99]), r"class id\(s\) 99, expected 0 … 7"),
+        (np.array([0.5, 1.0, 2.0]), r"float64 values; expected class names"),
+        (np.array(["2", "2", "5"], dtype=object), r"numbers written as text"),
+        (np.array(["push", "push"], dtype=object), r"unique and not empty"),
+    ],
+)
+def test_a_kroco_label_table_that_is_neither_names_nor_ids_is_refused(
+    tmp_path: Path, labels: np.ndarray, message: str
+) -> None:
+    if labels.dtype == object:
+        labels = labels.astype(h5py.string_dtype())
+    path = _kroco_with_top_labels(tmp_path / "bad.h5", labels, entry_labels=False)
+    with pytest.raises(DemonstrationError, match=rf"bad\.h5:/labels: .*{message}"):
+        read_kroco(path)
+
+
+def test_a_class_id_vector_that_disagrees_with_an_entry_label_is_refused(tmp_path: Path) -> None:
+    ids = np.array([KROCO_LABELS.index(n) for n in ("push", "push", "push")])
+    path = _kroco_with_top_labels(tmp_path / "x.h5", ids, entry_labels=True)
+    with pytest.raises(DemonstrationError, match=r"/data/1: its label 'press' disagrees"):
+        read_kroco(path)

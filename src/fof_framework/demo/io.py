@@ -196,7 +196,9 @@ def read_kroco(
     index: int | None = None,
 ) -> list[Demonstration]:
     """Read a KROCO file: datasets ``data/<i>`` (N × 15) with attributes ``label`` (class
-    id), ``label_string``, ``tool``, ``environment``, ``hash``; top-level ``labels``.
+    id), ``label_string``, ``tool``, ``environment``, ``hash``; top-level ``labels``: the
+    class-name table the ids index, or (as several tools write it) one integer class id
+    per demonstration, named by :data:`KROCO_LABELS`.
 
     Args:
         gripper: the file's gripper column: ``"kroco"`` 0 open … 1 closed (KROCO's
@@ -220,13 +222,15 @@ def read_kroco(
     with _open_h5(path) as handle:
         if "data" not in handle or not isinstance(handle["data"], _h5py().Group):
             raise DemonstrationError(f"{path}: missing group /data (expected a KROCO file)")
-        names = KROCO_LABELS
-        if "labels" in handle:
-            names = tuple(_str(x) for x in np.asarray(handle["labels"][()]).reshape(-1))
+        keys = _sort_keys(handle["data"].keys())
+        names, ids = _kroco_label_table(path, handle, keys)
+        position = {key: i for i, key in enumerate(keys)}
         demos = []
-        for key in _chosen(path, _sort_keys(handle["data"].keys()), index):
+        for key in _chosen(path, keys, index):
             try:
                 demo = _kroco_entry(path, handle, key, names, gripper, wrench_sign, min_samples)
+                if ids is not None:
+                    demo = _with_vector_label(path, key, demo, names, ids[position[key]])
             except DemonstrationError as error:
                 if errors is None:
                     raise
@@ -234,6 +238,74 @@ def read_kroco(
                 continue
             demos.append(demo)
     return demos
+
+
+def _kroco_label_table(
+    path: str | Path, handle: Any, keys: list[str]
+) -> tuple[tuple[str, ...], list[int] | None]:
+    """The top-level ``labels`` of a KROCO file: ``(class names, per-demonstration ids)``.
+
+    KROCO writes ``labels`` as the table of class names that the entries' ``label``
+    attributes index. Several other tools write the class id of every demonstration
+    there instead (integers, one per ``data/<i>`` entry in file order, names from
+    :data:`KROCO_LABELS`). Both are read; anything else is an error naming the file.
+    """
+    if "labels" not in handle:
+        return KROCO_LABELS, None
+    node = handle["labels"]
+    where = f"{path}:/labels"
+    if not isinstance(node, _h5py().Dataset):
+        raise DemonstrationError(f"{where}: expected a dataset of class names or class ids")
+    raw = np.asarray(node[()]).reshape(-1)
+    if raw.dtype.kind in "iu" or (
+        raw.dtype.kind == "f" and raw.size and np.all(np.isfinite(raw)) and np.all(raw % 1 == 0)
+    ):
+        ids = [int(x) for x in raw]
+        if len(ids) != len(keys):
+            raise DemonstrationError(
+                f"{where}: {len(ids)} class ids for {len(keys)} demonstrations in /data; "
+                "expected one id per demonstration (or a table of class names)"
+            )
+        bad = sorted({i for i in ids if not 0 <= i < len(KROCO_LABELS)})
+        if bad:
+            raise DemonstrationError(
+                f"{where}: class id(s) {', '.join(map(str, bad))}, expected 0 … "
+                f"{len(KROCO_LABELS) - 1} ({', '.join(KROCO_LABELS)})"
+            )
+        return KROCO_LABELS, ids
+    if raw.dtype.kind not in "OSU":
+        raise DemonstrationError(
+            f"{where}: {raw.dtype} values; expected class names (strings) or integer class "
+            "ids, one per demonstration"
+        )
+    try:
+        names = tuple(_str(x) for x in raw)
+    except (UnicodeDecodeError, TypeError):
+        raise DemonstrationError(f"{where}: class names are not UTF-8 text") from None
+    if all(name.strip().lstrip("+-").isdigit() for name in names):
+        raise DemonstrationError(
+            f"{where}: holds numbers written as text ({', '.join(names[:5])}"
+            f"{' …' if len(names) > 5 else ''}), not class names; write class ids as "
+            "integers or class names as text"
+        )
+    if any(not name.strip() for name in names) or len(set(names)) != len(names):
+        raise DemonstrationError(
+            f"{where}: class names must be unique and not empty, got {list(names[:8])!r}"
+        )
+    return names, None
+
+
+def _with_vector_label(
+    path: str | Path, key: str, demo: Demonstration, names: tuple[str, ...], cls: int
+) -> Demonstration:
+    """The demonstration labelled from the file's per-demonstration id vector."""
+    label = names[cls]
+    if demo.label is not None and demo.label != label:
+        raise DemonstrationError(
+            f"{path}:/data/{key}: its label {demo.label!r} disagrees with /labels "
+            f"(class id {cls}, {label!r})"
+        )
+    return demo.replace(label=label)
 
 
 def _kroco_entry(

@@ -186,6 +186,13 @@ def evaluate(
         # 4.3.2); the dataset's features were computed before the clock started.
         clf.predict(contact_features(demo.data[seg.slice], sample_rate=demo.sample_rate)[None])
     per_segment = (time.perf_counter() - began) / max(len(dataset.y), 1)
+    foreign = sorted({str(label) for label in dataset.y} - {str(c) for c in clf.classes_})
+    if foreign:
+        raise _fail(
+            f"{data}: label(s) {', '.join(foreign)} are not skills the model knows "
+            f"({', '.join(map(str, clf.classes_))}); evaluate needs demonstrations of its "
+            "classes (check the file's labels, or train a model on these)"
+        )
     predicted = clf.predict(dataset.X)
     report = ClassificationReport.from_predictions(dataset.y, predicted, labels=clf.classes_)
     info = getattr(clf, "model_info_", {}) or {}
@@ -222,7 +229,8 @@ def evaluate(
     if confusion is not None:
         name = model.name if model is not None else "default model"
         report.plot_confusion(confusion, title=f"{name} on {data.name}")
-        out.print(f"wrote {escape(str(confusion))}")
+        # With --format json stdout holds the JSON document and nothing else.
+        (err if fmt is Format.json else out).print(f"wrote {escape(str(confusion))}")
 
 
 def cv(
