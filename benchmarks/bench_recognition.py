@@ -70,7 +70,11 @@ def main() -> int:
     features = load_features()
     x, y = features.X, features.y
     train = _timed(lambda: SkillClassifier().fit(x, y), max(3, args.repeat // 4))
+    calibrated_train = _timed(
+        lambda: SkillClassifier(probability=True).fit(x, y), max(3, args.repeat // 4)
+    )
     clf = SkillClassifier().fit(x, y)
+    calibrated = SkillClassifier(probability=True).fit(x, y)
 
     # segments to classify: synthetic 60-sample contacts (features depend only on shape)
     rng = np.random.default_rng(1)
@@ -86,6 +90,12 @@ def main() -> int:
         clf.predict(contact_features(seg)[None, :])
 
     per_segment = _timed(one, args.repeat * 10)
+
+    def one_probability() -> None:
+        seg = segments[next(k) % len(segments)]
+        calibrated.predict_proba(contact_features(seg)[None, :])
+
+    per_segment_probability = _timed(one_probability, args.repeat * 10)
     data = _stream_demo(50_000)
     segmenter = ContactSegmenter()
 
@@ -109,7 +119,9 @@ def main() -> int:
     n = len(data)
     rows = [
         (f"train SVM on {len(y)} segments", *train, TARGET_TRAIN),
+        (f"train SVM + Platt scaling on {len(y)} segments", *calibrated_train, TARGET_TRAIN),
         ("features + predict, one segment", *per_segment, TARGET_PREDICT),
+        ("features + probabilities, one segment", *per_segment_probability, None),
         (
             "streaming segmentation, per sample (lists)",
             streamed[0] / n,

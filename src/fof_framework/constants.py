@@ -77,3 +77,9 @@ fails. ``FOF_MAX_INPUT_MB`` raises or lowers the bound."""
 PROGRESS_DELAY = 1.0
 """Seconds a command works silently before it shows a spinner with what it is doing on
 stderr (``fof validate`` of a long task or a big workcell); shorter work shows nothing."""
+
+UNSURE_MARGIN = 0.2
+"""Reject option of skill recognition: when the Platt-scaled probability of the second
+skill is within this much of the first one's, ``fof recognize`` says "unsure: A or B" and
+asks instead of suggesting (thesis 4.2.5 lets the person correct a suggestion; the thesis
+sets no threshold: 0.2 is this project's choice, ``--unsure-margin`` changes it)."""

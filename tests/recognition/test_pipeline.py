@@ -53,6 +53,44 @@ def test_recognizer_ranks_the_skills():
     assert not result.z.flags.writeable
 
 
+def test_a_calibrated_recognizer_gives_probabilities_and_a_reject_option():
+    data = contact_dataset(contact_set())
+    plain = SkillClassifier().fit(data.X, data.y)
+    calibrated = SkillClassifier(probability=True, random_state=0).fit(data.X, data.y)
+    demo = contact_demo("press_and_slide", 99)
+    (without,) = SkillRecognizer(plain).recognize(demo)
+    assert without.probabilities is None and without.candidates() == ("press_and_slide",)
+    (result,) = SkillRecognizer(calibrated).recognize(demo)
+    assert result.ranking == without.ranking  # probabilities do not change the suggestion
+    assert result.probabilities is not None
+    skills = [s for s, _ in result.probabilities]
+    values = [p for _, p in result.probabilities]
+    assert sorted(skills) == sorted(str(c) for c in calibrated.classes_)
+    assert values == sorted(values, reverse=True) and sum(values) == pytest.approx(1.0)
+    np.testing.assert_allclose(values, np.sort(calibrated.predict_proba(result.z[None])[0])[::-1])
+    assert result.candidates(margin=0.0) == (result.skill,)
+    everything = result.candidates(margin=1.0 + 1e-9)
+    assert everything == tuple(skills) and result.is_unsure(margin=1.0 + 1e-9)
+
+
+def test_candidates_are_the_skills_within_the_margin_of_the_best():
+    from fof_framework.recognition.pipeline import RecognizedSegment
+
+    ranking = (("press_and_slide", 7.3), ("contour", 6.2), ("press", 5.1))
+    segment = ContactSegment(0, 10)
+    z = np.zeros(30)
+    close = RecognizedSegment(
+        segment, ranking, z, (("contour", 0.45), ("press_and_slide", 0.40), ("press", 0.15))
+    )
+    assert close.candidates() == ("contour", "press_and_slide")
+    assert close.is_unsure()
+    clear = RecognizedSegment(
+        segment, ranking, z, (("press_and_slide", 0.80), ("contour", 0.15), ("press", 0.05))
+    )
+    assert clear.candidates() == ("press_and_slide",) and not clear.is_unsure()
+    assert clear.is_unsure(margin=0.7)
+
+
 def test_cli_train_evaluate_cv_recognize(tmp_path):
     train, test = tmp_path / "train.h5", tmp_path / "test.h5"
     write_kroco(train, contact_set(12))
@@ -163,3 +201,32 @@ def test_recognize_feeds_memory_and_kb_and_retrain_uses_them(tmp_path):
     assert bad.returncode == 2 and "unknown skill 'juggle'" in bad.stderr
     nokb = run_fof("recognize", str(demo_file), "--model", str(model), "--kb", str(out))
     assert nokb.returncode == 2 and "--save-kb" in nokb.stderr
+
+
+def test_recognize_asks_instead_of_suggesting_when_unsure(tmp_path):
+    path = tmp_path / "one.h5"
+    write_kroco(path, [contact_demo("press", 3)])
+    shown = run_fof("recognize", str(path))
+    assert shown.returncode == 0, shown.stderr
+    assert "(p 0." in shown.stdout or "(p 1." in shown.stdout
+    assert "Platt-scaled probability" in shown.stdout
+    memory = tmp_path / "memory.json"
+    forced = run_fof(
+        "recognize", str(path), "--unsure-margin", "1", "--accept", "--memory", str(memory)
+    )
+    assert forced.returncode == 0, forced.stderr
+    assert "unsure: " in forced.stdout and "[choose: --correct 0=SKILL]" in forced.stdout
+    assert "0 samples" in forced.stdout  # --accept takes only the sure segments
+    corrected = run_fof(
+        "recognize",
+        str(path),
+        "--unsure-margin",
+        "1",
+        "--correct",
+        "0=press",
+        "--memory",
+        str(memory),
+    )
+    assert corrected.returncode == 0, corrected.stderr
+    assert "[corrected: press]" in corrected.stdout or "[accepted: press]" in corrected.stdout
+    assert "1 samples" in corrected.stdout

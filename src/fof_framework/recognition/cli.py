@@ -17,13 +17,13 @@ import os
 import time
 from enum import StrEnum
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.console import Console
 from rich.markup import escape
 
-from ..constants import KROCO_WRENCH_SIGN
+from ..constants import KROCO_WRENCH_SIGN, UNSURE_MARGIN
 from ..demo.cli import Gripper, GripperOption, WrenchSignOption, output, read_file
 from ..vocabulary import RDF_FORMATS
 
@@ -92,6 +92,16 @@ def _classifier(model: Path | None, trust: bool = False) -> SkillClassifier:
         raise _fail(str(error)) from None
 
 
+def _calibratable(*label_sets: Any) -> bool:
+    """Platt scaling needs two samples of every class (its internal cross-validation);
+    a model trained on fewer has decision scores only, and says so when it recognizes."""
+    import numpy as np
+
+    labels = np.concatenate([np.asarray(y, dtype=object).reshape(-1) for y in label_sets])
+    _, counts = np.unique(labels.astype(str), return_counts=True)
+    return bool(len(counts) and counts.min() >= 2)
+
+
 def _dataset(
     path: Path, gripper: Gripper, wrench_sign: int
 ) -> tuple[list[Demonstration], ContactDataset]:
@@ -131,6 +141,8 @@ def train(
 
       fof train --data kroco_sim.h5 --out model.joblib
     """
+    from sklearn.base import clone
+
     from .classifier import SkillClassifier
     from .evaluation import grid_search
     from .model_file import save_model
@@ -141,8 +153,11 @@ def train(
     if grid:
         clf, summary = grid_search(dataset.X, dataset.y)
         out.print(summary.to_text())
+        if _calibratable(dataset.y):
+            # The chosen C and γ, refitted with Platt scaling for recognize's reject option.
+            clf = clone(clf).set_params(probability=True).fit(dataset.X, dataset.y)
     else:
-        clf = SkillClassifier().fit(dataset.X, dataset.y)
+        clf = SkillClassifier(probability=_calibratable(dataset.y)).fit(dataset.X, dataset.y)
     seconds = time.perf_counter() - began
     save_model(clf, model, dataset_name=str(data))
     out.print(
@@ -316,14 +331,28 @@ def recognize(
     save_kb: Annotated[
         Path | None, typer.Option("--save-kb", help="Where to write the KB (Turtle).")
     ] = None,
+    unsure_margin: Annotated[
+        float,
+        typer.Option(
+            "--unsure-margin",
+            min=0.0,
+            max=1.0,
+            help="Say 'unsure: A or B' when the second skill's probability is within this "
+            "of the first's (0 never, 1 always).",
+        ),
+    ] = UNSURE_MARGIN,
     gripper: GripperOption = Gripper.kroco,
     wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
 ) -> None:
     """Segment one demonstration and rank the skills of each contact segment (Fig. 4.17).
 
-    With --accept or --correct the segments' feature vectors and final labels go into
-    the long-term memory (thesis 4.2.5; `fof retrain` uses it); with --kb/--save-kb the
-    demonstration, its segments and their ranked scores are recorded in the KB.
+    Each segment shows the suggested skill with its probability (Platt scaling) and the
+    best decision scores; when two skills are about as probable it says "unsure: A or B"
+    and asks for --correct instead of suggesting. With --accept or --correct the
+    segments' feature vectors and final labels go into the long-term memory (thesis
+    4.2.5; `fof retrain` uses it); --accept takes the sure segments only. With
+    --kb/--save-kb the demonstration, its segments and their ranked scores are recorded
+    in the KB.
 
     Examples:
 
@@ -364,18 +393,38 @@ def recognize(
     for k, r in enumerate(results):
         s = r.segment
         ranked = ", ".join(f"{skill} {score:+.2f}" for skill, score in r.ranking[:4])
-        final = corrections.get(k, r.skill if accept else None)
+        probability = dict(r.probabilities or ())
+        candidates = r.candidates(unsure_margin)
+        unsure = len(candidates) > 1
+        final = corrections.get(k, r.skill if accept and not unsure else None)
         finals.append(final)
         verdict = "accepted" if final == r.skill else "corrected"
         note = "" if final is None else escape(f"  [{verdict}: {final}]")
+        if unsure and k not in corrections:
+            note += escape(f"  [choose: --correct {k}=SKILL]")
+        if unsure:
+            options = " or ".join(f"{c} (p {probability[c]:.2f})" for c in candidates)
+            suggestion = f"[bold yellow]unsure: {escape(options)}[/]"
+        elif probability:
+            suggestion = f"[bold]{r.skill}[/] (p {probability[r.skill]:.2f})"
+        else:
+            suggestion = f"[bold]{r.skill}[/]"
         out.print(
             f"segment {k}: samples {s.start}–{s.end} ({s.duration(demo.sample_rate):.2f} s) → "
-            f"[bold]{r.skill}[/]   ({ranked}, …){note}"
+            f"{suggestion}   ({ranked}, …){note}"
         )
     pairs = len(clf.classes_) - 1
+    calibrated = any(r.probabilities for r in results)
     out.print(
         f"[dim]scores: one-vs-one contests won out of {pairs} (thesis 4.2.4's SVM), plus a "
-        "confidence within ±1/3; not probabilities[/]"
+        "confidence within ±1/3"
+        + (
+            f"; p: Platt-scaled probability; unsure when the next skill is within "
+            f"{unsure_margin:g} of the first"
+            if calibrated
+            else "; this model has no probabilities (train it again with fof train)"
+        )
+        + "[/]"
     )
     if accept or corrections:
         path = memory or _default_memory()
@@ -481,7 +530,7 @@ def retrain(
         mem = LongTermMemory(memory)
     except MemoryFormatError as error:
         raise _fail(str(error)) from None
-    clf = refit(x, y, mem)
+    clf = refit(x, y, mem, probability=_calibratable(y, mem.y))
     save_model(clf, out_path, dataset_name=str(data or "default features") + f" + {memory}")
     out.print(
         f"retrained on {len(y)} base + {len(mem)} memory samples; wrote {escape(str(out_path))}"

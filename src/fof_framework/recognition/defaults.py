@@ -99,9 +99,10 @@ def load_features(path: str | os.PathLike[str] = DEFAULT_FEATURES) -> FeatureSet
 
 @lru_cache(maxsize=1)
 def default_classifier() -> SkillClassifier:
-    """The classifier trained on the shipped feature set (C = 100, thesis 4.2.4)."""
+    """The classifier trained on the shipped feature set (C = 100, thesis 4.2.4), with
+    Platt-scaled probabilities for ``fof recognize``'s reject option."""
     features = load_features(DEFAULT_FEATURES)
-    clf = SkillClassifier().fit(features.X, features.y)
+    clf = SkillClassifier(probability=True).fit(features.X, features.y)
     clf.training_info_["dataset"] = f"{DEFAULT_FEATURES.name}: {features.source}"
     return clf
 

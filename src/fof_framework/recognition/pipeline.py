@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from ..constants import UNSURE_MARGIN
 from ..demo.model import FORCE, Demonstration
 from .classifier import SkillClassifier
 from .features import MIN_SAMPLES, SegmentTooShort, contact_features
@@ -125,16 +126,33 @@ class RecognizedSegment:
         ranking: ``(skill, decision score)`` of every trained skill, best first.
         z: the segment's feature vector (Table 4.1) the ranking was computed from
             (read-only); the long-term memory stores it with the user's label (4.2.5).
+        probabilities: ``(skill, Platt-scaled probability)``, most probable first, when
+            the classifier was trained with ``probability=True``; else ``None``.
     """
 
     segment: ContactSegment
     ranking: tuple[tuple[str, float], ...]
     z: NDArray[np.float64] = field(compare=False, repr=False)
+    probabilities: tuple[tuple[str, float], ...] | None = None
 
     @property
     def skill(self) -> str:
         """The suggested skill: the first of the ranking."""
         return self.ranking[0][0]
+
+    def candidates(self, margin: float = UNSURE_MARGIN) -> tuple[str, ...]:
+        """The skills the person should choose from: the suggested skill alone, or, when
+        other skills' probabilities are within ``margin`` of the best one's (the reject
+        option), all of those, most probable first. Without probabilities: the skill."""
+        if not self.probabilities:
+            return (self.skill,)
+        best = self.probabilities[0][1]
+        close = tuple(skill for skill, p in self.probabilities if best - p < margin)
+        return close if len(close) > 1 else (self.skill,)
+
+    def is_unsure(self, margin: float = UNSURE_MARGIN) -> bool:
+        """True when :meth:`candidates` holds more than one skill."""
+        return len(self.candidates(margin)) > 1
 
 
 class SkillRecognizer:
@@ -159,8 +177,20 @@ class SkillRecognizer:
                 continue
             z = contact_features(demo.data[seg.slice], sample_rate=demo.sample_rate)
             z.setflags(write=False)  # shared with whoever keeps the result (memory, KB)
-            out.append(RecognizedSegment(seg, tuple(self.classifier.rank(z)), z))
+            out.append(
+                RecognizedSegment(seg, tuple(self.classifier.rank(z)), z, self._probabilities(z))
+            )
         return out
+
+    def _probabilities(self, z: NDArray[np.float64]) -> tuple[tuple[str, float], ...] | None:
+        if not getattr(self.classifier, "probability", False):
+            return None
+        if getattr(self.classifier, "calibrator_", None) is None:
+            return None  # fitted without probability, the flag set afterwards
+        p = self.classifier.predict_proba(z[None])[0]
+        names = [str(c) for c in self.classifier.classes_]
+        order = np.argsort(-p, kind="stable")
+        return tuple((names[i], float(p[i])) for i in order)
 
 
 __all__ = [
