@@ -78,6 +78,11 @@ PROGRESS_DELAY = 1.0
 """Seconds a command works silently before it shows a spinner with what it is doing on
 stderr (``fof validate`` of a long task or a big workcell); shorter work shows nothing."""
 
+CORRECTION_WEIGHT = 3.0
+"""Weight of a sample the person labelled (long-term memory) against a base-data sample
+when retraining (thesis 4.2.5 leaves it open). With equal weights a corrected new way of
+doing a skill moved the boundary only after 3-5 corrections; 3 makes one or two count
+(measured with ``fof cv --group-by family --corrections``, docs/recognition.md)."""
 UNSURE_MARGIN = 0.2
 """Reject option of skill recognition: when the Platt-scaled probability of the second
 skill is within this much of the first one's, ``fof recognize`` says "unsure: A or B" and

@@ -33,6 +33,7 @@ def test_params_defaults_and_clone():
         "probability": False,
         "labels": None,
         "random_state": 0,
+        "compress": True,
     }
     c2 = clone(SkillClassifier(C=3.0, labels=("a", "b")))
     assert c2.C == 3.0 and c2.labels == ("a", "b")
@@ -118,7 +119,7 @@ def test_rank_consistent_with_decision_function_and_predict(data, fitted):
 
 def test_numpy_decision_function_equals_libsvm(data, fitted):
     X, y, _ = data
-    reference = fitted.svc_.decision_function(fitted.scaler_.transform(X))
+    reference = fitted.svc_.decision_function(fitted.normalize(X))
     np.testing.assert_allclose(fitted.decision_function(X), reference, rtol=0, atol=1e-9)
     # The short input path (float ndarray) and the validated one (lists) agree exactly.
     np.testing.assert_array_equal(
@@ -126,7 +127,7 @@ def test_numpy_decision_function_equals_libsvm(data, fitted):
     )
     two = np.isin(y, ["press", "touch"])
     binary = SkillClassifier().fit(X[two], y[two])
-    reference = binary.svc_.decision_function(binary.scaler_.transform(X[two]))
+    reference = binary.svc_.decision_function(binary.normalize(X[two]))
     np.testing.assert_allclose(binary.decision_function(X[two]), reference, rtol=0, atol=1e-9)
     assert binary.decision_scores(X[two]).shape == (two.sum(), 2)
 
@@ -216,3 +217,31 @@ def test_constant_feature_no_nan(data):
     assert np.all(np.isfinite(clf.scaler_.transform(Xc)))
     assert np.all(np.isfinite(clf.decision_function(Xc)))
     assert clf.score(Xc, y) == pytest.approx(1.0)
+
+
+def test_compression_is_a_signed_log_of_the_median_magnitude():
+    rng = np.random.default_rng(3)
+    X = np.column_stack([rng.lognormal(0.0, 2.0, 40), -rng.lognormal(1.0, 1.0, 40), np.zeros(40)])
+    y = np.repeat(["press", "touch"], 20)
+    clf = SkillClassifier().fit(X, y)
+    scale = clf.compress_scale_
+    np.testing.assert_allclose(scale[:2], np.median(np.abs(X[:, :2]), axis=0))
+    assert scale[2] == 1.0  # an all-zero feature keeps a unit scale
+    compressed = np.sign(X) * np.log1p(np.abs(X) / scale)
+    np.testing.assert_allclose(clf.normalize(X), clf.scaler_.transform(compressed))
+    plain = SkillClassifier(compress=False).fit(X, y)
+    assert plain.compress_scale_ is None
+    np.testing.assert_allclose(plain.normalize(X), plain.scaler_.transform(X))
+    with pytest.raises(ValueError, match="compress must be True or False"):
+        SkillClassifier(compress="yes").fit(X, y)
+
+
+def test_a_model_pickled_before_the_compression_loads_as_plain_min_max(data):
+    X, y, _ = data
+    clf = SkillClassifier(compress=False).fit(X, y)
+    state = clf.__getstate__()
+    del state["compress"], state["compress_scale_"]  # what an older model file holds
+    old = SkillClassifier.__new__(SkillClassifier)
+    old.__setstate__(state)
+    assert old.compress is False and old.get_params()["compress"] is False
+    np.testing.assert_array_equal(old.predict(X), clf.predict(X))

@@ -35,3 +35,26 @@ def test_round_trip_and_refusals(tmp_path, monkeypatch):
     (tmp_path / "junk.npz").write_bytes(b"not a zip")
     with pytest.raises(ValueError, match=r"junk\.npz: not a feature set"):
         load_features(tmp_path / "junk.npz")
+
+
+def test_families_and_provenance_round_trip(tmp_path):
+    x = np.zeros((2, 30))
+    path = save_features(
+        tmp_path / "f.npz",
+        x,
+        ["press", "touch"],
+        ["bar", "bar"],
+        ["table", "table"],
+        source="test",
+        families=["press:slow", ""],
+        provenance={"data": "set.h5", "seed": {"0": 2}},
+    )
+    back = load_features(path)
+    assert list(back.families) == ["press:slow", ""]
+    assert back.provenance == {"data": "set.h5", "seed": {"0": 2}}
+    with pytest.raises(ValueError, match="families has 1 entries"):
+        save_features(
+            tmp_path / "g.npz", x, ["a", "b"], ["t"] * 2, ["e"] * 2, source="", families=[""]
+        )
+    old = save_features(tmp_path / "old.npz", x, ["a", "b"], ["t"] * 2, ["e"] * 2, source="")
+    assert list(load_features(old).families) == ["", ""] and load_features(old).provenance == {}

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from fof_framework.demo.io import KROCO_LABELS
+from fof_framework.recognition.classifier import SkillClassifier
 from fof_framework.recognition.memory import (
     LongTermMemory,
     MemoryFormatError,
@@ -144,3 +145,22 @@ def test_retrain_uses_memory_samples(tmp_path):
     assert new.training_info_["n_samples"] == len(y) + 20
     with pytest.raises(ValueError, match="base_X has shape"):
         retrain(X[:, :10], y, mem)
+
+
+def test_corrections_weigh_more_than_base_samples(tmp_path):
+    """One or two corrections inside a region the base data holds (thesis 4.2.5): with
+    the default memory weight they win there, with equal weight the base data does."""
+    X, y, centers = blobs()
+    region = centers[0] + np.array([0.6] + [0.0] * 29)  # among the 'touch' samples
+    mem = LongTermMemory(tmp_path / "m.json", feature_version=FV, autosave=False)
+    for _ in range(2):
+        mem.correct(region, "touch", "push", provenance={"source": "session-2"})
+    equal = retrain(X, y, mem, memory_weight=1.0)
+    heavy = retrain(X, y, mem, memory_weight=30.0)
+    assert equal.predict(region[None])[0] == "touch"
+    assert heavy.predict(region[None])[0] == "push"
+    np.testing.assert_array_equal(heavy.predict(centers[1:]), np.array(KROCO_LABELS[1:]))
+    with pytest.raises(ValueError, match="memory_weight"):
+        retrain(X, y, mem, memory_weight=0.0)
+    with pytest.raises(ValueError, match="sample_weight must be"):
+        SkillClassifier().fit(X, y, sample_weight=np.ones(3))

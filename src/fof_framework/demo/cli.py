@@ -425,7 +425,11 @@ def dataset_build(
     teacher: Annotated[
         str,
         typer.Option(
-            "--teacher", help="Teaching style: default, brisk or careful (another person)."
+            "--teacher",
+            help=(
+                "Teaching style: default, brisk or careful (another person), or mixed "
+                "(all three in turn; the teacher attribute names each demonstration's)."
+            ),
         ),
     ] = "default",
     physics_rate: Annotated[
@@ -449,12 +453,15 @@ def dataset_build(
       fof dataset build --per-class 10 --seed 5 --teacher brisk --out other_person.h5
 
       fof dataset build --per-class 12 --seed 7 --physics-rate 1000 --out fine_physics.h5
+
+      fof dataset build --per-class 50 --seed 0 --teacher mixed --out widened.h5
     """
-    from .teaching.dataset import build_command
+    from .teaching.dataset import MIXED, build_command
     from .teaching.scene import TEACHER_STYLES
 
-    if teacher not in TEACHER_STYLES:
-        raise _fail(f"unknown teaching style {teacher!r}; one of {', '.join(TEACHER_STYLES)}")
+    if teacher not in TEACHER_STYLES and teacher != MIXED:
+        styles = ", ".join([*TEACHER_STYLES, MIXED])
+        raise _fail(f"unknown teaching style {teacher!r}; one of {styles}")
     if physics_rate % 50:
         raise _fail(
             f"--physics-rate must be a multiple of 50 Hz (the sample rate), got {physics_rate}"

@@ -227,7 +227,8 @@ def _is_positive_number(value: Any) -> bool:
 
 
 class SkillClassifier(ClassifierMixin, BaseEstimator):
-    """Min-max normalisation + RBF SVM over contact features (thesis 4.2.4).
+    """Min-max normalisation + RBF SVM over contact features (thesis 4.2.4), the features
+    first compressed by a signed logarithm (issue 11; ``compress``).
 
     Parameters
     ----------
@@ -247,6 +248,14 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
         sorted. Given, every training label must be in it and it fixes the class order.
     random_state:
         Seed for the calibration folds (the plain SVC fit is deterministic).
+    compress:
+        Map every feature through ``sign(z) · log(1 + |z| / s)`` before the min-max
+        normalisation, ``s`` the feature's median magnitude in training (1 where that is
+        0). Several Table 4.1 features span orders of magnitude across ways of doing a
+        skill (work, power, path lengths, durations); min-max alone squeezes most samples
+        into a corner of [0, 1] set by the few largest. The thesis names min-max only; the
+        compression is this project's choice (docs/recognition.md: 5-fold CV 0.922 → 0.972
+        on the widened teaching set). ``False`` is the thesis' plain min-max.
 
     Attributes (after :meth:`fit`)
     ------------------------------
@@ -255,8 +264,11 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
         :meth:`decision_function`.
     n_features_in_:
         Width of the training matrix; later inputs must have the same width.
+    compress_scale_:
+        The per-feature ``s`` of ``compress`` (``None`` without it).
     scaler_, svc_:
-        The fitted :class:`~sklearn.preprocessing.MinMaxScaler` and :class:`~sklearn.svm.SVC`.
+        The fitted :class:`~sklearn.preprocessing.MinMaxScaler` (on the compressed
+        features) and :class:`~sklearn.svm.SVC`.
     calibrator_:
         The Platt scaling (``probability=True``), else ``None``.
     training_info_:
@@ -270,6 +282,7 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
         probability: bool = False,
         labels: Sequence[Hashable] | None = None,
         random_state: int | None = 0,
+        compress: bool = True,
     ) -> None:
         # sklearn convention: store parameters unchanged, validate in fit (clone/get_params).
         self.C = C
@@ -277,6 +290,7 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
         self.probability = probability
         self.labels = labels
         self.random_state = random_state
+        self.compress = compress
 
     # ------------------------------------------------------------------ fitting
 
@@ -288,10 +302,11 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
                 f"SkillClassifier: gamma must be 'scale', 'auto' or a number > 0, got "
                 f"{self.gamma!r}"
             )
-        if not isinstance(self.probability, bool | np.bool_):
-            raise ValueError(
-                f"SkillClassifier: probability must be True or False, got {self.probability!r}"
-            )
+        for name in ("probability", "compress"):
+            if not isinstance(getattr(self, name), bool | np.bool_):
+                raise ValueError(
+                    f"SkillClassifier: {name} must be True or False, got {getattr(self, name)!r}"
+                )
         if self.labels is not None:
             if isinstance(self.labels, str):
                 raise ValueError(
@@ -313,8 +328,12 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
             break_ties=True,
         )
 
-    def fit(self, X: Any, y: Any) -> SkillClassifier:
+    def fit(self, X: Any, y: Any, sample_weight: Any = None) -> SkillClassifier:
         """Fit normalisation and SVM on feature matrix ``X`` (m x n) and labels ``y`` (m,).
+
+        ``sample_weight`` (m,) scales each sample's ``C`` (e.g. the person's corrections
+        weigh more than the base data, :func:`~.memory.retrain`); the normalisation
+        ignores it.
 
         Raises:
             ValueError: invalid parameters, NaN/inf features, a label outside ``labels``,
@@ -339,9 +358,20 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
         rank[order] = np.arange(len(order))
         y_id = rank[inverse.reshape(-1)]
 
+        self.compress_scale_: NDArray[np.float64] | None = None
+        if self.compress:
+            typical = np.median(np.abs(X), axis=0)
+            self.compress_scale_ = np.where(typical > 0.0, typical, 1.0)
         self.scaler_ = MinMaxScaler(feature_range=(0.0, 1.0))
-        Xs = self.scaler_.fit_transform(X)
-        self.svc_ = self._make_svc().fit(Xs, y_id)
+        Xs = self.scaler_.fit_transform(self._compressed(X))
+        weight = None
+        if sample_weight is not None:
+            weight = np.asarray(sample_weight, dtype=float).reshape(-1)
+            if len(weight) != len(y_id) or not np.isfinite(weight).all() or (weight < 0).any():
+                raise ValueError(
+                    f"sample_weight must be {len(y_id)} finite numbers ≥ 0, one per sample"
+                )
+        self.svc_ = self._make_svc().fit(Xs, y_id, sample_weight=weight)
         self.classes_ = present[order]
         self._tables = _decision_tables(self.svc_)
 
@@ -357,7 +387,7 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
             cv = StratifiedKFold(n_splits=n_cv, shuffle=True, random_state=self.random_state)
             self.calibrator_ = CalibratedClassifierCV(
                 self._make_svc(), method="sigmoid", cv=cv, ensemble=False
-            ).fit(Xs, y_id)
+            ).fit(Xs, y_id, sample_weight=weight)
 
         names = self.classes_.tolist()
         self.training_info_ = {
@@ -381,6 +411,9 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
     def __setstate__(self, state: dict[str, Any]) -> None:
         state = dict(state)
         state.pop("_ovo_cache", None)  # per-call cache of models saved before the tables
+        # models saved before the compression existed used plain min-max
+        state.setdefault("compress", False)
+        state.setdefault("compress_scale_", None)
         super().__setstate__(state)
         if "svc_" in state:
             self._tables = _decision_tables(self.svc_)
@@ -414,10 +447,21 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
         _check_finite(Xa, "X")
         return Xa
 
+    def _compressed(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        scale = getattr(self, "compress_scale_", None)
+        if scale is None:
+            return X
+        return np.asarray(np.sign(X) * np.log1p(np.abs(X) / scale), dtype=np.float64)
+
     def _scaled(self, X: Any) -> NDArray[np.float64]:
         # MinMaxScaler.transform's arithmetic without its per-call input validation.
-        Xa = self._validated(X)
+        Xa = self._compressed(self._validated(X))
         return np.asarray(Xa * self.scaler_.scale_ + self.scaler_.min_, dtype=np.float64)
+
+    def normalize(self, X: Any) -> NDArray[np.float64]:
+        """The features as the SVM sees them: compressed (``compress``) and min-max
+        normalised with the training data's ranges."""
+        return self._scaled(X)
 
     def decision_function(self, X: Any) -> NDArray[np.float64]:
         """One-vs-rest decision scores (columns = :attr:`classes_`; 1-D for two classes).

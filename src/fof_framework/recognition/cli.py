@@ -39,11 +39,6 @@ out = Console(soft_wrap=True, highlight=False)
 err = Console(stderr=True, soft_wrap=True, highlight=False)
 
 
-class GroupBy(StrEnum):
-    tool = "tool"
-    environment = "environment"
-
-
 class Format(StrEnum):
     text = "text"
     json = "json"
@@ -172,6 +167,15 @@ def evaluate(
     confusion: Annotated[
         Path | None, typer.Option("--confusion", help="Write the confusion matrix as PNG.")
     ] = None,
+    unsure_margin: Annotated[
+        float,
+        typer.Option(
+            "--unsure-margin",
+            min=0.0,
+            max=1.0,
+            help="Also report the reject option at this margin (models with probabilities).",
+        ),
+    ] = UNSURE_MARGIN,
     fmt: Annotated[Format, typer.Option("--format", help="Report format.")] = Format.text,
     gripper: GripperOption = Gripper.kroco,
     wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
@@ -181,13 +185,16 @@ def evaluate(
     Each demonstration is segmented, its main contact segment classified; reports
     accuracy, per-class precision/recall, the confusion matrix, the share of
     demonstrations without a contact segment, and the per-segment time of features +
-    prediction. The JSON report also lists every demonstration's prediction.
+    prediction. The JSON report also lists every demonstration's prediction. For a model
+    with probabilities it also says how the reject option would have done: how many
+    segments `fof recognize` would ask about at --unsure-margin (and at 0.1, 0.2, 0.3),
+    the accuracy on the rest, and the share of the errors among those asked about.
 
     Example:
 
       fof evaluate --model model.joblib --data heldout.h5 --confusion confusion.png
     """
-    from .evaluation import ClassificationReport
+    from .evaluation import ClassificationReport, reject_option
     from .features import contact_features
 
     clf = _classifier(model, trust_model)
@@ -210,6 +217,12 @@ def evaluate(
         )
     predicted = clf.predict(dataset.X)
     report = ClassificationReport.from_predictions(dataset.y, predicted, labels=clf.classes_)
+    margins = sorted({0.1, 0.2, 0.3, float(unsure_margin)})
+    reject = (
+        reject_option(clf.predict_proba(dataset.X), dataset.y, predicted, margins)
+        if getattr(clf, "probability", False)
+        else []
+    )
     info = getattr(clf, "model_info_", {}) or {}
     summary = {
         "demonstrations": dataset.total,
@@ -219,6 +232,7 @@ def evaluate(
         "prediction_seconds_per_segment": per_segment,
         "training_seconds": (info.get("metadata") or clf.training_info_).get("fit_seconds"),
         **report.to_dict(),
+        "reject_option": reject,
         "predictions": [
             {
                 "name": demos[row].name,
@@ -241,6 +255,15 @@ def evaluate(
             f"features + prediction {1000 * per_segment:.3f} ms per segment; "
             f"training took {summary['training_seconds'] or float('nan'):.3f} s"
         )
+        for row in reject:
+            sure, caught = row["sure_accuracy"], row["errors_caught"]
+            out.print(
+                f"unsure at margin {row['margin']:.2f}: asks about "
+                f"{100 * (row['unsure_share'] or 0.0):.1f} % of the segments; "
+                + ("none left" if sure is None else f"{sure:.3f} accurate on the rest")
+                + "; "
+                + ("no errors" if caught is None else f"{100 * caught:.0f} % of the errors asked")
+            )
     if confusion is not None:
         name = model.name if model is not None else "default model"
         report.plot_confusion(confusion, title=f"{name} on {data.name}")
@@ -252,33 +275,81 @@ def cv(
     data: DataOption,
     folds: Annotated[int, typer.Option("--folds", min=2, help="Number of folds.")] = 5,
     group_by: Annotated[
-        GroupBy | None,
-        typer.Option("--group-by", help="Leave one tool / environment out instead of k folds."),
+        str | None,
+        typer.Option(
+            "--group-by",
+            help=(
+                "Leave one group out instead of k folds: tool, environment, or a "
+                "demonstration attribute such as family (one way of doing a skill) or "
+                "teacher (the teaching style)."
+            ),
+        ),
     ] = None,
+    corrections: Annotated[
+        str | None,
+        typer.Option(
+            "--corrections",
+            help=(
+                "With an attribute --group-by: also measure each held-out family after "
+                "K of its demonstrations were corrected by the person, e.g. 1,3,5."
+            ),
+        ),
+    ] = None,
+    repeats: Annotated[
+        int, typer.Option("--repeats", min=1, help="Random draws per correction count.")
+    ] = 5,
     fmt: Annotated[Format, typer.Option("--format", help="Report format.")] = Format.text,
     gripper: GripperOption = Gripper.kroco,
     wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
 ) -> None:
     """Cross-validate the classifier (thesis 4.3.2: 5-fold) or leave one group out.
 
+    With --group-by tool or environment every group is held out in turn (thesis 4.3.3).
+    With an attribute (family, teacher, …) demonstrations without it always train, and
+    a family that is the only one of its skill is skipped; the table ends with the
+    worst family.
+
     Examples:
 
       fof cv --data kroco_sim.h5
 
       fof cv --data kroco_sim.h5 --group-by tool
+
+      fof cv --data kroco_sim.h5 --group-by family --corrections 1,3,5
     """
     import numpy as np
 
-    from .evaluation import cross_validate
+    from .evaluation import cross_validate, hold_out_families
 
+    counts = _correction_counts(corrections)
+    if counts and group_by in (None, "tool", "environment"):
+        raise _fail("--corrections needs --group-by with an attribute such as family")
     _, dataset = _dataset(data, gripper, wrench_sign)
-    groups = None
-    if group_by is GroupBy.tool:
-        groups = dataset.tools
-    elif group_by is GroupBy.environment:
-        groups = dataset.environments
+    if group_by not in (None, "tool", "environment"):
+        try:
+            groups = dataset.group_values(group_by)
+        except ValueError as error:
+            raise _fail(f"{data}: {error}") from None
+        if not any(groups):
+            keys = sorted({k for a in dataset.attributes for k in a})
+            raise _fail(
+                f"{data}: no demonstration has the attribute {group_by!r} "
+                f"(it has: tool, environment, {', '.join(keys) or 'no attributes'})"
+            )
+        try:
+            held = hold_out_families(
+                dataset.X, dataset.y, groups, corrections=counts, repeats=repeats
+            )
+        except ValueError as error:
+            raise _fail(f"{data}: {error}") from None
+        if fmt is Format.json:
+            out.print(json.dumps({"group_by": group_by, **held.to_dict()}, indent=2))
+            return
+        out.print(held.to_text())
+        return
+    logo = None if group_by is None else dataset.group_values(group_by)
     try:
-        result = cross_validate(dataset.X, dataset.y, folds=folds, groups=groups)
+        result = cross_validate(dataset.X, dataset.y, folds=folds, groups=logo)
     except ValueError as error:
         raise _fail(f"{data}: {error}") from None
     pooled = float(np.mean(result.predictions == dataset.y))
@@ -290,15 +361,26 @@ def cv(
     out.print(result.report.to_text())
     if result.group_accuracy:
         for group, accuracy in sorted(result.group_accuracy.items()):
-            out.print(
-                f"  held out {group_by.value if group_by else ''} {group!s:>16}: {accuracy:.3f}"
-            )
+            out.print(f"  held out {group_by or ''} {group!s:>16}: {accuracy:.3f}")
     for note in result.notes:
         out.print(f"note: {escape(note)}")
     out.print(
         f"accuracy {pooled:.3f} pooled, {result.accuracy_mean:.3f} ± {result.accuracy_std:.3f} "
         f"over {len(result.fold_accuracies)} folds ({len(dataset.y)} segments)"
     )
+
+
+def _correction_counts(text: str | None) -> tuple[int, ...]:
+    """``"1,3,5"`` → (1, 3, 5); a clear error for anything but positive integers."""
+    if text is None:
+        return ()
+    try:
+        counts = tuple(int(part) for part in text.split(",") if part.strip())
+    except ValueError:
+        counts = ()
+    if not counts or any(k < 1 for k in counts):
+        raise _fail(f"--corrections expects positive integers separated by commas, got {text!r}")
+    return counts
 
 
 def _default_memory() -> Path:
@@ -580,6 +662,8 @@ def features(
             dataset.tools,
             dataset.environments,
             source=f"{data.name}: {len(dataset.y)} segments of {dataset.total} demonstrations",
+            families=dataset.group_values("family"),
+            provenance=_provenance(data, dataset),
         )
         out.print(f"wrote {escape(str(out_path))}")
     if rank or plots is not None:
@@ -597,6 +681,32 @@ def features(
             plot_ranking(ranking, plots / "ranking.png")
             plot_ablation(ablation, plots / "ablation.png")
             out.print(f"wrote {escape(str(plots / 'ranking.png'))}, ablation.png")
+
+
+def _provenance(path: Path, dataset: ContactDataset) -> dict[str, Any]:
+    """What a stored feature set was made from: the file, and what its demonstrations
+    say about themselves (source, teaching styles, physics rate, seeds, families)."""
+    import hashlib
+    from collections import Counter
+    from datetime import UTC, datetime
+
+    from .. import __version__
+
+    def counts(key: str) -> dict[str, int]:
+        return dict(sorted(Counter(str(a[key]) for a in dataset.attributes if key in a).items()))
+
+    return {
+        "data": path.name,
+        "data_sha256": hashlib.sha256(path.read_bytes()).hexdigest(),
+        "demonstrations": dataset.total,
+        "segments": len(dataset.y),
+        "fof_framework": __version__,
+        "created": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "teacher": counts("teacher"),
+        "physics_rate": counts("physics_rate"),
+        "seed": counts("seed"),
+        "families": len(set(dataset.group_values("family")) - {""}),
+    }
 
 
 def register(app: typer.Typer) -> None:

@@ -7,14 +7,19 @@ version, and how it was made), not a pickled model: training takes a fraction of
 (the benchmark says how little), and a feature file cannot break with a new scikit-learn
 release the way a pickle can. Regenerate it after a feature change with::
 
-    fof dataset build --per-class 50 --seed 0 --out kroco_sim.h5
+    fof dataset build --per-class 50 --seed 0 --teacher mixed --out kroco_sim.h5
     fof features --data kroco_sim.h5 --out src/fof_framework/recognition/default_features.npz
+
+The file records its provenance (:attr:`FeatureSet.provenance`: the data file and its
+SHA-256, what the demonstrations were made with, the package version and the date) and
+each row's family, so that a leave-one-family-out evaluation can be run on it.
 """
 
 from __future__ import annotations
 
+import json
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
@@ -39,6 +44,10 @@ class FeatureSet:
     environments: NDArray
     feature_version: str
     source: str
+    families: NDArray = field(default_factory=lambda: np.zeros(0, dtype=object))
+    """Each row's family (``""`` where unknown; empty for files without families)."""
+    provenance: dict = field(default_factory=dict)
+    """How the set was made (see :func:`save_features`)."""
 
 
 def save_features(
@@ -49,9 +58,20 @@ def save_features(
     environments: NDArray,
     *,
     source: str,
+    families: NDArray | None = None,
+    provenance: dict | None = None,
 ) -> Path:
-    """Write a feature set (atomically) for :func:`load_features`."""
+    """Write a feature set (atomically) for :func:`load_features`.
+
+    Args:
+        families: each row's family (issue 11's held-out families); ``""`` where unknown.
+        provenance: JSON-serialisable facts about how the set was made.
+    """
     path = Path(path)
+    fam = np.full(len(y), "", dtype=object) if families is None else np.asarray(families)
+    if len(fam) != len(y):
+        raise ValueError(f"families has {len(fam)} entries but y has {len(y)}")
+    facts = json.dumps(provenance or {}, sort_keys=True, default=str)
 
     def write(tmp: str) -> None:
         with open(tmp, "wb") as handle:  # a file object: numpy would append .npz to a name
@@ -63,6 +83,8 @@ def save_features(
                 environments=np.asarray(environments, dtype=str),
                 feature_version=np.asarray(FEATURE_VERSION),
                 source=np.asarray(source),
+                families=np.asarray(fam, dtype=str),
+                provenance=np.asarray(facts),
             )
 
     return atomic_write(path, write)
@@ -79,6 +101,8 @@ def load_features(path: str | os.PathLike[str] = DEFAULT_FEATURES) -> FeatureSet
         with np.load(path, allow_pickle=False) as f:
             data = {k: f[k] for k in ("X", "y", "tools", "environments", "feature_version")}
             source = str(f["source"]) if "source" in f else ""
+            families = f["families"].astype(object) if "families" in f else None
+            provenance = json.loads(str(f["provenance"])) if "provenance" in f else {}
     except (OSError, KeyError, ValueError) as error:
         raise ValueError(f"{path}: not a feature set ({error})") from None
     version = str(data["feature_version"])
@@ -94,6 +118,8 @@ def load_features(path: str | os.PathLike[str] = DEFAULT_FEATURES) -> FeatureSet
         data["environments"].astype(object),
         version,
         source,
+        np.full(len(data["y"]), "", dtype=object) if families is None else families,
+        provenance,
     )
 
 

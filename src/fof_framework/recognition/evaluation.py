@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from sklearn.metrics import confusion_matrix, precision_recall_fscore_support
 from sklearn.model_selection import GridSearchCV, LeaveOneGroupOut, StratifiedKFold
 
+from ..constants import CORRECTION_WEIGHT
 from ..demo.io import KROCO_LABELS
 from ..files import atomic_write
 from .classifier import SkillClassifier, check_features, check_folds, check_groups, check_labels
@@ -29,9 +30,13 @@ from .classifier import SkillClassifier, check_features, check_folds, check_grou
 __all__ = [
     "CVResult",
     "ClassificationReport",
+    "FamilyHoldOut",
+    "FamilyResult",
     "GridSearchSummary",
     "cross_validate",
     "grid_search",
+    "hold_out_families",
+    "reject_option",
 ]
 
 
@@ -269,6 +274,216 @@ def cross_validate(
         group_accuracy=group_acc if ga is not None else None,
         notes=notes,
     )
+
+
+def reject_option(
+    probabilities: Any, y_true: Any, predicted: Any, margins: Sequence[float]
+) -> list[dict[str, float | None]]:
+    """How the reject option (thesis 4.2.5: ask rather than tell) would have done.
+
+    A segment is *unsure* at ``margin`` when its second most probable skill is within
+    ``margin`` of the most probable one (as :meth:`~.pipeline.RecognizedSegment.
+    candidates`). Per margin: the share of segments the person would be asked about, the
+    accuracy on the others, and the share of the wrong suggestions that would have been
+    asked about instead (``None`` where there are no sure segments / no errors).
+    """
+    proba = np.asarray(probabilities, dtype=float)
+    truth, guess = np.asarray(y_true, dtype=object), np.asarray(predicted, dtype=object)
+    if proba.ndim != 2 or len(proba) != len(truth) or len(truth) != len(guess):
+        raise ValueError("probabilities must be (m, classes) with one row per label")
+    top2 = np.sort(proba, axis=1)[:, -2:] if proba.shape[1] > 1 else np.ones((len(proba), 2))
+    gap = top2[:, 1] - top2[:, 0]
+    wrong = guess != truth
+    rows = []
+    for margin in margins:
+        unsure = gap < margin if proba.shape[1] > 1 else np.zeros(len(gap), dtype=bool)
+        sure = ~unsure
+        rows.append(
+            {
+                "margin": float(margin),
+                "unsure_share": float(unsure.mean()) if len(unsure) else 0.0,
+                "sure_accuracy": float((~wrong[sure]).mean()) if sure.any() else None,
+                "errors_caught": float(unsure[wrong].mean()) if wrong.any() else None,
+            }
+        )
+    return rows
+
+
+@dataclass(frozen=True)
+class FamilyResult:
+    """One held-out family of :func:`hold_out_families`.
+
+    Attributes:
+        family: the family id (e.g. ``"press_and_slide:zigzag"``).
+        classes: the skills its samples are labelled with.
+        n: its number of samples.
+        accuracy: accuracy on all of them, the family never seen in training.
+        confused_with: the most frequent wrong prediction (``None``: none wrong).
+        corrected: ``k -> accuracy`` on the family's other samples after ``k`` of its
+            samples, corrected by the person, joined the training data (mean over the
+            random draws; missing where the family has no more than ``k`` samples).
+    """
+
+    family: str
+    classes: tuple[str, ...]
+    n: int
+    accuracy: float
+    confused_with: str | None
+    corrected: dict[int, float] = field(default_factory=dict)
+
+
+@dataclass
+class FamilyHoldOut:
+    """Outcome of :func:`hold_out_families`: one :class:`FamilyResult` per family."""
+
+    results: list[FamilyResult]
+    corrections: tuple[int, ...]
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def worst(self) -> FamilyResult:
+        """The family recognised worst without corrections."""
+        if not self.results:
+            raise ValueError("no family could be held out")
+        return min(self.results, key=lambda r: (r.accuracy, r.family))
+
+    def pooled_accuracy(self, k: int = 0) -> float:
+        """Sample-weighted accuracy over the families (``k`` corrections; only the
+        families that have a result for ``k``)."""
+        rows = [
+            (r.accuracy if k == 0 else r.corrected[k], r.n - k)
+            for r in self.results
+            if k == 0 or k in r.corrected
+        ]
+        total = sum(n for _, n in rows)
+        return sum(a * n for a, n in rows) / total if total else float("nan")
+
+    def worst_accuracy(self, k: int = 0) -> float:
+        """The lowest family accuracy after ``k`` corrections."""
+        values = [r.accuracy if k == 0 else r.corrected.get(k) for r in self.results]
+        present = [v for v in values if v is not None]
+        return min(present) if present else float("nan")
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "corrections": list(self.corrections),
+            "families": [
+                {
+                    "family": r.family,
+                    "classes": list(r.classes),
+                    "n": r.n,
+                    "accuracy": r.accuracy,
+                    "confused_with": r.confused_with,
+                    "corrected": {str(k): a for k, a in r.corrected.items()},
+                }
+                for r in self.results
+            ],
+            "worst": self.worst.family if self.results else None,
+            "pooled_accuracy": {str(k): self.pooled_accuracy(k) for k in (0, *self.corrections)},
+            "worst_accuracy": {str(k): self.worst_accuracy(k) for k in (0, *self.corrections)},
+            "notes": list(self.notes),
+        }
+
+    def to_text(self) -> str:
+        ks = self.corrections
+        head = f"{'held-out family':<32} {'n':>4} {'accuracy':>8}"
+        head += "".join(f" {f'+{k} corr.':>9}" for k in ks) + "  mostly confused with"
+        lines = [head]
+        for r in sorted(self.results, key=lambda r: r.family):
+            row = f"{r.family:<32} {r.n:>4} {r.accuracy:>8.3f}"
+            for k in ks:
+                row += f" {r.corrected[k]:>9.3f}" if k in r.corrected else f" {'-':>9}"
+            lines.append(row + f"  {r.confused_with or ''}")
+        summary = f"{'pooled':<32} {sum(r.n for r in self.results):>4} "
+        summary += f"{self.pooled_accuracy():>8.3f}"
+        summary += "".join(f" {self.pooled_accuracy(k):>9.3f}" for k in ks)
+        worst = f"{'worst':<32} {'':>4} {self.worst_accuracy():>8.3f}"
+        worst += "".join(f" {self.worst_accuracy(k):>9.3f}" for k in ks)
+        if self.results:
+            worst += f"  ({self.worst.family})"
+        return "\n".join([*lines, summary, worst, *(f"note: {n}" for n in self.notes)])
+
+
+def hold_out_families(
+    X: Any,
+    y: Any,
+    families: Any,
+    *,
+    corrections: Sequence[int] = (1, 3, 5),
+    repeats: int = 5,
+    random_state: int | None = 0,
+    correction_weight: float = CORRECTION_WEIGHT,
+    **classifier_params: Any,
+) -> FamilyHoldOut:
+    """Hold out one family at a time: train on every other sample, test on the family.
+
+    A *family* is one way of doing a skill that the training data may not have seen — a
+    slide path shape, a hole type, a tool, a teaching style (issue 11). Samples whose
+    family is ``""`` or ``None`` are never held out (they always train). A family whose
+    classes have no sample outside it cannot be tested this way (the classifier could not
+    know the class) and is skipped with a note.
+
+    The correction experiment (thesis 4.2.5): ``k`` samples of the held-out family,
+    labelled by the person, join the training data with ``correction_weight`` (as
+    :func:`~.memory.retrain` weighs memory samples) and the accuracy is measured on the
+    family's remaining samples; the mean over ``repeats`` random choices of the ``k``.
+    """
+    params = dict(classifier_params)
+    params.setdefault("random_state", random_state)
+    Xa = check_features(X)
+    ya = check_labels(y, params.get("labels"))
+    fa = np.array(["" if f is None else str(f) for f in np.asarray(families, dtype=object)])
+    if len(fa) != len(ya) or len(ya) != Xa.shape[0]:
+        raise ValueError(
+            f"X, y and families differ in length ({Xa.shape[0]}, {len(ya)}, {len(fa)})"
+        )
+    ks = tuple(sorted({int(k) for k in corrections}))
+    if any(k < 1 for k in ks):
+        raise ValueError(f"corrections must be positive numbers of samples, got {list(ks)}")
+    rng = np.random.default_rng(random_state)
+    results: list[FamilyResult] = []
+    notes: list[str] = []
+    for family in sorted(set(fa.tolist()) - {""}):
+        held = np.flatnonzero(fa == family)
+        rest = np.flatnonzero(fa != family)
+        classes = tuple(_vocabulary_order(params.get("labels"), set(ya[held].tolist())))
+        unknown = [c for c in classes if c not in set(ya[rest].tolist())]
+        if unknown:
+            notes.append(f"{family}: not held out, the only family of {', '.join(unknown)}")
+            continue
+        if len(set(ya[rest].tolist())) < 2:
+            notes.append(f"{family}: not held out, the rest has a single class")
+            continue
+        pred = SkillClassifier(**params).fit(Xa[rest], ya[rest]).predict(Xa[held])
+        wrong = pred[pred != ya[held]]
+        confused = None
+        if len(wrong):
+            values, counts = np.unique(wrong.astype(str), return_counts=True)
+            confused = str(values[int(np.argmax(counts))])
+        corrected: dict[int, float] = {}
+        for k in ks:
+            if len(held) <= k:
+                continue
+            accs = []
+            for _ in range(repeats):
+                order = rng.permutation(held)
+                shown, tested = order[:k], order[k:]
+                train = np.concatenate([rest, shown])
+                weight = np.concatenate([np.ones(len(rest)), np.full(k, correction_weight)])
+                model = SkillClassifier(**params).fit(Xa[train], ya[train], sample_weight=weight)
+                accs.append(float(np.mean(model.predict(Xa[tested]) == ya[tested])))
+            corrected[k] = float(np.mean(accs))
+        results.append(
+            FamilyResult(
+                family=family,
+                classes=classes,
+                n=len(held),
+                accuracy=float(np.mean(pred == ya[held])),
+                confused_with=confused,
+                corrected=corrected,
+            )
+        )
+    return FamilyHoldOut(results, ks, notes)
 
 
 @dataclass

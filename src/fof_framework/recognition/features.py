@@ -25,6 +25,8 @@ from fof_framework.constants import SAMPLE_COLUMNS, SAMPLE_RATE
 from fof_framework.demo.model import FORCE, POSITION, QUATERNION, TORQUE
 
 __all__ = [
+    "FEATURE_DEPENDENCIES",
+    "FEATURE_FAMILIES",
     "FEATURE_NAMES",
     "FEATURE_VERSION",
     "MIN_SAMPLES",
@@ -72,6 +74,74 @@ FEATURE_NAMES: tuple[str, ...] = (
     "relative_wrench_variance_tau",  # 29
 )
 """Feature names; the index is the ID of Table 4.1."""
+
+FEATURE_FAMILIES: dict[str, tuple[str, ...]] = {
+    "timing": ("duration", "time_to_max_dp", "time_to_max_do", "time_to_max_f", "time_to_max_tau"),
+    "path": (
+        "path_length_p",
+        "path_length_o",
+        "path_length_ratio_p",
+        "path_length_ratio_o",
+        "distance_p",
+        "distance_o",
+    ),
+    "speed": ("mean_abs_dp", "mean_abs_do"),
+    "wrench": (
+        "mean_abs_f",
+        "mean_abs_tau",
+        "normalized_sum_f",
+        "normalized_sum_tau",
+        "relative_wrench_variance_f",
+        "relative_wrench_variance_tau",
+    ),
+    "energy": ("work_p", "work_o", "mean_power_p", "mean_power_o", "zero_power_crossings"),
+    "coupling": ("r2_dp_f", "r2_do_tau"),
+    "shape": (
+        "linearity_p",
+        "planarity_p",
+        "relative_spatial_variance_p",
+        "relative_spatial_variance_o",
+    ),
+}
+"""The features grouped by what they describe (each name once); the invariance tests and
+docs/recognition.md go family by family."""
+
+_TOOL = "tool length"
+_SIGN = "wrench sign"
+_NOISE_RATE = "sensor noise × sample rate"
+FEATURE_DEPENDENCIES: dict[str, tuple[str, ...]] = {
+    # the TCP's path, not the tool tip's: the same tip motion with a rotation moves the TCP
+    # of a longer tool along another path
+    "path_length_p": (_TOOL,),
+    "path_length_ratio_p": (_TOOL,),
+    "distance_p": (_TOOL,),
+    "time_to_max_dp": (_TOOL,),
+    "mean_abs_dp": (_TOOL, _NOISE_RATE),
+    "mean_abs_do": (_NOISE_RATE,),
+    "linearity_p": (_TOOL,),
+    "planarity_p": (_TOOL,),
+    "relative_spatial_variance_p": (_TOOL,),
+    "r2_dp_f": (_TOOL,),
+    # moments about the wrist sensor's origin: a longer tool, a longer lever
+    "time_to_max_tau": (_TOOL,),
+    "mean_abs_tau": (_TOOL,),
+    "normalized_sum_tau": (_TOOL,),
+    "relative_wrench_variance_tau": (_TOOL,),
+    "r2_do_tau": (_TOOL,),
+    # energy the tool puts into the environment is positive: the sign convention matters
+    "work_p": (_TOOL, _SIGN),
+    "mean_power_p": (_TOOL, _SIGN),
+    "work_o": (_TOOL, _SIGN),
+    "mean_power_o": (_TOOL, _SIGN),
+    "zero_power_crossings": (_TOOL, "sample rate", "sensor noise"),
+}
+"""What a feature depends on besides the skill, where it is not invariant (the rest
+depend on nothing but the segment's motion and wrench). World position and orientation,
+the robot's base and a tool-frame offset of the orientation change no feature (tested);
+durations are in seconds and rates in SI units, so the sample rate enters only where
+listed. The dependencies listed are kept on purpose, as Table 4.1 defines the features
+(docs/recognition.md, "What the features depend on"); ``wrench sign`` is fixed when a
+file is read (``--wrench-sign``)."""
 
 MIN_SAMPLES = 3
 """The fewest samples the features are defined for (central differences need three)."""

@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from ..constants import CORRECTION_WEIGHT
 from ..demo.io import KROCO_LABELS
 from ..files import InputFileError, atomic_write_text, file_state, read_text
 from .classifier import SkillClassifier
@@ -362,17 +363,22 @@ def retrain(
     base_X: Any,  # noqa: N803 - sklearn naming
     base_y: Any,
     memory: LongTermMemory,
+    *,
+    memory_weight: float = CORRECTION_WEIGHT,
     **classifier_params: Any,
 ) -> SkillClassifier:
     """Refit a :class:`SkillClassifier` on the base data plus all memory samples.
 
     Memory samples are appended to the base data without deduplication: a memory sample
-    does *not* override a base sample with the same features; both enter training with
-    equal weight, and the soft-margin SVM settles conflicts. Repeated corrections in a
-    region therefore shift the decision boundary gradually, as in the thesis' interactive
-    scheme (4.2.5). ``labels`` defaults to the memory's vocabulary.
+    does *not* override a base sample with the same features; each enters training with
+    ``memory_weight`` times a base sample's weight (:data:`~fof_framework.constants.
+    CORRECTION_WEIGHT`), and the soft-margin SVM settles conflicts. A few corrections in
+    a region so shift the decision boundary there, as in the thesis' interactive scheme
+    (4.2.5). ``labels`` defaults to the memory's vocabulary.
     """
     classifier_params.setdefault("labels", memory.labels)
+    if not (np.isfinite(memory_weight) and memory_weight > 0):
+        raise ValueError(f"memory_weight must be a number > 0, got {memory_weight!r}")
     bx = np.asarray(base_X, dtype=float)
     if bx.ndim != 2 or bx.shape[1] != memory.n_features:
         raise ValueError(
@@ -381,4 +387,5 @@ def retrain(
     by = np.asarray(base_y, dtype=object).reshape(-1)
     features = np.vstack([bx, memory.X])
     labels = np.concatenate([by, memory.y])
-    return SkillClassifier(**classifier_params).fit(features, labels)
+    weights = np.concatenate([np.ones(len(by)), np.full(len(memory.y), float(memory_weight))])
+    return SkillClassifier(**classifier_params).fit(features, labels, sample_weight=weights)

@@ -14,8 +14,9 @@ force longest, which is also how a person would point at "the" contact in a plot
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,7 +41,9 @@ class ContactDataset:
     Attributes:
         X: feature matrix (m × 30), y: labels (m,), tools/environments: metadata (m,),
         index: position of each row's demonstration in the input, segments: the contact
-        segment used per row, problems: (input index, demonstration name, message).
+        segment used per row, problems: (input index, demonstration name, message),
+        attributes: each row's demonstration attributes (e.g. the teaching simulator's
+        ``family`` and ``teacher``).
     """
 
     X: NDArray
@@ -51,6 +54,19 @@ class ContactDataset:
     segments: list[ContactSegment] = field(default_factory=list)
     problems: list[tuple[int, str, str]] = field(default_factory=list)
     total: int = 0
+    attributes: list[Mapping[str, Any]] = field(default_factory=list)
+
+    def group_values(self, key: str) -> NDArray:
+        """One group id per row: the tool, the environment or attribute ``key`` as text
+        (``""`` where a demonstration lacks it)."""
+        if key == "tool":
+            return self.tools
+        if key == "environment":
+            return self.environments
+        values = [a.get(key) for a in self.attributes]
+        if len(values) != len(self.y):
+            raise ValueError(f"the dataset has no attributes to group by {key!r}")
+        return np.array(["" if v is None else str(v) for v in values], dtype=object)
 
     @property
     def no_contact_share(self) -> float:
@@ -70,6 +86,7 @@ def contact_dataset(
     """
     segmenter = segmenter or ContactSegmenter()
     rows, labels, tools, envs, index, used = [], [], [], [], [], []
+    attributes: list[Mapping[str, Any]] = []
     problems: list[tuple[int, str, str]] = []
     total = 0
     for i, demo in enumerate(demos):
@@ -104,6 +121,7 @@ def contact_dataset(
         envs.append(demo.environment or "")
         index.append(i)
         used.append(seg)
+        attributes.append(demo.attributes)
     features = np.array(rows) if rows else np.zeros((0, 30))
     return ContactDataset(
         features,
@@ -114,6 +132,7 @@ def contact_dataset(
         used,
         problems,
         total,
+        attributes,
     )
 
 

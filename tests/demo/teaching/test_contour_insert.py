@@ -115,7 +115,7 @@ def test_insert_goes_in_after_a_search(demos):
         a = d.attributes
         assert a["depth_reached"] > 0.005, a  # deeper than the hole entry (from the sim)
         assert a["depth_final"] > 0.005
-        assert 0.0005 <= a["clearance"] <= 0.0015
+        assert 0.0003 <= a["clearance"] <= 0.002  # tight 0.3-0.8 mm or loose 0.8-2 mm
         assert np.all(d.data[:, 14] == 1)  # the peg is held throughout
         norm = np.linalg.norm(d.data[:, FORCE], axis=1)
         assert norm.max() < 60.0
@@ -126,7 +126,9 @@ def test_insert_goes_in_after_a_search(demos):
         dropped = np.flatnonzero(z < entry - 0.003)
         assert dropped.size, "never dropped in"
         before = d.data[seg.start : seg.start + dropped[0], FORCE]
-        assert (np.abs(before[:, 2]) > 1.0).sum() >= 3  # touched the top face first
+        # a direct or tilted insert need not touch the top, nor one onto a chamfer
+        if a["search"] == "spiral" and not a["chamfered"]:
+            assert (np.abs(before[:, 2]) > 1.0).sum() >= 3  # touched the top face first
 
 
 @pytest.mark.slow

@@ -15,7 +15,10 @@ beside the table):
 * ``box_corner``: a 0.08 m x 0.06 m box; one face is followed, then the corner is rounded
   and the next face followed (the normal turns 90°);
 * ``ellipse``: an elliptic wood form (semi-axes 0.065 m and 0.04 m, a triangle mesh);
-  a 60-140° turn of its normal is followed.
+  a 60-140° turn of its normal is followed;
+* ``straight_edge``: 3-5 cm along one straight face of the box, the normal never turns
+  (an edge followed like a ruler: the force is sideways, against the wall, which tells
+  it from a slide over a surface).
 
 Tools: the round ones (``cylinder``, ``short_cylinder``); the tool points down with its
 tip 5-10 mm above the table, so that its lower side touches the 0.04 m high wall.
@@ -63,7 +66,7 @@ from .teacher import Move
 TOOLS: tuple[str, ...] = ("cylinder", "short_cylinder")
 """Tools this script supports: the round ones (the flat pads of the bare fingers and the
 square bar keep their own face normal against a curved wall and catch on a corner)."""
-ENVIRONMENTS: tuple[str, ...] = ("wood_form", "box_corner", "ellipse")
+ENVIRONMENTS: tuple[str, ...] = ("wood_form", "box_corner", "ellipse", "straight_edge")
 """Environments this script supports."""
 
 TABLE_Z = 0.75
@@ -176,7 +179,30 @@ def _box_corner(rng: np.random.Generator) -> tuple[str, Pose, tuple, dict]:
     return BOX, pose, (points, normals), {"face_lengths": [l_x, l_y]}
 
 
-_ENVIRONMENTS = {"wood_form": _wood_form, "box_corner": _box_corner, "ellipse": _ellipse}
+def _straight_edge(rng: np.random.Generator) -> tuple[str, Pose, tuple, dict]:
+    """3-5 cm along the box's face towards the robot (-x), in either direction."""
+    hx, hy = BOX_HALF
+    yaw = float(rng.uniform(-0.4, 0.4))
+    centre = np.array([rng.uniform(0.16, 0.17), rng.uniform(-0.22, -0.10)])
+    length = float(rng.uniform(0.03, 0.05))
+    start = float(rng.uniform(-hy + 0.005, hy - 0.005 - length))
+    ys = start + np.linspace(0.0, length, 61)
+    if rng.random() < 0.5:
+        ys = ys[::-1]
+    local = np.stack([np.full_like(ys, -hx), ys], axis=1)
+    r = _rot2(yaw)
+    points = centre + local @ r.T
+    normals = np.broadcast_to(np.array([-1.0, 0.0]) @ r.T, points.shape).copy()
+    pose = Pose(np.array([*centre, TABLE_Z + FORM_HEIGHT / 2]), _yaw_q(yaw))
+    return BOX, pose, (points, normals), {"face_lengths": [length]}
+
+
+_ENVIRONMENTS = {
+    "wood_form": _wood_form,
+    "box_corner": _box_corner,
+    "ellipse": _ellipse,
+    "straight_edge": _straight_edge,
+}
 
 
 def _half_width(tool: Tool, rotation: NDArray, normal: NDArray) -> float:

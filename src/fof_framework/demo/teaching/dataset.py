@@ -35,12 +35,26 @@ def _chunks(skills: Sequence[str], per_class: int) -> list[tuple[str, int, int]]
     ]
 
 
+MIXED = "mixed"
+"""``teacher`` value that takes the teaching styles in turn, one per chunk."""
+
+
+def _chunk_teacher(teacher: str, skill: str, start: int) -> str:
+    """The style of the chunk at ``start``: ``mixed`` cycles through every style (offset
+    per skill, so that each style teaches each skill)."""
+    if teacher != MIXED:
+        return teacher
+    styles = list(TEACHER_STYLES)
+    return styles[(start // CHUNK + KROCO_LABELS.index(skill)) % len(styles)]
+
+
 def _run_chunk(
     skill: str, start: int, stop: int, seed: int, time_step: float, teacher: str = "default"
 ) -> list[Demonstration]:
     from .scene import make_scene
 
-    with make_scene(time_step=time_step, teacher=teacher) as scene:
+    style = _chunk_teacher(teacher, skill, start)
+    with make_scene(time_step=time_step, teacher=style) as scene:
         return [demonstration(scene, skill, seed, i) for i in range(start, stop)]
 
 
@@ -60,7 +74,9 @@ def build_dataset(
         skills: KROCO classes to include (all 8 by default).
         processes: worker processes (default: the CPU count; 1 runs in this process).
         time_step: physics step, s.
-        teacher: teaching style (:data:`~.scene.TEACHER_STYLES`; another "person").
+        teacher: teaching style (:data:`~.scene.TEACHER_STYLES`; another "person"), or
+            :data:`MIXED` for all of them in turn (one per chunk; the ``teacher``
+            attribute names each demonstration's).
         progress: called as ``progress(done, total)`` after each chunk.
 
     Raises:
@@ -71,8 +87,9 @@ def build_dataset(
     unknown = [s for s in skills if s not in SCRIPTS]
     if unknown:
         raise ValueError(f"no teaching script for {unknown} (available: {', '.join(SCRIPTS)})")
-    if teacher not in TEACHER_STYLES:
-        raise ValueError(f"unknown teaching style {teacher!r} (one of {', '.join(TEACHER_STYLES)})")
+    if teacher not in TEACHER_STYLES and teacher != MIXED:
+        styles = ", ".join([*TEACHER_STYLES, MIXED])
+        raise ValueError(f"unknown teaching style {teacher!r} (one of {styles})")
     chunks = _chunks(skills, per_class)
     total = per_class * len(skills)
     done = 0
@@ -130,4 +147,4 @@ def build_command(
     return len(demos), time.perf_counter() - began
 
 
-__all__ = ["CHUNK", "DATASET_TIME_STEP", "build_command", "build_dataset"]
+__all__ = ["CHUNK", "DATASET_TIME_STEP", "MIXED", "build_command", "build_dataset"]

@@ -28,6 +28,7 @@ from ...kb import IRI, KnowledgeBase, UnknownEntityError
 from ...resources import example_workcell, ontology_dir
 from ...sim.panda import HOME, PybulletRobot
 from ...sim.world import SimWorld
+from .sensor import SensorSetup
 from .teacher import FREE_DAMPING, FREE_STIFFNESS, HumanMotion, Move, Teacher
 
 CONTACT_STIFFNESS = np.array([1500.0, 1500.0, 100.0, 60.0, 60.0, 60.0])
@@ -395,6 +396,8 @@ class TeacherStyle:
     force_noise: float = 0.015
     sensor_noise: float = 1.0
     """Scale of the wrist sensor's noise (σ_f 0.15–0.25 N, σ_τ 0.015–0.025 Nm at 1)."""
+    stiffness: tuple[float, float] = (0.7, 1.4)
+    """Range of the factor on the teaching mode's impedance stiffness."""
 
 
 TEACHER_STYLES: dict[str, TeacherStyle] = {
@@ -406,7 +409,8 @@ TEACHER_STYLES: dict[str, TeacherStyle] = {
 
 
 def make_teacher(scene: Scene, rng: np.random.Generator) -> Teacher:
-    """A teacher with freshly drawn human imperfections and sensor noise (the scene's
+    """A teacher with freshly drawn human imperfections, sensor setup
+    (:meth:`~.sensor.SensorSetup.draw`) and teaching-mode stiffness (the scene's
     :attr:`Scene.teacher_style`)."""
     style = TEACHER_STYLES[scene.teacher_style]
     human = HumanMotion(
@@ -417,13 +421,19 @@ def make_teacher(scene: Scene, rng: np.random.Generator) -> Teacher:
         force_drift=style.force_drift,
         force_noise=style.force_noise,
     )
+    sensor = SensorSetup.draw(
+        rng,
+        force_sigma=style.sensor_noise * float(rng.uniform(0.15, 0.25)),
+        torque_sigma=style.sensor_noise * float(rng.uniform(0.015, 0.025)),
+    )
     return Teacher(
         scene.world,
         scene.robot,
         rng,
         human=human,
-        force_sigma=style.sensor_noise * float(rng.uniform(0.15, 0.25)),
-        torque_sigma=style.sensor_noise * float(rng.uniform(0.015, 0.025)),
+        sensor=sensor,
+        stiffness_scale=float(rng.uniform(*style.stiffness)),
+        style=scene.teacher_style,
     )
 
 

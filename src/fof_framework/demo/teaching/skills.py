@@ -8,6 +8,25 @@ about a random horizontal axis), the force, the teacher's speed and imperfection
 (:class:`~.teacher.HumanMotion`), the contact duration, the friction and the sensor
 noise; ``tool`` and ``environment`` are named in the metadata.
 
+A recogniser trained on one way of doing a skill misreads the others (issue 11: wiping
+circles on a plate read as ``contour``), so each surface skill also varies *how* it is
+done, its *variant*, chosen per demonstration or fixed by a keyword:
+
+* ``touch(style=...)`` (:data:`TOUCH_STYLES`): ``tap`` straight onto the surface, or
+  ``glancing``, a tap while the hand moves 1–2 cm sideways;
+* ``press(style=...)`` (:data:`PRESS_STYLES`): ``ramp`` (force ramped in over 0.2–0.35 s),
+  ``slow`` (over 0.8–1.5 s, released slowly), ``impact`` (a stiff descent that hits the
+  surface at speed, the force overshooting before it settles) and ``repeated`` (2–3 presses
+  without leaving the surface, eased to 1.5–2 N between them);
+* ``press_and_slide(path=...)`` (:data:`SLIDE_PATHS`): the tool slides along a ``line``,
+  a ``zigzag`` (3–6 legs), an ``arc`` (60–180°), a wiping ``circle`` (1 or 1.5 turns,
+  radius 1.5–4 cm), an outward ``spiral`` (1.5–2.5 turns) or 2–4 back-and-forth
+  ``strokes``, in the surface plane, with the same normal force throughout.
+
+Every demonstration records the variant (``style`` / ``path``) and its *family*
+``"<skill>:<variant>"`` (``push``: ``"push:<object>"``), the unit a leave-one-family-out
+evaluation holds out.
+
 Surfaces: the table top (in the free strip right of the paper), the paper, the ink pad
 (with the hand turned 90° so that it clears the stamp) and the ramp
 (``ontology/workcells/teaching/surfaces.ttl``). ``push`` shifts a light box or a housing
@@ -15,7 +34,12 @@ Surfaces: the table top (in the free strip right of the paper), the paper, the i
 
 Contact is made the way a careful person does (:func:`~.scene.descent`): a free move to
 5 mm off the surface, a brief stop, a slow descent with a soft normal stiffness; the force
-is then ramped in through the wrench overlay and regulated by feel.
+is then ramped in through the wrench overlay and regulated by feel. The impact press is
+the one exception, made on purpose.
+
+Curved paths and the glancing tap are followed through a via point per control period
+(:func:`_follow`): the teacher interpolates minimum-jerk between via points, i.e. comes
+to rest at each one, and a person wiping a circle does not stop every centimetre.
 """
 
 from __future__ import annotations
@@ -46,7 +70,7 @@ from .scene import (
     tool_orientation,
 )
 from .scene import TOOLS as ALL_TOOLS
-from .teacher import Move, Teacher
+from .teacher import Move, Teacher, minimum_jerk
 
 SURFACE_TOOLS = tuple(ALL_TOOLS)
 """Tools of the surface scripts (all of them)."""
@@ -57,11 +81,45 @@ SLIDE_SURFACES = ("table", "paper", "ramp")
 PUSH_OBJECTS = ("box", "housing")
 """Objects ``push`` shifts."""
 
+TOUCH_STYLES = ("tap", "glancing")
+"""Ways of touching: straight onto the surface, or while moving sideways."""
+PRESS_STYLES = ("ramp", "slow", "impact", "repeated")
+"""Ways of pressing: force ramped in briskly or slowly, hitting the surface, repeatedly."""
+SLIDE_PATHS = ("line", "zigzag", "arc", "circle", "spiral", "strokes")
+"""Shapes of the slide path in the surface plane."""
+
 RAMP = "vw:teaching_ramp"
 RAMP_CENTRE = np.array([-0.36, 0.26, 0.815])
 """World position of the ramp's centre (the pivot of its random inclination)."""
 RAMP_HALF = 0.07
 RAMP_THICKNESS = 0.01
+
+SLIDE_SPEED = (0.04, 0.12)
+"""Range of the path speed of a slide (nominal, before the teacher's speed factor), m/s."""
+SLIDE_DURATION_MAX = 4.0
+"""Longest slide along its path (nominal), s: a long wiping path is wiped faster."""
+LEG_DURATION_MIN = 0.25
+"""Shortest straight leg of a slide (nominal), s: nobody scrubs faster than about 2 Hz."""
+CURVE_DURATION_MIN = 1.0
+"""Shortest curved slide (nominal), s: a 5 cm arc is drawn, not flicked."""
+CRUISE_RAMP = 0.25
+"""Time the hand takes to get up to speed along a curved path (and to slow down), s."""
+GLANCE_LENGTH = (0.01, 0.02)
+"""Sideways travel of the hand during a glancing touch, m."""
+RELEASE_FORCE = (1.5, 2.0)
+"""Normal force a repeated press eases to between its presses (the tool stays on), N."""
+IMPACT_SPEED = (0.012, 0.016)
+"""Speed of the hand when an impact press hits the surface, m/s. The careful descent
+arrives at almost none; faster than this, Bullet's rigid contact makes the impulse alone
+read 20–55 N in one 50 Hz sample (measured at 2.6–4 cm/s; from 1.75 cm/s on the
+bare fingers overshoot the commanded peak by 20–35 %)."""
+IMPACT_OVERSHOOT = (1.3, 1.6)
+"""Peak of the force an impact press pushes with right after hitting, × the held force."""
+IMPACT_STIFFNESS = np.array([1500.0, 1500.0, 1000.0, 60.0, 60.0, 60.0])
+"""Impedance of the impact press's quick descent, task frame: a stiff arm, so that the
+hand follows the set point closely (lag ≈ 0.1 s × speed) and the contact time is known."""
+IMPACT_DAMPING = np.array([120.0, 120.0, 110.0, 0.8, 0.8, 0.8])
+"""Damping of the impact descent (about critical along the normal)."""
 
 
 @dataclass(frozen=True)
@@ -80,11 +138,23 @@ class TaskFrame:
         return self.origin + u * self.rotation[:, 0] + v * self.rotation[:, 1]
 
 
-# xy ranges (lo, hi) of the task frame per flat surface, world frame, m
+# xy ranges (lo, hi) of the task frame per flat surface, world frame, m. The table's ends
+# at x = 0.175, about 0.775 m from the robot's base: beyond, the arm stretched this low
+# trails its set point by 5–25 mm (measured with every tool, at rest on the table)
 _REGIONS: dict[str, tuple[tuple[float, float], tuple[float, float]]] = {
-    "table": ((0.13, 0.19), (-0.04, 0.06)),
+    "table": ((0.13, 0.175), (-0.04, 0.06)),
     "paper": ((-0.06, 0.06), (0.03, 0.15)),
     "ink_pad": ((-0.22, -0.18), (0.14, 0.16)),
+}
+# (u, v) ranges (lo, hi) a slide path's contact points stay in: world x-y on the flat
+# surfaces, ramp plate coordinates about its centre (2 cm in from its edges). The table's
+# is the strip right of the paper within the reach of a tool held this low (≈ 0.775 m
+# from the base, see _REGIONS; at y < −0.06 the TCP misses by 3–8 mm, at y = 0.13 by 5);
+# the paper's the sheet 2.5 cm in from its long edges and clear of the fixture.
+_SLIDE_REGIONS: dict[str, tuple[tuple[float, float], tuple[float, float]]] = {
+    "table": ((0.13, 0.17), (-0.06, 0.11)),
+    "paper": ((-0.08, 0.08), (0.03, 0.2)),
+    "ramp": ((-(RAMP_HALF - 0.02), RAMP_HALF - 0.02), (-(RAMP_HALF - 0.02), RAMP_HALF - 0.02)),
 }
 # (centre, half range) of the tool's yaw about the normal per surface, rad
 _YAW = {"table": (0.0, 0.5), "paper": (0.0, 0.8), "ink_pad": (np.pi / 2, 0.25), "ramp": (0.0, 0.5)}
@@ -148,10 +218,19 @@ def _contact_move(
     frame: TaskFrame,
     *,
     soft: bool = False,
+    regulate: bool = True,
+    gains: tuple[NDArray, NDArray] | None = None,
 ) -> Move:
-    stiffness, damping = (
-        (DESCENT_STIFFNESS, DESCENT_DAMPING) if soft else (CONTACT_STIFFNESS, CONTACT_DAMPING)
-    )
+    """A move in contact: compliant along the normal, the overlay pushing with ``force``.
+
+    ``soft`` uses the descent's stiffer normal (a light touch), ``gains`` any other
+    (stiffness, damping) pair of task-frame gains.
+    """
+    if gains is None:
+        gains = (
+            (DESCENT_STIFFNESS, DESCENT_DAMPING) if soft else (CONTACT_STIFFNESS, CONTACT_DAMPING)
+        )
+    stiffness, damping = gains
     return Move(
         target,
         duration,
@@ -160,7 +239,65 @@ def _contact_move(
         label=label,
         damping=in_frame(damping, frame.rotation),
         orientation=orientation,
+        regulate=regulate,
     )
+
+
+def _smoothstep(x: NDArray) -> NDArray:
+    """3x² − 2x³ on [0, 1] (clipped): a ramp with zero slope at both ends."""
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
+def _cruise_progress(samples: int, ramp: int) -> NDArray:
+    """Progress 0 → 1 along a path at samples 1 … ``samples``: a steady pace reached over
+    the first ``ramp`` samples and given up over the last ``ramp`` (a hand wiping)."""
+    k = np.arange(1, samples + 1) - 0.5
+    ramp = max(1, ramp)
+    pace = np.minimum(_smoothstep(k / ramp), _smoothstep((samples - k) / ramp))
+    progress = np.cumsum(pace)
+    return progress / progress[-1]
+
+
+def _follow(
+    teacher: Teacher,
+    tcps: NDArray,
+    forces: NDArray,
+    labels: list[str],
+    orientation: NDArray,
+    frame: TaskFrame,
+    *,
+    soft: bool = False,
+    regulate: bool = True,
+    gains: tuple[NDArray, NDArray] | None = None,
+) -> list[Move]:
+    """Moves that put the set point at ``tcps[k]`` (and the overlay at ``forces[k]``) in
+    control period ``k``: a continuous hand motion instead of the rest-to-rest segments
+    of separate via points. The keywords are those of :func:`_contact_move`.
+
+    Each move lasts one control period of the teacher's actual time (the teacher divides
+    nominal durations by its speed factor).
+    """
+    nominal = teacher.robot.dt * teacher.human.speed
+    return [
+        _contact_move(
+            p, nominal, f, label, orientation, frame, soft=soft, regulate=regulate, gains=gains
+        )
+        for p, f, label in zip(tcps, forces, labels, strict=True)
+    ]
+
+
+def _samples(teacher: Teacher, nominal: float) -> int:
+    """Control periods a motion of ``nominal`` seconds takes this teacher."""
+    return max(1, round(teacher.human.duration(nominal) / teacher.robot.dt))
+
+
+def _variant(skill: str, key: str, variant: str) -> dict[str, str]:
+    """The variant attributes: ``key`` = ``variant`` and its ``family``."""
+    return {key: variant, "family": f"{skill}:{variant}"}
+
+
+# ---------------------------------------------------------------------------- touch
 
 
 def touch(
@@ -169,37 +306,89 @@ def touch(
     *,
     tool: str | None = None,
     environment: str | None = None,
+    style: str | None = None,
     on_sample: Callable[..., None] | None = None,
 ) -> Demonstration:
     """Approach a surface, tap it briefly (a 6–10 N peak for 0.1–0.2 s) and retreat.
 
     A touch is a slight, brief contact (thesis 4.1.3); it has to rise over the 5 N
     contact threshold of the segmentation (4.2.2) to be a contact at all, as the KROCO
-    touches do (Fig. 4.14), so the teacher taps rather than strokes.
+    touches do (Fig. 4.14), so the teacher taps rather than strokes. A ``glancing`` touch
+    (:data:`TOUCH_STYLES`) taps with 7–10 N while the hand travels 1–2 cm sideways
+    (minimum-jerk over the tap, so it is at full speed when the force peaks; the tool,
+    held by friction, drags behind).
     """
     env = choose(rng, environment, SURFACES, "environment")
-    frame = surface_frame(scene, rng, env)
+    style = choose(rng, style, TOUCH_STYLES, "style")
+    glance = float(rng.uniform(*GLANCE_LENGTH)) if style == "glancing" else 0.0
+    frame = surface_frame(scene, rng, env, margin=glance / 2)
+    sideways = np.zeros(3)
+    if style == "glancing":
+        if env == "ink_pad":  # along the pad's long side (x), not towards the stamp
+            heading = float(rng.uniform(-0.3, 0.3) + np.pi * rng.integers(2))
+        else:
+            heading = float(rng.uniform(0.0, 2 * np.pi))
+        sideways = frame.rotation @ np.array([np.cos(heading), np.sin(heading), 0.0])
+    frame = TaskFrame(frame.rotation, frame.origin - 0.5 * glance * sideways)
     t, o, contact, above, mu = _prepare(scene, rng, tool, env, frame)
     n = frame.normal
-    force = float(rng.uniform(6.0, 10.0))
+    # a glancing tool dragged over the surface presses less than it is pushed with
+    # (measured: down to 80 % of the set point), and must still pass the 5 N threshold
+    force = float(rng.uniform(6.0, 10.0) if style == "tap" else rng.uniform(7.0, 10.0))
     dwell = float(rng.uniform(0.05, 0.15))
     touch_point = contact - 0.001 * n
+    teacher = make_teacher(scene, rng)
+    if style == "tap":
+        tap = [
+            _contact_move(touch_point, 0.1, -force * n, "touch", o, frame, soft=True),
+            _contact_move(touch_point, dwell, -force * n, "touch", o, frame, soft=True),
+            _contact_move(touch_point, 0.08, np.zeros(3), "touch", o, frame, soft=True),
+        ]
+        end = contact
+    else:
+        rise, hold, fall = (_samples(teacher, d) for d in (0.1, dwell, 0.08))
+        total = rise + hold + fall
+        k = np.arange(1, total + 1)
+        pulse = np.minimum(_smoothstep(k / rise), _smoothstep((total - k) / fall))
+        travel = glance * minimum_jerk(k / total)
+        tcps = touch_point + travel[:, None] * sideways
+        # too brief to be regulated by feel (reaction ≈ 0.3 s): the hand just pushes
+        tap = _follow(
+            teacher,
+            tcps,
+            -force * pulse[:, None] * n,
+            ["touch"] * total,
+            o,
+            frame,
+            soft=True,
+            regulate=False,
+        )
+        end = contact + glance * sideways
     moves = [
         *descent(rng, contact, n, o, frame.rotation),
-        _contact_move(touch_point, 0.1, -force * n, "touch", o, frame, soft=True),
-        _contact_move(touch_point, dwell, -force * n, "touch", o, frame, soft=True),
-        _contact_move(touch_point, 0.08, np.zeros(3), "touch", o, frame, soft=True),
-        Move(above, float(rng.uniform(0.3, 0.45)), label="retreat", hesitate=True, orientation=o),
+        *tap,
+        Move(
+            end + (above - contact),
+            float(rng.uniform(0.3, 0.45)),
+            label="retreat",
+            hesitate=True,
+            orientation=o,
+        ),
     ]
-    teacher = make_teacher(scene, rng)
     return teacher.guide(
         moves,
         label="touch",
         tool=t.name,
         environment=env,
         on_sample=on_sample,
-        attributes=_attributes(teacher, frame, force=force, friction=mu),
+        attributes={
+            **_attributes(teacher, frame, force=force, friction=mu, glance_length=glance),
+            **_variant("touch", "style", style),
+        },
     )
+
+
+# ---------------------------------------------------------------------------- press
 
 
 def press(
@@ -209,31 +398,314 @@ def press(
     tool: str | None = None,
     environment: str | None = None,
     force: float | None = None,
+    style: str | None = None,
     on_sample: Callable[..., None] | None = None,
 ) -> Demonstration:
-    """Approach a surface, ramp to 8–25 N along its normal, hold 0.4–0.9 s, release."""
+    """Approach a surface, press with 8–25 N along its normal, hold 0.4–0.9 s, release.
+
+    ``style`` (:data:`PRESS_STYLES`, random when ``None``): ``ramp`` ramps the force in
+    over 0.2–0.35 s and out over 0.15–0.3 s; ``slow`` over 0.8–1.5 s and 0.5–0.9 s;
+    ``impact`` comes down stiffly at a steady 1.2–1.6 cm/s, hits the surface and pushes
+    1.3–1.6 × the held force at once (within 0.04–0.08 s) before easing to it;
+    ``repeated`` presses 2–3 times (the later ones 85–100 % of the first, each held
+    0.15–0.4 s), easing to 1.5–2 N between presses without lifting the tool.
+
+    The ``force`` attribute is the largest normal force commanded, what the press-peak
+    check of :mod:`.quality` compares the felt peak with: for an impact its overshoot,
+    the force held being ``hold_force`` (= ``force`` for the other styles).
+    """
     env = choose(rng, environment, SURFACES, "environment")
+    style = choose(rng, style, PRESS_STYLES, "style")
     frame = surface_frame(scene, rng, env)
     t, o, contact, above, mu = _prepare(scene, rng, tool, env, frame)
     n = frame.normal
     f = float(rng.uniform(8.0, 25.0)) if force is None else float(force)
     hold = float(rng.uniform(0.4, 0.9))
+    teacher = make_teacher(scene, rng)
+    peak = f
+    extra: dict[str, float] = {}
+    if style == "ramp":
+        approach = descent(rng, contact, n, o, frame.rotation)
+        pressing = [
+            _contact_move(contact, float(rng.uniform(0.2, 0.35)), -f * n, "press", o, frame),
+            _contact_move(contact, hold, -f * n, "press", o, frame),
+            _contact_move(contact, float(rng.uniform(0.15, 0.3)), np.zeros(3), "press", o, frame),
+        ]
+    elif style == "slow":
+        approach = descent(rng, contact, n, o, frame.rotation)
+        pressing = [
+            _contact_move(contact, float(rng.uniform(0.8, 1.5)), -f * n, "press", o, frame),
+            _contact_move(contact, hold, -f * n, "press", o, frame),
+            _contact_move(contact, float(rng.uniform(0.5, 0.9)), np.zeros(3), "press", o, frame),
+        ]
+    elif style == "repeated":
+        approach = descent(rng, contact, n, o, frame.rotation)
+        pressing, hold, extra = _repeated_presses(rng, contact, n, o, frame, f)
+    else:
+        approach, pressing, peak, extra = _impact_press(rng, teacher, contact, n, o, frame, f, hold)
     moves = [
-        *descent(rng, contact, n, o, frame.rotation),
-        _contact_move(contact, float(rng.uniform(0.2, 0.35)), -f * n, "press", o, frame),
-        _contact_move(contact, hold, -f * n, "press", o, frame),
-        _contact_move(contact, float(rng.uniform(0.15, 0.3)), np.zeros(3), "press", o, frame),
+        *approach,
+        *pressing,
         Move(above, float(rng.uniform(0.3, 0.45)), label="retreat", hesitate=True, orientation=o),
     ]
-    teacher = make_teacher(scene, rng)
     return teacher.guide(
         moves,
         label="press",
         tool=t.name,
         environment=env,
         on_sample=on_sample,
-        attributes=_attributes(teacher, frame, force=f, friction=mu, hold=hold),
+        attributes={
+            **_attributes(teacher, frame, force=peak, hold_force=f, friction=mu, hold=hold),
+            **extra,
+            **_variant("press", "style", style),
+        },
     )
+
+
+def _repeated_presses(
+    rng: np.random.Generator,
+    contact: NDArray,
+    n: NDArray,
+    o: NDArray,
+    frame: TaskFrame,
+    f: float,
+) -> tuple[list[Move], float, dict[str, float]]:
+    """Contact moves of 2–3 presses, the largest with ``f``, eased to 1.5–2 N between
+    them; also the total hold time and the attributes (``presses``, ``release_force``)."""
+    count = int(rng.integers(2, 4))
+    levels = rng.uniform(0.85, 1.0, size=count)
+    levels[0] = 1.0  # the first press is the firmest: later ones are a little lazier
+    eased = float(rng.uniform(*RELEASE_FORCE))
+    moves: list[Move] = []
+    total_hold = 0.0
+    for i, level in enumerate(levels):
+        hold = float(rng.uniform(0.15, 0.4))
+        total_hold += hold
+        pushing = -level * f * n
+        moves += [
+            _contact_move(contact, float(rng.uniform(0.15, 0.3)), pushing, "press", o, frame),
+            _contact_move(contact, hold, pushing, "press", o, frame),
+        ]
+        if i < count - 1:
+            resting = -eased * n
+            moves += [
+                _contact_move(contact, float(rng.uniform(0.15, 0.3)), resting, "press", o, frame),
+                _contact_move(contact, float(rng.uniform(0.05, 0.2)), resting, "press", o, frame),
+            ]
+    moves.append(
+        _contact_move(contact, float(rng.uniform(0.15, 0.3)), np.zeros(3), "press", o, frame)
+    )
+    return moves, total_hold, {"presses": float(count), "release_force": eased}
+
+
+def _impact_press(
+    rng: np.random.Generator,
+    teacher: Teacher,
+    contact: NDArray,
+    n: NDArray,
+    o: NDArray,
+    frame: TaskFrame,
+    f: float,
+    hold: float,
+) -> tuple[list[Move], list[Move], float, dict[str, float]]:
+    """An impact press: approach and contact moves, the peak force commanded and the
+    attributes (``impact_speed``, ``overshoot``).
+
+    A free move to 1.5–2.5 cm off the surface and a brief stop; then the hand comes down
+    at a steady 1.2–1.6 cm/s (:data:`IMPACT_SPEED`, whatever the teacher's speed factor:
+    the impulse grows with it) with a stiff arm, its set point to 2 mm inside the
+    surface, which stops it. The overlay starts as the tool arrives and jumps to
+    1.3–1.6 × the held force within 0.04–0.08 s, easing to it over 0.2–0.3 s: the force
+    peaks, then settles. The press label starts where the set point reaches the surface.
+    """
+    dt = teacher.robot.dt
+    height = float(rng.uniform(0.015, 0.025))
+    speed = float(rng.uniform(*IMPACT_SPEED))
+    overshoot = float(rng.uniform(*IMPACT_OVERSHOOT))
+    high = contact + height * n
+    depth = 0.002
+    approach = [
+        Move(high, float(rng.uniform(0.7, 0.9)), label="approach", orientation=o),
+        Move(high, float(rng.uniform(0.08, 0.15)), label="approach", orientation=o),
+    ]
+    # a steady descent at `speed` after a smooth start over 0.1 s, stopped by the surface
+    start_up = max(1, round(0.1 / dt))
+    travel = height + depth
+    samples = round(travel / (speed * dt) + start_up / 2)
+    k = np.arange(1, samples + 1)
+    # distance covered: the smoothstep speed-up covers half its duration's worth
+    pace = _smoothstep(k / start_up)
+    covered = np.minimum(np.cumsum(pace) * speed * dt, travel)
+    tcps = high - covered[:, None] * n
+    # the press starts where the set point reaches the surface; the stiff hand lags it by
+    # ≈ 0.11 s × speed (2 mm), so the tool arrives about 0.1 s later, as the overlay starts
+    labels = ["press" if c >= height else "approach" for c in covered]
+    strike = _follow(
+        teacher,
+        tcps,
+        np.zeros((samples, 3)),
+        labels,
+        o,
+        frame,
+        gains=(IMPACT_STIFFNESS, IMPACT_DAMPING),
+    )
+    peak = overshoot * f
+    pressing = [
+        *strike,
+        _contact_move(contact, float(rng.uniform(0.04, 0.08)), -peak * n, "press", o, frame),
+        _contact_move(contact, float(rng.uniform(0.2, 0.3)), -f * n, "press", o, frame),
+        _contact_move(contact, hold, -f * n, "press", o, frame),
+        _contact_move(contact, float(rng.uniform(0.15, 0.3)), np.zeros(3), "press", o, frame),
+    ]
+    return approach, pressing, peak, {"impact_speed": speed, "overshoot": overshoot}
+
+
+# ---------------------------------------------------------------------------- slide
+
+
+@dataclass(frozen=True)
+class SlidePath:
+    """A slide path in the surface plane: task-frame (u, v) coordinates, m.
+
+    ``legs`` are polylines followed one after the other, each from rest to rest: a leg of
+    two points is a straight stroke (the hand slows down at its end, as at a reversal),
+    a longer one a curve sampled at equal steps of its natural parameter (arc length or
+    a spiral's angle), followed at a steady pace. Consecutive legs share their end points.
+    """
+
+    shape: str
+    legs: tuple[NDArray, ...]
+
+    @property
+    def points(self) -> NDArray:
+        """All the path's points in order, (N, 2)."""
+        return np.vstack([self.legs[0][:1], *(leg[1:] for leg in self.legs)])
+
+    @property
+    def length(self) -> float:
+        """Total length along the path, m."""
+        return float(sum(_polyline_length(leg) for leg in self.legs))
+
+    def mapped(self, transform: Callable[[NDArray], NDArray]) -> SlidePath:
+        """The path with ``transform`` applied to every leg's (N, 2) points."""
+        return SlidePath(self.shape, tuple(transform(leg) for leg in self.legs))
+
+
+def _polyline_length(points: NDArray) -> float:
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+
+
+def _curve(phi: NDArray, radius: NDArray | float) -> NDArray:
+    """Points at angles ``phi`` of a curve of ``radius`` (per angle) that starts at the
+    origin heading along +u and turns left about (0, radius[0])."""
+    r = np.broadcast_to(np.asarray(radius, dtype=float), phi.shape)
+    return np.column_stack([r * np.sin(phi), r[0] - r * np.cos(phi)])
+
+
+def _path_legs(rng: np.random.Generator, shape: str, on_ramp: bool) -> tuple[NDArray, ...]:
+    """The legs of a ``shape`` path in a local frame: from the origin, mainly along +u.
+
+    The sizes fit the slide region of the surface (the ramp's is 10 cm square); what does
+    not fit is scaled down by :func:`_place_path`.
+    """
+    length = float(rng.uniform(0.04, 0.08) if on_ramp else rng.uniform(0.05, 0.15))
+    if shape == "line":
+        return (np.array([[0.0, 0.0], [length, 0.0]]),)
+    if shape == "zigzag":
+        legs = int(rng.integers(3, 7))
+        amplitude = float(rng.uniform(0.012, 0.025) if on_ramp else rng.uniform(0.015, 0.03))
+        pitch = float(rng.uniform(0.008, 0.015) if on_ramp else rng.uniform(0.012, 0.025))
+        corners = np.column_stack(
+            [pitch * np.arange(legs + 1), amplitude * (np.arange(legs + 1) % 2)]
+        )
+        return tuple(corners[i : i + 2] for i in range(legs))
+    if shape == "strokes":
+        strokes = int(rng.integers(2, 5))
+        stroke = float(rng.uniform(0.03, 0.07) if on_ramp else rng.uniform(0.04, 0.1))
+        gap = float(rng.uniform(0.008, 0.015))
+        out = []
+        for i in range(strokes):
+            u0, u1 = (0.0, stroke) if i % 2 == 0 else (stroke, 0.0)
+            out.append(np.array([[u0, i * gap], [u1, i * gap]]))
+            if i < strokes - 1:  # shift over for the next stroke, the tool kept down
+                out.append(np.array([[u1, i * gap], [u1, (i + 1) * gap]]))
+        return tuple(out)
+    step = np.radians(1.0)
+    if shape == "arc":
+        sweep = float(rng.uniform(np.radians(60.0), np.pi))
+        radius = float(rng.uniform(0.025, 0.04) if on_ramp else rng.uniform(0.03, 0.07))
+        phi = np.linspace(0.0, sweep, max(2, round(sweep / step)) + 1)
+        return (_curve(phi, radius),)
+    if shape == "circle":
+        turns = 1.0 if rng.random() < 0.5 else 1.5
+        phi = np.linspace(0.0, 2 * np.pi * turns, round(2 * np.pi * turns / step) + 1)
+        return (_curve(phi, float(rng.uniform(0.015, 0.04))),)
+    if shape == "spiral":  # Archimedean, outward, at a steady angular pace (faster outside)
+        turns = float(rng.uniform(1.5, 2.5))
+        inner, outer = float(rng.uniform(0.003, 0.008)), float(rng.uniform(0.025, 0.045))
+        phi = np.linspace(0.0, 2 * np.pi * turns, round(2 * np.pi * turns / step) + 1)
+        radius = inner + (outer - inner) * phi / phi[-1]
+        return (np.column_stack([radius * np.cos(phi), radius * np.sin(phi)]),)
+    raise ValueError(f"path {shape!r} is not supported here (expected one of {SLIDE_PATHS})")
+
+
+def slide_path(rng: np.random.Generator, shape: str, env: str) -> tuple[SlidePath, float]:
+    """A random ``shape`` path placed in the slide region of surface ``env``, and the
+    scale it was shrunk by to fit there (1: as drawn).
+
+    Heading and handedness are random; a ``line`` on the table or the paper runs mostly
+    along +y (within ±0.5 rad), as the slides always have.
+    """
+    on_ramp = env == "ramp"
+    path = SlidePath(shape, _path_legs(rng, shape, on_ramp))
+    if rng.random() < 0.5:  # mirrored: turns right, zigzags to the other side
+        path = path.mapped(lambda p: p * np.array([1.0, -1.0]))
+    region = np.array(_SLIDE_REGIONS[env])
+    if shape == "line" and not on_ramp:  # ±0.25 rad on the table: its strip is narrow
+        heading = np.pi / 2 + float(rng.uniform(-0.5, 0.5) * (0.5 if env == "table" else 1.0))
+        return _place_path(rng, _turned(path, heading), region)
+    heading = float(rng.uniform(0.0, 2 * np.pi))
+    # a person turns a path that does not fit the room: the first heading in steps of
+    # 22.5° from the random one at which it fits, else the one it fits best at
+    turns = [_turned(path, heading + step * np.pi / 8) for step in range(8)]
+    scales = [_fitting_scale(p, region) for p in turns]
+    best = next((i for i, scale in enumerate(scales) if scale >= 1.0), int(np.argmax(scales)))
+    return _place_path(rng, turns[best], region)
+
+
+def _turned(path: SlidePath, angle: float) -> SlidePath:
+    c, s = np.cos(angle), np.sin(angle)
+    rotation = np.array([[c, -s], [s, c]])
+    return path.mapped(lambda p: p @ rotation.T)
+
+
+def _fitting_scale(path: SlidePath, region: NDArray) -> float:
+    """The largest scale (≤ 1) at which ``path`` fits into ``region``."""
+    points = path.points
+    size = np.maximum(points.max(axis=0) - points.min(axis=0), 1e-9)
+    return float(min(1.0, *((region[:, 1] - region[:, 0]) / size)))
+
+
+def _place_path(
+    rng: np.random.Generator, path: SlidePath, region: NDArray
+) -> tuple[SlidePath, float]:
+    """``path`` shifted to a random place inside ``region`` ((u lo, hi), (v lo, hi)),
+    shrunk first if it does not fit; also the scale applied."""
+    scale = _fitting_scale(path, region)
+    points = scale * path.points
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    slack = np.maximum(region[:, 1] - region[:, 0] - (hi - lo), 0.0)  # ≥ 0 up to rounding
+    shift = region[:, 0] - lo + rng.random(2) * slack
+    return path.mapped(lambda p: scale * p + shift), scale
+
+
+def _slide_plane(scene: Scene, rng: np.random.Generator, env: str) -> TaskFrame:
+    """The frame the slide region of ``env`` is given in (re-posing the ramp): world x-y
+    at the surface's height, or the ramp's plate about its centre."""
+    if env == "ramp":
+        rotation = surface_frame(scene, rng, env).rotation
+        return TaskFrame(rotation, RAMP_CENTRE + rotation @ np.array([0, 0, RAMP_THICKNESS / 2]))
+    return TaskFrame(np.eye(3), np.array([0.0, 0.0, scene.surface_z[env]]))
 
 
 def press_and_slide(
@@ -243,52 +715,96 @@ def press_and_slide(
     tool: str | None = None,
     environment: str | None = None,
     force: float | None = None,
+    path: str | None = None,
     on_sample: Callable[..., None] | None = None,
 ) -> Demonstration:
-    """Press with 5–15 N and slide 4–15 cm along the surface, then release and retreat."""
+    """Press with 5–15 N, slide along a path on the surface, release and retreat.
+
+    ``path`` (:data:`SLIDE_PATHS`, random when ``None``); sizes on the table and the
+    paper (on the ramp's 10 cm square):
+
+    * ``line``: 5–15 cm (4–8 cm), mostly along +y on the flat surfaces;
+    * ``zigzag``: 3–6 legs, 1.5–3 cm (1.2–2.5 cm) to the side and 1.2–2.5 cm
+      (0.8–1.5 cm) on per leg, the hand slowing down at each corner;
+    * ``arc``: 60–180° of radius 3–7 cm (2.5–4 cm);
+    * ``circle``: 1 or 1.5 turns of radius 1.5–4 cm, wiping at a steady pace;
+    * ``spiral``: outward, from a radius of 3–8 mm to 2.5–4.5 cm in 1.5–2.5 turns, at a
+      steady angular pace;
+    * ``strokes``: 2–4 strokes of 4–10 cm (3–7 cm) back and forth, the tool shifted
+      0.8–1.5 cm sideways between them.
+
+    Heading and handedness are random; the path lies inside the surface's slide region,
+    turned (and if need be shrunk, ``path_scale``) to fit the table's narrow strip within
+    reach. The path speed is 4–12 cm/s (``path_speed``; faster when the path would take
+    longer than 4 s, a curve taking at least 1 s); the normal force is the same along
+    the whole path. ``slide_length`` records the path's total length.
+    """
     env = choose(rng, environment, SLIDE_SURFACES, "environment")
-    if env == "ramp":
-        length = float(rng.uniform(0.04, 0.08))
-        frame = surface_frame(scene, rng, env, margin=length / 2)
-        angle = float(rng.uniform(0.0, 2 * np.pi))
-        direction = frame.rotation @ np.array([np.cos(angle), np.sin(angle), 0.0])
-        frame = TaskFrame(frame.rotation, frame.origin - 0.5 * length * direction)
-    else:
-        length = float(rng.uniform(0.05, 0.15))
-        frame = surface_frame(scene, rng, env)
-        angle = float(rng.uniform(-0.5, 0.5))
-        direction = np.array([np.sin(angle), np.cos(angle), 0.0])  # mostly along +y
-        origin = frame.origin.copy()
-        if env == "paper":  # keep the slide on the sheet
-            origin[1] = rng.uniform(0.03, 0.2 - length)
-        else:  # the free strip of table right of the paper, y in [-0.09, 0.13]
-            direction[0] = abs(direction[0])  # away from the paper
-            origin[1] = rng.uniform(-0.09, 0.13 - length)
-        frame = TaskFrame(frame.rotation, origin)
+    shape = choose(rng, path, SLIDE_PATHS, "path")
+    plane = _slide_plane(scene, rng, env)
+    route, scale = slide_path(rng, shape, env)
+    start_uv = route.legs[0][0]
+    frame = TaskFrame(plane.rotation, plane.point(*start_uv))
     t, o, contact, above, mu = _prepare(scene, rng, tool, env, frame)
     mu = float(rng.uniform(0.3, 0.7)) if env != "ramp" else mu
     set_friction(scene, scene.body(_SURFACE_IRI[env]), mu)
     n = frame.normal
-    end = contact + length * direction
     f = float(rng.uniform(5.0, 15.0)) if force is None else float(force)
-    speed = float(rng.uniform(0.06, 0.12))
+    length = route.length
+    speed = max(float(rng.uniform(*SLIDE_SPEED)), length / SLIDE_DURATION_MAX)
+    teacher = make_teacher(scene, rng)
     label = "press_and_slide"
+    pushing = -f * n
+
+    def tcp(uv: NDArray) -> NDArray:
+        """TCP that puts the tool's contact point at surface points ``uv`` (N, 2)."""
+        offset = np.atleast_2d(uv) - start_uv
+        return contact + offset @ plane.rotation[:, :2].T
+
+    sliding: list[Move] = []
+    for leg in route.legs:
+        duration = _polyline_length(leg) / speed
+        if len(leg) == 2:
+            duration = max(duration, LEG_DURATION_MIN)
+            sliding.append(_contact_move(tcp(leg[1])[0], duration, pushing, label, o, frame))
+            continue
+        samples = _samples(teacher, max(duration, CURVE_DURATION_MIN))
+        progress = _cruise_progress(samples, _samples(teacher, CRUISE_RAMP))
+        along = np.arange(len(leg))
+        at = progress * (len(leg) - 1)
+        uv = np.column_stack([np.interp(at, along, leg[:, i]) for i in range(2)])
+        forces = np.tile(pushing, (samples, 1))
+        sliding += _follow(teacher, tcp(uv), forces, [label] * samples, o, frame)
+    end = tcp(route.legs[-1][-1])[0]
     moves = [
         *descent(rng, contact, n, o, frame.rotation),
-        _contact_move(contact, 0.25, -f * n, label, o, frame),
-        _contact_move(end, length / speed, -f * n, label, o, frame),
+        _contact_move(contact, 0.25, pushing, label, o, frame),
+        *sliding,
         _contact_move(end, 0.2, np.zeros(3), label, o, frame),
         Move(end + (above - contact), 0.5, label="retreat", hesitate=True, orientation=o),
     ]
-    teacher = make_teacher(scene, rng)
     return teacher.guide(
         moves,
         label=label,
         tool=t.name,
         environment=env,
         on_sample=on_sample,
-        attributes=_attributes(teacher, frame, force=f, friction=mu, slide_length=length),
+        attributes={
+            **_attributes(
+                teacher,
+                frame,
+                force=f,
+                friction=mu,
+                slide_length=length,
+                path_speed=speed,
+                path_scale=scale,
+            ),
+            **_variant("press_and_slide", "path", shape),
+        },
     )
+
+
+# ---------------------------------------------------------------------------- push
 
 
 _PUSH_DESIGNS = {"box": ("vw:BoxDesign", 0.06, 0.06), "housing": ("vw:HousingDesign", 0.05, 0.04)}
@@ -367,6 +883,8 @@ def push(
             "mass": mass,
             "speed": teacher.human.speed,
             "push_distance": distance,
+            # the object is the variant: a box and a housing slide (and tip) differently
+            "family": f"push:{env}",
         },
     )
     after = world.pose_of(body).position
@@ -375,6 +893,8 @@ def push(
 
 
 def _attributes(teacher: Teacher, frame: TaskFrame, **values: float) -> dict[str, float]:
+    """The metadata of a surface demonstration: ``values``, the teacher's speed factor
+    and the surface's inclination and normal (what :mod:`.quality` measures along)."""
     n = frame.normal
     inclination = float(np.degrees(np.arccos(np.clip(n[2], -1.0, 1.0))))
     return {
@@ -388,14 +908,19 @@ def _attributes(teacher: Teacher, frame: TaskFrame, **values: float) -> dict[str
 
 
 __all__ = [
+    "PRESS_STYLES",
     "PUSH_OBJECTS",
+    "SLIDE_PATHS",
     "SLIDE_SURFACES",
     "SURFACES",
     "SURFACE_TOOLS",
+    "TOUCH_STYLES",
+    "SlidePath",
     "TaskFrame",
     "press",
     "press_and_slide",
     "push",
+    "slide_path",
     "surface_frame",
     "touch",
 ]

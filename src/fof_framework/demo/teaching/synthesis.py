@@ -86,7 +86,10 @@ def demonstration(
     """
     rng = np.random.default_rng(np.random.SeedSequence([seed, zlib.crc32(skill.encode()), index]))
     demo = script(skill).run(scene, rng, tool=tool, environment=environment, **params)
-    attributes = {**demo.attributes, "seed": seed, "index": index}
+    # one way of doing the skill (a path shape, a hole type, …) that a leave-one-family-out
+    # evaluation holds out; the scripts name it, else the environment stands for it
+    family = demo.attributes.get("family") or f"{skill}:{demo.environment or 'any'}"
+    attributes = {**demo.attributes, "family": family, "seed": seed, "index": index}
     attributes["hash"] = f"teaching-sim:{skill}:{seed}:{index}"
     return demo.replace(name=f"{skill}/{seed}/{index}", attributes=attributes)
 

@@ -23,7 +23,8 @@ from ...geometry import TOOL_DOWN, Pose, slerp
 from ...robot import RobotState
 from ...sim.panda import PybulletRobot
 from ...sim.world import SimWorld
-from ..model import FORCE, TORQUE, Demonstration, segments_from_labels
+from ..model import Demonstration, segments_from_labels
+from .sensor import SensorSetup
 
 SOURCE = "teaching-sim"
 """``Demonstration.source`` of simulated teaching."""
@@ -183,7 +184,15 @@ class Teacher:
             are drawn from it.
         human: the teacher's imperfections (drawn from ``rng`` when ``None``).
         force_sigma, torque_sigma: standard deviations of the Gaussian noise added to the
-            recorded force (N) and torque (Nm), the wrist sensor's noise.
+            recorded force (N) and torque (Nm), the wrist sensor's noise, when no
+            ``sensor`` is given.
+        sensor: the wrist sensor's setup (:class:`~.sensor.SensorSetup`: noise, bias,
+            drift, payload error, filter, sample jitter); its draw is recorded in the
+            attributes.
+        stiffness_scale: factor on every move's impedance stiffness (the damping scales
+            with its square root, keeping the damping ratio): how stiff the teaching
+            mode of this robot is set.
+        style: name of the teaching style, recorded as the ``teacher`` attribute.
     """
 
     def __init__(
@@ -195,6 +204,9 @@ class Teacher:
         human: HumanMotion | None = None,
         force_sigma: float = 0.2,
         torque_sigma: float = 0.02,
+        sensor: SensorSetup | None = None,
+        stiffness_scale: float = 1.0,
+        style: str | None = None,
     ) -> None:
         if abs(robot.dt * SAMPLE_RATE - 1.0) > 1e-9:
             raise ValueError(f"the robot's control period must be 0.02 s, got {robot.dt}")
@@ -202,8 +214,13 @@ class Teacher:
         self.robot = robot
         self.rng = rng
         self.human = HumanMotion(rng) if human is None else human
-        self.force_sigma = float(force_sigma)
-        self.torque_sigma = float(torque_sigma)
+        if sensor is None:
+            sensor = SensorSetup.noise_only(force_sigma, torque_sigma)
+        self.sensor = sensor
+        if not stiffness_scale > 0.0:
+            raise ValueError(f"stiffness_scale must be positive, got {stiffness_scale}")
+        self.stiffness_scale = float(stiffness_scale)
+        self.style = style
 
     def guide(
         self,
@@ -245,6 +262,9 @@ class Teacher:
         for move in trajectory:
             stiffness = FREE_STIFFNESS if move.stiffness is None else move.stiffness
             damping = FREE_DAMPING if move.damping is None else move.damping
+            if self.stiffness_scale != 1.0:
+                stiffness = stiffness * self.stiffness_scale
+                damping = damping * np.sqrt(self.stiffness_scale)
             steps = max(1, round(human.duration(move.duration) / dt))
             pause = human.hesitation() if move.hesitate else 0.0
             total = steps + round(pause / dt)
@@ -272,10 +292,15 @@ class Teacher:
                 if on_sample is not None:
                     on_sample(len(rows) - 1, state)
             start, force, start_orientation = move.position, move.force, move.orientation
-        data = np.array(rows)
-        data[:, FORCE] += self.rng.normal(0.0, self.force_sigma, size=(len(data), 3))
-        data[:, TORQUE] += self.rng.normal(0.0, self.torque_sigma, size=(len(data), 3))
+        data = self.sensor.apply(np.array(rows), self.rng)
         segments = segments_from_labels(labels)
+        recorded: dict[str, object] = {
+            "physics_rate": round(1.0 / robot.world.time_step),
+            **self.sensor.attributes,
+        }
+        recorded["stiffness_scale"] = self.stiffness_scale
+        if self.style is not None:
+            recorded["teacher"] = self.style
         return Demonstration(
             data,
             sample_rate=SAMPLE_RATE,
@@ -283,7 +308,7 @@ class Teacher:
             source=SOURCE,
             tool=tool,
             environment=environment,
-            attributes={"physics_rate": round(1.0 / robot.world.time_step), **(attributes or {})},
+            attributes={**recorded, **(attributes or {})},
             label=label,
             segments=segments,
         )
