@@ -84,3 +84,18 @@ def test_bench_validation_runs_small() -> None:
     )
     assert result.returncode == 0, result.stderr
     assert "validate task, 40 steps" in result.stdout and "pySHACL alone" in result.stdout
+
+
+def test_compare_feature_sets_runs_on_a_small_file(tmp_path: Path) -> None:
+    from fof_framework.demo.io import write_kroco
+    from tests.recognition.helpers import contact_demo
+
+    demos = [
+        contact_demo(kind, s).replace(attributes={"family": f"{kind}:x"})
+        for kind in ("press", "press_and_slide")
+        for s in range(3)
+    ]
+    write_kroco(tmp_path / "t.h5", demos)
+    result = _run("compare_feature_sets.py", "--test", str(tmp_path / "t.h5"))
+    assert result.returncode == 0, result.stderr
+    assert "default_features compressed" in result.stdout and "press:x" in result.stdout

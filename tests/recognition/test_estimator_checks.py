@@ -12,7 +12,7 @@ from typing import Any
 
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
-from fof_framework.recognition.classifier import SkillClassifier
+from fof_framework.recognition.classifier import EXPECTED_FAILED_CHECKS, SkillClassifier
 from fof_framework.recognition.segmentation import ContactSegmenter, expected_failed_checks
 
 # Random data of the checks (uniform in [0, 3), normal around 100 …) is in contact somewhere
@@ -37,7 +37,7 @@ ESTIMATORS = [
 def _expected_failures(estimator: Any) -> dict[str, str]:
     if isinstance(estimator, ContactSegmenter):
         return expected_failed_checks(estimator)
-    return {}  # the classifier passes every check
+    return dict(EXPECTED_FAILED_CHECKS)
 
 
 @parametrize_with_checks(ESTIMATORS, expected_failed_checks=_expected_failures, xfail_strict=True)

@@ -177,3 +177,15 @@ def test_evaluate_reports_the_reject_option_of_the_default_model(tmp_path):
     r = run_fof("evaluate", "--data", str(path), "--format", "json")
     report = json.loads(r.stdout)
     assert [row["margin"] for row in report["reject_option"]] == [0.1, 0.2, 0.3]
+
+
+def test_evaluate_breaks_the_accuracy_down_by_family(tmp_path):
+    path = _family_file(tmp_path)
+    r = run_fof("evaluate", "--data", str(path), "--by", "family")
+    assert r.returncode == 0, r.stderr
+    assert "family press_and_slide:x" in r.stdout and "worst family:" in r.stdout
+    r = run_fof("evaluate", "--data", str(path), "--by", "family", "--format", "json")
+    report = json.loads(r.stdout)
+    assert report["by"] == "family" and report["group_accuracy"]["press:x"]["n"] == 8
+    r = run_fof("evaluate", "--data", str(path), "--by", "hole")
+    assert r.returncode == 2 and "no demonstration has 'hole'" in r.stderr

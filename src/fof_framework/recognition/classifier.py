@@ -43,6 +43,7 @@ from ..demo.io import KROCO_LABELS
 
 __all__ = [
     "DEFAULT_GAMMA",
+    "EXPECTED_FAILED_CHECKS",
     "SkillClassifier",
     "check_features",
     "check_folds",
@@ -226,6 +227,16 @@ def _is_positive_number(value: Any) -> bool:
     return math.isfinite(float(value)) and float(value) > 0
 
 
+EXPECTED_FAILED_CHECKS = {
+    "check_sample_weight_equivalence_on_dense_data": (
+        "a weight of k is not k copies of a sample: the compression scale (a median) and "
+        "the min-max ranges are fitted on the samples unweighted, and libsvm's weighted C "
+        "is not equivalent to repeated samples either (scikit-learn's SVC fails the check)"
+    ),
+}
+"""scikit-learn estimator checks :class:`SkillClassifier` does not pass, with the reason."""
+
+
 class SkillClassifier(ClassifierMixin, BaseEstimator):
     """Min-max normalisation + RBF SVM over contact features (thesis 4.2.4), the features
     first compressed by a signed logarithm (issue 11; ``compress``).
@@ -332,8 +343,8 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
         """Fit normalisation and SVM on feature matrix ``X`` (m x n) and labels ``y`` (m,).
 
         ``sample_weight`` (m,) scales each sample's ``C`` (e.g. the person's corrections
-        weigh more than the base data, :func:`~.memory.retrain`); the normalisation
-        ignores it.
+        weigh more than the base data, :func:`~.memory.retrain`); the normalisation is
+        fitted, unweighted, on the samples whose weight is above 0.
 
         Raises:
             ValueError: invalid parameters, NaN/inf features, a label outside ``labels``,
@@ -358,19 +369,25 @@ class SkillClassifier(ClassifierMixin, BaseEstimator):
         rank[order] = np.arange(len(order))
         y_id = rank[inverse.reshape(-1)]
 
-        self.compress_scale_: NDArray[np.float64] | None = None
-        if self.compress:
-            typical = np.median(np.abs(X), axis=0)
-            self.compress_scale_ = np.where(typical > 0.0, typical, 1.0)
-        self.scaler_ = MinMaxScaler(feature_range=(0.0, 1.0))
-        Xs = self.scaler_.fit_transform(self._compressed(X))
         weight = None
+        counted = np.ones(len(y_id), dtype=bool)
         if sample_weight is not None:
             weight = np.asarray(sample_weight, dtype=float).reshape(-1)
             if len(weight) != len(y_id) or not np.isfinite(weight).all() or (weight < 0).any():
                 raise ValueError(
                     f"sample_weight must be {len(y_id)} finite numbers ≥ 0, one per sample"
                 )
+            counted = weight > 0.0
+            if not counted.any():
+                raise ValueError("sample_weight is zero for every sample: nothing to fit")
+        # the normalisation is fitted on the samples that count, unweighted
+        self.compress_scale_: NDArray[np.float64] | None = None
+        if self.compress:
+            typical = np.median(np.abs(X[counted]), axis=0)
+            self.compress_scale_ = np.where(typical > 0.0, typical, 1.0)
+        self.scaler_ = MinMaxScaler(feature_range=(0.0, 1.0))
+        self.scaler_.fit(self._compressed(X[counted]))
+        Xs = np.asarray(self.scaler_.transform(self._compressed(X)), dtype=np.float64)
         self.svc_ = self._make_svc().fit(Xs, y_id, sample_weight=weight)
         self.classes_ = present[order]
         self._tables = _decision_tables(self.svc_)

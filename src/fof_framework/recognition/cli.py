@@ -176,6 +176,13 @@ def evaluate(
             help="Also report the reject option at this margin (models with probabilities).",
         ),
     ] = UNSURE_MARGIN,
+    by: Annotated[
+        str | None,
+        typer.Option(
+            "--by",
+            help="Also report the accuracy per tool, environment or attribute (e.g. family).",
+        ),
+    ] = None,
     fmt: Annotated[Format, typer.Option("--format", help="Report format.")] = Format.text,
     gripper: GripperOption = Gripper.kroco,
     wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
@@ -190,10 +197,14 @@ def evaluate(
     segments `fof recognize` would ask about at --unsure-margin (and at 0.1, 0.2, 0.3),
     the accuracy on the rest, and the share of the errors among those asked about.
 
-    Example:
+    Examples:
 
       fof evaluate --model model.joblib --data heldout.h5 --confusion confusion.png
+
+      fof evaluate --data heldout.h5 --by family
     """
+    import numpy as np
+
     from .evaluation import ClassificationReport, reject_option
     from .features import contact_features
 
@@ -223,6 +234,17 @@ def evaluate(
         if getattr(clf, "probability", False)
         else []
     )
+    per_group: dict[str, dict[str, float | int]] = {}
+    if by is not None:
+        groups = dataset.group_values(by)
+        if not any(groups):
+            raise _fail(f"{data}: no demonstration has {by!r} to break the accuracy down by")
+        for group in sorted(set(groups.tolist())):
+            rows = groups == group
+            per_group[group or "(none)"] = {
+                "n": int(rows.sum()),
+                "accuracy": float(np.mean(predicted[rows] == dataset.y[rows])),
+            }
     info = getattr(clf, "model_info_", {}) or {}
     summary = {
         "demonstrations": dataset.total,
@@ -233,6 +255,7 @@ def evaluate(
         "training_seconds": (info.get("metadata") or clf.training_info_).get("fit_seconds"),
         **report.to_dict(),
         "reject_option": reject,
+        **({"by": by, "group_accuracy": per_group} if by is not None else {}),
         "predictions": [
             {
                 "name": demos[row].name,
@@ -255,6 +278,11 @@ def evaluate(
             f"features + prediction {1000 * per_segment:.3f} ms per segment; "
             f"training took {summary['training_seconds'] or float('nan'):.3f} s"
         )
+        if per_group:
+            worst = min(per_group, key=lambda g: (per_group[g]["accuracy"], g))
+            for group, row in per_group.items():
+                out.print(f"  {by} {group:<32} {row['n']:>4}  {row['accuracy']:.3f}")
+            out.print(f"  worst {by}: {worst} ({per_group[worst]['accuracy']:.3f})")
         for row in reject:
             sure, caught = row["sure_accuracy"], row["errors_caught"]
             out.print(
