@@ -54,11 +54,12 @@ __all__ = [
 DEFAULT_GAMMA = 0.01
 """RBF kernel coefficient γ = 1 / (2σ²) on the [0, 1]-scaled features: the value of the
 thesis' Table 5.2 for its RBF SVMs with C = 100 (ch. 4 reports only C from its grid
-search). On the teaching-simulator set (``fof dataset build --per-class 50 --seed 0``):
-5-fold CV 0.970, leave-one-tool-out 0.957, leave-one-environment-out 0.912, against
-0.960 / 0.950 / 0.922 at γ = 0.05 and 0.907 / 0.905 (tool / environment, earlier set) at
-sklearn's "scale" (≈ 0.6 here): a wide kernel generalises to unseen tools and surfaces
-(docs/recognition.md)."""
+search). On the teaching-simulator set before issue 11 (``fof dataset build --per-class
+50 --seed 0``, plain min-max): 5-fold CV 0.970, leave-one-tool-out 0.957,
+leave-one-environment-out 0.912, against 0.960 / 0.950 / 0.922 at γ = 0.05 and 0.907 /
+0.905 (tool / environment, earlier set) at sklearn's "scale" (≈ 0.6 here): a wide kernel
+generalises to unseen tools and surfaces. On the widened set with the compression 0.01
+is as good as 0.03 and 0.1 (5-fold CV 0.972, docs/recognition.md)."""
 
 
 # ---------------------------------------------------------------------- input checks

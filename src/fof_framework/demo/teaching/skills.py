@@ -424,19 +424,14 @@ def press(
     teacher = make_teacher(scene, rng)
     peak = f
     extra: dict[str, float] = {}
-    if style == "ramp":
+    if style in ("ramp", "slow"):
+        # (force in, force out) durations, s
+        rise, release = ((0.2, 0.35), (0.15, 0.3)) if style == "ramp" else ((0.8, 1.5), (0.5, 0.9))
         approach = descent(rng, contact, n, o, frame.rotation)
         pressing = [
-            _contact_move(contact, float(rng.uniform(0.2, 0.35)), -f * n, "press", o, frame),
+            _contact_move(contact, float(rng.uniform(*rise)), -f * n, "press", o, frame),
             _contact_move(contact, hold, -f * n, "press", o, frame),
-            _contact_move(contact, float(rng.uniform(0.15, 0.3)), np.zeros(3), "press", o, frame),
-        ]
-    elif style == "slow":
-        approach = descent(rng, contact, n, o, frame.rotation)
-        pressing = [
-            _contact_move(contact, float(rng.uniform(0.8, 1.5)), -f * n, "press", o, frame),
-            _contact_move(contact, hold, -f * n, "press", o, frame),
-            _contact_move(contact, float(rng.uniform(0.5, 0.9)), np.zeros(3), "press", o, frame),
+            _contact_move(contact, float(rng.uniform(*release)), np.zeros(3), "press", o, frame),
         ]
     elif style == "repeated":
         approach = descent(rng, contact, n, o, frame.rotation)
