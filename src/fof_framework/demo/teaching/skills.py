@@ -70,7 +70,8 @@ from .scene import (
     tool_orientation,
 )
 from .scene import TOOLS as ALL_TOOLS
-from .teacher import Move, Teacher, minimum_jerk
+from .sensor import GRAVITY
+from .teacher import FREE_STIFFNESS, Move, Teacher, minimum_jerk
 
 SURFACE_TOOLS = tuple(ALL_TOOLS)
 """Tools of the surface scripts (all of them)."""
@@ -858,15 +859,19 @@ def push(
     above = low + np.array([0.0, 0.0, rng.uniform(0.06, 0.08)])
     start(scene, above, o, t)
     before = world.pose_of(body).position
-    pushed = np.array([side + distance + 0.002, low[1], height_tcp])
+    teacher = make_teacher(scene, rng)
+    # the hand leads the tool by the spring's deflection under the friction it pushes
+    # against (μ m g / k): a person pushes on until the object has moved, so the hand goes
+    # that much further (without it a heavy box on a soft teaching mode moved 15 of 31 mm)
+    lead = mu * mass * GRAVITY / (FREE_STIFFNESS[0] * teacher.stiffness_scale)
+    pushed = np.array([side + distance + 0.002 + lead, low[1], height_tcp])
     speed = float(rng.uniform(0.05, 0.1))
     moves = [
         Move(low, float(rng.uniform(0.5, 0.7)), label="approach", hesitate=True, orientation=o),
         Move(pushed, (pushed[0] - low[0]) / speed, label="push", orientation=o),
-        Move(pushed - np.array([0.02, 0.0, 0.0]), 0.3, label="retreat", orientation=o),
-        Move(pushed - np.array([0.02, 0.0, -0.06]), 0.4, label="retreat", orientation=o),
+        Move(pushed - np.array([0.02 + lead, 0.0, 0.0]), 0.3, label="retreat", orientation=o),
+        Move(pushed - np.array([0.02 + lead, 0.0, -0.06]), 0.4, label="retreat", orientation=o),
     ]
-    teacher = make_teacher(scene, rng)
     demo = teacher.guide(
         moves,
         label="push",
@@ -878,6 +883,7 @@ def push(
             "mass": mass,
             "speed": teacher.human.speed,
             "push_distance": distance,
+            "hand_lead": lead,
             # the object is the variant: a box and a housing slide (and tip) differently
             "family": f"push:{env}",
         },
