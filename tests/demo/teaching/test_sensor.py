@@ -10,8 +10,9 @@ from hypothesis import strategies as st
 from fof_framework.demo.model import FORCE, GRASP, QUATERNION, TORQUE
 from fof_framework.demo.teaching.dataset import MIXED, _chunk_teacher
 from fof_framework.demo.teaching.scene import TEACHER_STYLES
-from fof_framework.demo.teaching.sensor import GRAVITY, SensorSetup
+from fof_framework.demo.teaching.sensor import SensorSetup
 from fof_framework.geometry import matrix_from_quaternion
+from fof_framework.sim.world import GRAVITY
 
 
 def _samples(n: int = 200, turning: bool = True) -> np.ndarray:
@@ -67,12 +68,12 @@ def test_a_tared_payload_error_vanishes_at_the_first_orientation_only():
     torque_error = out[:, TORQUE] - data[:, TORQUE]
     assert np.allclose(torque_error[0], 0.0)
     # turned 90°: the 0.1 m lever is horizontal, the moment of δm g is 0.1 · 0.05 · g
-    assert np.linalg.norm(torque_error[-1]) == pytest.approx(0.1 * 0.05 * GRAVITY, rel=1e-6)
+    assert np.linalg.norm(torque_error[-1]) == pytest.approx(0.1 * 0.05 * -GRAVITY, rel=1e-6)
     assert np.allclose(out[:, FORCE], data[:, FORCE])  # the weight itself was tared away
     untared = SensorSetup(
         force_sigma=0.0, torque_sigma=0.0, payload_mass_error=0.05, tared=False
     ).apply(data, np.random.default_rng(0))
-    assert np.allclose(untared[:, FORCE] - data[:, FORCE], [0.0, 0.0, -0.05 * GRAVITY])
+    assert np.allclose(untared[:, FORCE] - data[:, FORCE], [0.0, 0.0, 0.05 * GRAVITY])
 
 
 def test_the_low_pass_filter_keeps_a_constant_and_damps_fast_noise():

@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 
 from ...constants import SAMPLE_RATE
 from ...geometry import matrix_from_quaternion
+from ...sim.world import GRAVITY
 from ..model import FORCE, GRASP, QUATERNION, TORQUE
 
 __all__ = [
@@ -40,7 +41,6 @@ __all__ = [
     "CUTOFF_RANGE",
     "DRIFT_RATE_SIGMA",
     "FILTERED_PROBABILITY",
-    "GRAVITY",
     "JITTER_RANGE",
     "PAYLOAD_COM_RANGE",
     "PAYLOAD_MASS_ERROR_SIGMA",
@@ -48,8 +48,6 @@ __all__ = [
     "SensorSetup",
 ]
 
-GRAVITY = 9.81
-"""m/s²."""
 TARED_PROBABILITY = 0.75
 """Share of demonstrations recorded right after the sensor was tared."""
 BIAS_SIGMA = ((0.1, 0.01), (0.6, 0.06))
@@ -166,7 +164,7 @@ class SensorSetup:
         error_f = np.einsum("nij,nj->ni", rot, offset_f)
         error_t = np.einsum("nij,nj->ni", rot, offset_t)
         if self.payload_mass_error != 0.0:
-            weight = np.array([0.0, 0.0, -self.payload_mass_error * GRAVITY])
+            weight = np.array([0.0, 0.0, self.payload_mass_error * GRAVITY])  # world z, GRAVITY < 0
             lever = np.einsum("nij,j->ni", rot, self.payload_com)
             payload_f = np.broadcast_to(weight, (n, 3))
             payload_t = np.cross(lever, weight)

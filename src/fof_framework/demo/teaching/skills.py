@@ -51,6 +51,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...geometry import Pose, matrix_from_quaternion, quaternion_from_matrix
+from ...sim.world import GRAVITY
 from ..model import Demonstration
 from .scene import (
     CONTACT_DAMPING,
@@ -70,7 +71,6 @@ from .scene import (
     tool_orientation,
 )
 from .scene import TOOLS as ALL_TOOLS
-from .sensor import GRAVITY
 from .teacher import FREE_STIFFNESS, Move, Teacher, minimum_jerk
 
 SURFACE_TOOLS = tuple(ALL_TOOLS)
@@ -863,7 +863,7 @@ def push(
     # the hand leads the tool by the spring's deflection under the friction it pushes
     # against (μ m g / k): a person pushes on until the object has moved, so the hand goes
     # that much further (without it a heavy box on a soft teaching mode moved 15 of 31 mm)
-    lead = mu * mass * GRAVITY / (FREE_STIFFNESS[0] * teacher.stiffness_scale)
+    lead = mu * mass * -GRAVITY / (FREE_STIFFNESS[0] * teacher.stiffness_scale)
     pushed = np.array([side + distance + 0.002 + lead, low[1], height_tcp])
     speed = float(rng.uniform(0.05, 0.1))
     moves = [
