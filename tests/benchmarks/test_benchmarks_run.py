@@ -99,3 +99,19 @@ def test_compare_feature_sets_runs_on_a_small_file(tmp_path: Path) -> None:
     result = _run("compare_feature_sets.py", "--test", str(tmp_path / "t.h5"))
     assert result.returncode == 0, result.stderr
     assert "default_features compressed" in result.stdout and "press:x" in result.stdout
+
+
+def test_reject_on_held_out_families_runs_on_a_small_file(tmp_path: Path) -> None:
+    from fof_framework.demo.io import write_kroco
+    from tests.recognition.helpers import contact_demo
+
+    demos = [
+        contact_demo(kind, s).replace(attributes={"family": f"{kind}:{s % 2}"})
+        for kind in ("press", "press_and_slide")
+        for s in range(8)
+    ]
+    write_kroco(tmp_path / "t.h5", demos)
+    result = _run("reject_on_held_out_families.py", "--data", str(tmp_path / "t.h5"))
+    assert result.returncode == 0, result.stderr
+    assert "16 segments held out by family" in result.stdout
+    assert "errors asked" in result.stdout and "0.20" in result.stdout

@@ -25,7 +25,7 @@ from fof_framework.kb import (
     available_backends,
     create_backend,
 )
-from fof_framework.resources import example_workcell
+from fof_framework.resources import example_workcell, ontology_dir
 from tests.conftest import FIXTURES
 
 
@@ -279,3 +279,27 @@ def test_mechanism_joint(tmp_path) -> None:
         kb.set_joint_position("ex:valve", 3.0)
     with pytest.raises(UnknownEntityError, match="not a fof:RevoluteMechanism"):
         kb.mechanism("ex:table")
+
+
+def test_compliant_designs_carry_their_contact_stiffness(tmp_path: Path) -> None:
+    """The teaching sponge and pad are compliant (issue 11); a rigid design reads None,
+    and half a compliance is an error naming the design."""
+    kb = KnowledgeBase()
+    kb.load(example_workcell())
+    kb.load(Path(ontology_dir(), "workcells", "teaching", "tools.ttl"))
+    sponge, pad = kb.design("vw:TeachingSpongeDesign"), kb.design("vw:TeachingPadDesign")
+    assert sponge.contact_stiffness is not None and pad.contact_stiffness is not None
+    assert sponge.contact_stiffness < pad.contact_stiffness
+    assert sponge.contact_damping is not None and sponge.contact_damping > 0
+    bar = kb.design("vw:TeachingBarDesign")
+    assert bar.contact_stiffness is None and bar.contact_damping is None
+    half = tmp_path / "half.ttl"
+    half.write_text(
+        "@prefix vw: <https://w3id.org/fof_framework/workcells/variable_workstation#> .\n"
+        "@prefix fof: <https://w3id.org/fof_framework/ontology#> .\n"
+        "vw:TeachingBarDesign fof:contactStiffness 500.0 .\n",
+        encoding="utf-8",
+    )
+    kb.load(half)
+    with pytest.raises(KBError, match=r"TeachingBarDesign.*stated together"):
+        kb.design("vw:TeachingBarDesign")

@@ -8,13 +8,13 @@ import pytest
 from fof_framework.demo.io import KROCO_LABELS
 from fof_framework.recognition import defaults
 from fof_framework.recognition.defaults import default_classifier, load_features, save_features
-from fof_framework.recognition.features import FEATURE_VERSION
+from fof_framework.recognition.features import FEATURE_NAMES, FEATURE_VERSION
 
 
 def test_shipped_features_match_this_version_and_cover_every_skill():
     shipped = load_features()
     assert shipped.feature_version == FEATURE_VERSION
-    assert shipped.X.shape[1] == 30 and len(shipped.X) >= 300
+    assert shipped.X.shape[1] == len(FEATURE_NAMES) and len(shipped.X) >= 300
     assert set(shipped.y) == set(KROCO_LABELS)
     assert len(set(shipped.tools)) >= 3 and len(set(shipped.environments)) >= 8
     clf = default_classifier()

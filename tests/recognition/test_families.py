@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from fof_framework.demo import Demonstration
 from fof_framework.demo.io import write_kroco
 from fof_framework.recognition.evaluation import hold_out_families
 from fof_framework.recognition.pipeline import contact_dataset
@@ -189,3 +190,35 @@ def test_evaluate_breaks_the_accuracy_down_by_family(tmp_path):
     assert report["by"] == "family" and report["group_accuracy"]["press:x"]["n"] == 8
     r = run_fof("evaluate", "--data", str(path), "--by", "hole")
     assert r.returncode == 2 and "no demonstration has 'hole'" in r.stderr
+
+
+def _sideways_or_down(kind: str, seed: int) -> Demonstration:
+    """A slide along x pressing down (press and slide) or sideways (contour), with the tool
+    pointing down: the same norms of motion and wrench, so Table 4.1 cannot tell them
+    apart; only the force's angle to the tool axis differs."""
+    rng = np.random.default_rng(seed)
+    n = 150
+    data = np.zeros((n, 15))
+    data[:, 3] = 1.0  # TCP z pointing down (180° about x)
+    data[:, 14] = -1.0
+    contact = slice(40, 40 + int(rng.integers(40, 70)))
+    steps = np.zeros(n)
+    steps[contact] = rng.uniform(0.001, 0.002)
+    data[:, 0] = np.cumsum(steps)
+    data[contact, 9 if kind == "press_and_slide" else 8] = -rng.uniform(8.0, 20.0)
+    return Demonstration(data, label=kind, tool="t", environment="e", name=f"{kind}{seed}")
+
+
+def test_cli_cross_validates_with_table_4_1_alone_as_an_ablation(tmp_path):
+    demos = [_sideways_or_down(k, s) for k in ("press_and_slide", "contour") for s in range(10)]
+    path = tmp_path / "sideways.h5"
+    write_kroco(path, demos)
+    accuracy = {}
+    for columns in ("all", "table4.1"):
+        r = run_fof("cv", "--data", str(path), "--features", columns, "--format", "json")
+        assert r.returncode == 0, r.stderr
+        accuracy[columns] = json.loads(r.stdout)["pooled_accuracy"]
+    assert accuracy["all"] == 1.0
+    assert accuracy["table4.1"] <= 0.75
+    r = run_fof("cv", "--data", str(path), "--features", "table5")
+    assert r.returncode == 2

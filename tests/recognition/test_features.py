@@ -19,6 +19,7 @@ from fof_framework.recognition import (
     contact_features,
     feature_matrix,
 )
+from fof_framework.recognition.features import CONTACT_FRAME, FEATURE_DEPENDENCIES, TABLE_4_1
 
 RATE = 50.0
 DT = 1.0 / RATE
@@ -102,7 +103,13 @@ def line(n: int, length: float, direction: np.ndarray, speed_profile: np.ndarray
 
 
 def test_feature_names_follow_table_4_1() -> None:
-    assert len(FEATURE_NAMES) == 30 == len(set(FEATURE_NAMES))
+    assert len(FEATURE_NAMES) == 33 == len(set(FEATURE_NAMES))
+    assert len(FEATURE_NAMES[TABLE_4_1]) == 30
+    assert FEATURE_NAMES[CONTACT_FRAME] == (
+        "force_tool_axis_alignment",
+        "force_motion_alignment",
+        "motion_tool_axis_alignment",
+    )
     assert FEATURE_NAMES[0] == "duration"
     assert FEATURE_NAMES[21] == "zero_power_crossings"
     assert FEATURE_NAMES[24:26] == ("linearity_p", "planarity_p")
@@ -198,15 +205,71 @@ def test_q_and_minus_q_give_the_same_features() -> None:
 
 
 def test_tool_frame_offset_does_not_change_features() -> None:
+    """Table 4.1 ignores any constant tool-frame offset; the contact-frame features read
+    TCP z as the tool axis, so they ignore a turn about it and nothing else."""
     rng = np.random.default_rng(11)
     seg = random_segment(rng, 60)
     offset = rng.normal(size=4)
     offset /= np.linalg.norm(offset)
     moved = seg.copy()
     moved[:, 3:7] = qmul(seg[:, 3:7], offset)
-    np.testing.assert_allclose(
-        contact_features(moved), contact_features(seg), rtol=1e-7, atol=1e-10
+    a, b = contact_features(seg), contact_features(moved)
+    np.testing.assert_allclose(b[TABLE_4_1], a[TABLE_4_1], rtol=1e-7, atol=1e-10)
+    for i in range(CONTACT_FRAME.start, CONTACT_FRAME.stop):
+        if any("TCP z" in d for d in FEATURE_DEPENDENCIES.get(FEATURE_NAMES[i], ())):
+            assert not np.isclose(a[i], b[i], rtol=1e-6), FEATURE_NAMES[i]
+    about_z = axis_angle(np.array([0.0, 0.0, 1.0]), np.array(1.1))
+    moved[:, 3:7] = qmul(seg[:, 3:7], np.broadcast_to(about_z, (len(seg), 4)))
+    np.testing.assert_allclose(contact_features(moved), a, rtol=1e-7, atol=1e-10)
+
+
+# -- contact frame ----------------------------------------------------------------------------
+
+_DOWN = np.array([0.0, -1.0, 0.0, 0.0])
+"""TCP z pointing down (180° about x), the tool's usual pose over a table."""
+
+
+@pytest.mark.parametrize(
+    ("name", "motion", "force", "expected"),
+    [
+        # press and slide: presses along the tool (down), moves across it
+        ("slide", [1.0, 0.5, 0.0], [0.0, 0.0, -10.0], (1.0, 0.0, 0.0)),
+        # contour: presses sideways against a wall, moves along the wall
+        ("contour", [1.0, 0.0, 0.0], [0.0, 8.0, 0.0], (0.0, 0.0, 0.0)),
+        # push: moves the way it pushes, sideways
+        ("push", [0.0, 1.0, 0.0], [0.0, 12.0, 0.0], (0.0, 1.0, 0.0)),
+        # insert: moves down its axis, pressing down it
+        ("insert", [0.0, 0.0, -1.0], [0.0, 0.0, -6.0], (1.0, 1.0, 1.0)),
+    ],
+)
+def test_contact_frame_alignments(name, motion, force, expected) -> None:
+    n = 40
+    p = line(n, 0.05, motion)
+    f = np.tile(force, (n, 1))
+    z = contact_features(segment(p, np.tile(_DOWN, (n, 1)), f))
+    np.testing.assert_allclose(z[CONTACT_FRAME], expected, atol=1e-9, err_msg=name)
+
+
+def test_contact_frame_alignment_of_a_tilted_force() -> None:
+    """A force 60° off the tool axis: |cos 60°| = 0.5 whichever side it leans to."""
+    n = 30
+    p = line(n, 0.03, [1.0, 0.0, 0.0])
+    lean = np.where(np.arange(n)[:, None] % 2 == 0, 1.0, -1.0)
+    f = np.column_stack(
+        [
+            lean[:, 0] * math.sin(math.pi / 3) * 5,
+            np.zeros(n),
+            -math.cos(math.pi / 3) * 5 * np.ones(n),
+        ]
     )
+    z = contact_features(segment(p, np.tile(_DOWN, (n, 1)), f))
+    assert z[ID["force_tool_axis_alignment"]] == pytest.approx(0.5)
+
+
+def test_contact_frame_without_force_or_motion_is_zero() -> None:
+    n = 10
+    z = contact_features(segment(np.tile([0.1, 0.2, 0.3], (n, 1))))
+    np.testing.assert_array_equal(z[CONTACT_FRAME], 0.0)
 
 
 # -- wrench and power -------------------------------------------------------------------------
@@ -327,7 +390,7 @@ def test_no_motion_no_wrench_is_finite_with_documented_values() -> None:
 def test_minimum_segment_is_defined() -> None:
     rng = np.random.default_rng(0)
     z = contact_features(random_segment(rng, MIN_SAMPLES))
-    assert z.shape == (30,) and np.isfinite(z).all()
+    assert z.shape == (len(FEATURE_NAMES),) and np.isfinite(z).all()
 
 
 # -- invariance -------------------------------------------------------------------------------
@@ -369,10 +432,10 @@ def test_feature_matrix() -> None:
     rng = np.random.default_rng(1)
     segs = [random_segment(rng, n) for n in (5, 50, 120)]
     m = feature_matrix(segs)
-    assert m.shape == (3, 30)
+    assert m.shape == (3, len(FEATURE_NAMES))
     for row, seg in zip(m, segs, strict=True):
         np.testing.assert_array_equal(row, contact_features(seg))
-    assert feature_matrix([]).shape == (0, 30)
+    assert feature_matrix([]).shape == (0, len(FEATURE_NAMES))
     with pytest.raises(SegmentTooShort, match="segment 1"):
         feature_matrix([segs[0], segs[0][:2]])
     bad = segs[1].copy()

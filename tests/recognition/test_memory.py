@@ -9,6 +9,7 @@ import pytest
 
 from fof_framework.demo.io import KROCO_LABELS
 from fof_framework.recognition.classifier import SkillClassifier
+from fof_framework.recognition.features import FEATURE_NAMES
 from fof_framework.recognition.memory import (
     LongTermMemory,
     MemoryFormatError,
@@ -17,12 +18,13 @@ from fof_framework.recognition.memory import (
 )
 
 FV = "test-features-1"
+N = len(FEATURE_NAMES)
 
 
 def blobs(n_per_class: int = 12, seed: int = 0):
     rng = np.random.default_rng(seed)
-    centers = rng.normal(0.0, 5.0, size=(len(KROCO_LABELS), 30))
-    X = np.vstack([c + rng.normal(0.0, 0.5, (n_per_class, 30)) for c in centers])
+    centers = rng.normal(0.0, 5.0, size=(len(KROCO_LABELS), N))
+    X = np.vstack([c + rng.normal(0.0, 0.5, (n_per_class, N)) for c in centers])
     y = np.repeat(np.array(KROCO_LABELS, dtype=object), n_per_class)
     return X, y, centers
 
@@ -31,8 +33,8 @@ def test_add_accept_correct_persist_reload(tmp_path):
     path = tmp_path / "ltm" / "memory.json"
     mem = LongTermMemory(path, feature_version=FV)
     assert len(mem) == 0 and not path.exists()
-    assert mem.X.shape == (0, 30)
-    z = np.arange(30, dtype=float) / 7.0
+    assert mem.X.shape == (0, N)
+    z = np.arange(N, dtype=float) / 7.0
     r1 = mem.accept(
         z,
         "press",
@@ -76,33 +78,33 @@ def test_two_sessions_on_one_memory_never_lose_a_sample(tmp_path):
     path = tmp_path / "memory.json"
     first = LongTermMemory(path, feature_version=FV)
     second = LongTermMemory(path, feature_version=FV)  # opened before first saved
-    first.accept(np.zeros(30), "press")
+    first.accept(np.zeros(N), "press")
     with pytest.raises(OutputChangedError, match="while this command ran"):
-        second.accept(np.ones(30), "push")
+        second.accept(np.ones(N), "push")
     assert len(LongTermMemory(path, feature_version=FV)) == 1  # first's sample is kept
-    first.accept(np.ones(30), "touch")  # the same session goes on saving
+    first.accept(np.ones(N), "touch")  # the same session goes on saving
     assert len(LongTermMemory(path, feature_version=FV)) == 2
 
 
 def test_correct_label_must_be_in_vocabulary(tmp_path):
     mem = LongTermMemory(tmp_path / "m.json", feature_version=FV)
     with pytest.raises(ValueError, match=r"'wobble'.*vocabulary.*'touch'"):
-        mem.correct(np.zeros(30), "touch", "wobble")
+        mem.correct(np.zeros(N), "touch", "wobble")
     with pytest.raises(ValueError, match="'nope'"):
-        mem.accept(np.zeros(30), "nope")
+        mem.accept(np.zeros(N), "nope")
     assert len(mem) == 0 and not (tmp_path / "m.json").exists()
 
 
 def test_wrong_width_nan_and_feature_version(tmp_path):
     path = tmp_path / "m.json"
     mem = LongTermMemory(path, feature_version=FV)
-    with pytest.raises(ValueError, match=r"shape \(29,\).*\(30,\)"):
+    with pytest.raises(ValueError, match=rf"shape \(29,\).*\({N},\)"):
         mem.accept(np.zeros(29), "touch")
     with pytest.raises(ValueError, match="NaN"):
-        mem.accept(np.full(30, np.nan), "touch")
+        mem.accept(np.full(N, np.nan), "touch")
     with pytest.raises(ValueError, match="feature version 'v0'"):
-        mem.accept(np.zeros(30), "touch", feature_version="v0")
-    mem.accept(np.zeros(30), "touch", feature_version=FV)
+        mem.accept(np.zeros(N), "touch", feature_version="v0")
+    mem.accept(np.zeros(N), "touch", feature_version=FV)
     # Opening the file expecting another feature version is refused.
     with pytest.raises(MemoryFormatError, match=r"m\.json.*feature_version 'v2'.*found"):
         LongTermMemory(path, feature_version="v2")
@@ -129,8 +131,8 @@ def test_retrain_uses_memory_samples(tmp_path):
     X, y, centers = blobs()
     rng = np.random.default_rng(5)
     # A region the base data knows as 'touch' that users keep correcting to 'push'.
-    region = centers[0] + np.array([3.0] + [0.0] * 29)
-    Z = region + rng.normal(0.0, 0.3, (20, 30))
+    region = centers[0] + np.array([3.0] + [0.0] * (N - 1))
+    Z = region + rng.normal(0.0, 0.3, (20, N))
     mem = LongTermMemory(tmp_path / "m.json", feature_version=FV, autosave=False)
     base = retrain(X, y, mem)  # empty memory = base data only
     assert set(base.predict(Z)) == {"touch"}
@@ -138,7 +140,7 @@ def test_retrain_uses_memory_samples(tmp_path):
         mem.correct(z, p, "push", provenance={"source": "session-1"})
     mem.save()
     new = retrain(X, y, LongTermMemory(tmp_path / "m.json", feature_version=FV), C=100.0)
-    probe = region + rng.normal(0.0, 0.3, (10, 30))
+    probe = region + rng.normal(0.0, 0.3, (10, N))
     assert np.mean(new.predict(probe) == "push") >= 0.9
     # Elsewhere the base behaviour is kept.
     np.testing.assert_array_equal(new.predict(centers[1:]), np.array(KROCO_LABELS[1:]))
@@ -151,7 +153,7 @@ def test_corrections_weigh_more_than_base_samples(tmp_path):
     """One or two corrections inside a region the base data holds (thesis 4.2.5): with
     the default memory weight they win there, with equal weight the base data does."""
     X, y, centers = blobs()
-    region = centers[0] + np.array([0.6] + [0.0] * 29)  # among the 'touch' samples
+    region = centers[0] + np.array([0.6] + [0.0] * (N - 1))  # among the 'touch' samples
     mem = LongTermMemory(tmp_path / "m.json", feature_version=FV, autosave=False)
     for _ in range(2):
         mem.correct(region, "touch", "push", provenance={"source": "session-2"})

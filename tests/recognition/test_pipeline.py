@@ -10,7 +10,7 @@ import pytest
 from fof_framework.demo import Demonstration
 from fof_framework.demo.io import write_kroco
 from fof_framework.recognition.classifier import SkillClassifier
-from fof_framework.recognition.features import contact_features
+from fof_framework.recognition.features import FEATURE_NAMES, contact_features
 from fof_framework.recognition.pipeline import SkillRecognizer, contact_dataset, main_contact
 from fof_framework.recognition.segmentation import ContactSegment
 from tests.conftest import run_fof
@@ -24,7 +24,7 @@ def test_contact_dataset_reports_unusable_demonstrations():
     free[:, 14] = -1.0
     demos = [*contact_set(3), Demonstration(free, label="press", name="free")]
     data = contact_dataset(demos)
-    assert data.X.shape == (6, 30) and list(data.y).count("press") == 3
+    assert data.X.shape == (6, len(FEATURE_NAMES)) and list(data.y).count("press") == 3
     assert data.problems == [
         (6, "free", "no contact (‖f‖ never above 5.0 N, ‖τ‖ never above 2.0 Nm)")
     ]

@@ -81,13 +81,17 @@ class Geometry:
 
 @dataclass(frozen=True)
 class DesignInfo:
-    """Physical properties of a design: geometry, mass (0 = static), friction, colour."""
+    """Physical properties of a design: geometry, mass (0 = static), friction, colour and,
+    for a compliant surface (a sponge, a rubber pad), its contact stiffness (N/m) and
+    damping (N s/m); ``None`` = rigid."""
 
     iri: URIRef
     geometry: Geometry
     mass: float
     friction: float | None
     rgba: tuple[float, float, float, float] | None
+    contact_stiffness: float | None = None
+    contact_damping: float | None = None
 
 
 @dataclass(frozen=True)
@@ -249,6 +253,15 @@ class WorldState(Frames):
         if mass is None:
             raise KBError(f"{self.qname(iri)} has no fof:mass")
         friction = self.backend.value(iri, FOF.friction)
+        compliance = [
+            None if self.backend.value(iri, p) is None else self._number(iri, p, owner=iri)
+            for p in (FOF.contactStiffness, FOF.contactDamping)
+        ]
+        if (compliance[0] is None) != (compliance[1] is None):
+            raise KBError(
+                f"{self.qname(iri)}: fof:contactStiffness and fof:contactDamping must be "
+                "stated together (a compliant surface needs both)"
+            )
         rgba_text = self.backend.value(iri, FOF.rgba)
         rgba: tuple[float, float, float, float] | None = None
         if rgba_text is not None:
@@ -265,6 +278,8 @@ class WorldState(Frames):
             mass=self._number(iri, FOF.mass, owner=iri),
             friction=None if friction is None else self._number(iri, FOF.friction, owner=iri),
             rgba=rgba,
+            contact_stiffness=compliance[0],
+            contact_damping=compliance[1],
         )
 
     def robot(self) -> URIRef:

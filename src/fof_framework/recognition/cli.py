@@ -39,6 +39,13 @@ out = Console(soft_wrap=True, highlight=False)
 err = Console(stderr=True, soft_wrap=True, highlight=False)
 
 
+class FeatureColumns(StrEnum):
+    """Which features a cross-validation uses."""
+
+    all = "all"
+    table4_1 = "table4.1"
+
+
 class Format(StrEnum):
     text = "text"
     json = "json"
@@ -326,6 +333,16 @@ def cv(
     repeats: Annotated[
         int, typer.Option("--repeats", min=1, help="Random draws per correction count.")
     ] = 5,
+    features: Annotated[
+        FeatureColumns,
+        typer.Option(
+            "--features",
+            help=(
+                "all: Table 4.1 and the contact-frame features (what the models use); "
+                "table4.1: the thesis' 30 alone (an ablation)."
+            ),
+        ),
+    ] = FeatureColumns.all,
     fmt: Annotated[Format, typer.Option("--format", help="Report format.")] = Format.text,
     gripper: GripperOption = Gripper.kroco,
     wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
@@ -344,15 +361,19 @@ def cv(
       fof cv --data kroco_sim.h5 --group-by tool
 
       fof cv --data kroco_sim.h5 --group-by family --corrections 1,3,5
+
+      fof cv --data kroco_sim.h5 --group-by family --features table4.1
     """
     import numpy as np
 
     from .evaluation import cross_validate, hold_out_families
+    from .features import TABLE_4_1
 
     counts = _correction_counts(corrections)
     if counts and group_by in (None, "tool", "environment"):
         raise _fail("--corrections needs --group-by with an attribute such as family")
     _, dataset = _dataset(data, gripper, wrench_sign)
+    matrix = dataset.X if features is FeatureColumns.all else dataset.X[:, TABLE_4_1]
     if group_by not in (None, "tool", "environment"):
         try:
             groups = dataset.group_values(group_by)
@@ -365,9 +386,7 @@ def cv(
                 f"(it has: tool, environment, {', '.join(keys) or 'no attributes'})"
             )
         try:
-            held = hold_out_families(
-                dataset.X, dataset.y, groups, corrections=counts, repeats=repeats
-            )
+            held = hold_out_families(matrix, dataset.y, groups, corrections=counts, repeats=repeats)
         except ValueError as error:
             raise _fail(f"{data}: {error}") from None
         if fmt is Format.json:
@@ -377,7 +396,7 @@ def cv(
         return
     logo = None if group_by is None else dataset.group_values(group_by)
     try:
-        result = cross_validate(dataset.X, dataset.y, folds=folds, groups=logo)
+        result = cross_validate(matrix, dataset.y, folds=folds, groups=logo)
     except ValueError as error:
         raise _fail(f"{data}: {error}") from None
     pooled = float(np.mean(result.predictions == dataset.y))
@@ -661,8 +680,9 @@ def features(
     gripper: GripperOption = Gripper.kroco,
     wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
 ) -> None:
-    """Compute the 30 contact features (Table 4.1) of a demonstration file; rank them by
-    mutual information and run the k-best ablation (thesis Figs. 4.15, 4.16).
+    """Compute the 33 contact features (Table 4.1 and the contact frame) of a demonstration
+    file; rank them by mutual information and run the k-best ablation (thesis Figs. 4.15,
+    4.16).
 
     Examples:
 

@@ -1,12 +1,18 @@
-"""The 30 contact features of thesis Table 4.1 (Sec. 4.2.3).
+"""The 30 contact features of thesis Table 4.1 (Sec. 4.2.3) and three contact-frame ones.
 
 :func:`contact_features` maps one contact segment, an (n, 15) array with the columns of
-:mod:`fof_framework.demo.model`, to a (30,) vector whose index is the Table 4.1 ID
-(:data:`FEATURE_NAMES`). Every feature is invariant to a rigid transform of the whole
-segment (positions rotated and translated, orientations, forces and torques rotated with the
-same rotation) and to a constant tool-frame offset of the orientation (Sec. 4.2.3,
-requirements 1 and 4). Where the table is ambiguous the reading chosen here is documented in
-``docs/recognition.md``; :data:`FEATURE_VERSION` changes whenever a definition does.
+:mod:`fof_framework.demo.model`, to a (33,) vector (:data:`FEATURE_NAMES`): IDs 0–29 are
+Table 4.1 (index = table ID, :data:`TABLE_4_1`), IDs 30–32 the *contact-frame* alignments
+between the tool axis, the force and the motion (:data:`CONTACT_FRAME`, added in issue 11:
+they tell a sideways contour along a straight edge from a slide and a push, which the
+table's norms cannot; docs/recognition.md). Every feature is invariant to a rigid
+transform of the whole segment (positions rotated and translated, orientations, forces and
+torques rotated with the same rotation); the Table 4.1 features are also invariant to a
+constant tool-frame offset of the orientation (Sec. 4.2.3, requirements 1 and 4), the
+contact-frame ones to a rotation of the tool frame about its own z axis (they read TCP z
+as the tool axis, the usual approach-vector convention). Where the table is ambiguous the
+reading chosen here is documented in ``docs/recognition.md``; :data:`FEATURE_VERSION`
+changes whenever a definition does.
 
 Conventions: ``Δt = 1 / sample_rate``; velocities are central differences (one-sided at the
 two ends, as :func:`numpy.gradient`); the orientation displacement between two samples is the
@@ -25,11 +31,13 @@ from fof_framework.constants import SAMPLE_COLUMNS, SAMPLE_RATE
 from fof_framework.demo.model import FORCE, POSITION, QUATERNION, TORQUE
 
 __all__ = [
+    "CONTACT_FRAME",
     "FEATURE_DEPENDENCIES",
     "FEATURE_FAMILIES",
     "FEATURE_NAMES",
     "FEATURE_VERSION",
     "MIN_SAMPLES",
+    "TABLE_4_1",
     "ZPC_DEADBAND_ABS",
     "ZPC_DEADBAND_REL",
     "SegmentTooShort",
@@ -37,7 +45,7 @@ __all__ = [
     "feature_matrix",
 ]
 
-FEATURE_VERSION = "table4.1-v1"
+FEATURE_VERSION = "table4.1-v1+contact-frame-v1"
 """Identifies the feature definitions; stored feature vectors of another version are not
 comparable."""
 
@@ -72,8 +80,16 @@ FEATURE_NAMES: tuple[str, ...] = (
     "relative_spatial_variance_o",  # 27
     "relative_wrench_variance_f",  # 28
     "relative_wrench_variance_tau",  # 29
+    "force_tool_axis_alignment",  # 30
+    "force_motion_alignment",  # 31
+    "motion_tool_axis_alignment",  # 32
 )
-"""Feature names; the index is the ID of Table 4.1."""
+"""Feature names; the index is the ID (of Table 4.1 for 0–29)."""
+
+TABLE_4_1 = slice(0, 30)
+"""The columns of the thesis' Table 4.1 (``X[:, TABLE_4_1]`` is the thesis' feature set)."""
+CONTACT_FRAME = slice(30, 33)
+"""The contact-frame columns (IDs 30–32), this project's addition."""
 
 FEATURE_FAMILIES: dict[str, tuple[str, ...]] = {
     "timing": ("duration", "time_to_max_dp", "time_to_max_do", "time_to_max_f", "time_to_max_tau"),
@@ -102,6 +118,11 @@ FEATURE_FAMILIES: dict[str, tuple[str, ...]] = {
         "relative_spatial_variance_p",
         "relative_spatial_variance_o",
     ),
+    "contact_frame": (
+        "force_tool_axis_alignment",
+        "force_motion_alignment",
+        "motion_tool_axis_alignment",
+    ),
 }
 """The features grouped by what they describe (each name once); the invariance tests and
 docs/recognition.md go family by family."""
@@ -109,6 +130,7 @@ docs/recognition.md go family by family."""
 _TOOL = "tool length"
 _SIGN = "wrench sign"
 _NOISE_RATE = "sensor noise × sample rate"
+_AXIS = "tool axis = TCP z"
 FEATURE_DEPENDENCIES: dict[str, tuple[str, ...]] = {
     # the TCP's path, not the tool tip's: the same tip motion with a rotation moves the TCP
     # of a longer tool along another path
@@ -134,6 +156,10 @@ FEATURE_DEPENDENCIES: dict[str, tuple[str, ...]] = {
     "work_o": (_TOOL, _SIGN),
     "mean_power_o": (_TOOL, _SIGN),
     "zero_power_crossings": (_TOOL, "sample rate", "sensor noise"),
+    # the tool axis is TCP z: a tool frame whose z is not along the tool reads another axis
+    "force_tool_axis_alignment": (_AXIS,),
+    "motion_tool_axis_alignment": (_TOOL, _AXIS),
+    "force_motion_alignment": (_TOOL,),
 }
 """What a feature depends on besides the skill, where it is not invariant (the rest
 depend on nothing but the segment's motion and wrench). World position and orientation,
@@ -245,8 +271,22 @@ def _frobenius(block: NDArray, n: int) -> float:
     return float(np.sqrt(np.sum(block * block))) / n
 
 
+def _alignment(a: NDArray, b: NDArray, weight: NDArray) -> float:
+    """Weighted mean |cos ∠(a⁽ᵗ⁾, b⁽ᵗ⁾)| = Σ |a·b| / Σ ‖a‖‖b‖ (0 where the weights are all 0).
+
+    Weighting by ‖a‖‖b‖ lets samples without force or motion (noise directions) count as
+    little as they mean; the absolute value makes it sign-free (a tool pressing down or
+    pulling up is equally along its axis).
+    """
+    total = float(weight.sum())
+    if total <= _EPS_LENGTH:
+        return 0.0
+    return min(1.0, float(np.abs(np.einsum("ij,ij->i", a, b)).sum()) / total)
+
+
 def contact_features(segment: ArrayLike, *, sample_rate: float = SAMPLE_RATE) -> NDArray:
-    """The 30 features of Table 4.1 for one (n, 15) contact segment; index = table ID.
+    """The 33 features of one (n, 15) contact segment: Table 4.1 (IDs 0–29), contact frame
+    (IDs 30–32, :data:`CONTACT_FRAME`).
 
     Raises:
         SegmentTooShort: fewer than :data:`MIN_SAMPLES` samples.
@@ -340,11 +380,27 @@ def contact_features(segment: ArrayLike, *, sample_rate: float = SAMPLE_RATE) ->
     fmax, tmax = float(nf.max()), float(nt.max())
     z[28] = _frobenius(scatter[12:15, 12:15], n) / fmax if fmax > 0.0 else 0.0
     z[29] = _frobenius(scatter[15:18, 15:18], n) / tmax if tmax > 0.0 else 0.0
+
+    # Contact frame: the three angles between the tool axis (TCP z), the force and the
+    # motion. A slide presses along the tool and moves across it (1, 0, 0), a contour
+    # presses and moves across it (0, 0, 0), a push moves along its force (·, 1, ·), an
+    # insert moves along its axis (·, ·, 1) — whatever the world axes.
+    axis = np.column_stack(
+        (
+            2.0 * (q[:, 0] * q[:, 2] + q[:, 3] * q[:, 1]),
+            2.0 * (q[:, 1] * q[:, 2] - q[:, 3] * q[:, 0]),
+            1.0 - 2.0 * (q[:, 0] ** 2 + q[:, 1] ** 2),
+        )
+    )
+    nv = norms[2]
+    z[30] = _alignment(f, axis, nf)
+    z[31] = _alignment(f, v, nf * nv)
+    z[32] = _alignment(v, axis, nv)
     return z
 
 
 def feature_matrix(segments: Sequence[ArrayLike], *, sample_rate: float = SAMPLE_RATE) -> NDArray:
-    """Features of many segments as an (m, 30) matrix (``(0, 30)`` for none).
+    """Features of many segments as an (m, 33) matrix (``(0, 33)`` for none).
 
     Raises:
         SegmentTooShort, ValueError: as :func:`contact_features`; the message names the

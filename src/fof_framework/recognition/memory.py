@@ -11,8 +11,8 @@ Storage format
 One UTF-8 JSON document per memory::
 
     {"format": "fof-long-term-memory", "format_version": 1,
-     "feature_version": "...", "n_features": 30, "labels": [...],
-     "records": [{"z": [...30 floats...], "predicted": "press", "final": "press_and_slide",
+     "feature_version": "...", "n_features": 33, "labels": [...],
+     "records": [{"z": [...33 floats...], "predicted": "press", "final": "press_and_slide",
                   "accepted": false, "feature_version": "...",
                   "provenance": {"source": "demo.h5", "demo_index": 3,
                                  "segment_start": 120, "segment_end": 480,
@@ -21,7 +21,7 @@ One UTF-8 JSON document per memory::
 Why JSON rather than ``.npz`` + sidecar or JSON lines: a single file can be replaced
 atomically as a whole (two files cannot), it is readable and diffable by hand, Python's
 float ``repr`` round-trips exactly so features survive unchanged, and the memory is small
-(hundreds to a few thousand samples of 30 numbers). Every change rewrites the file through a
+(hundreds to a few thousand samples of 33 numbers). Every change rewrites the file through a
 temporary file in the same directory + :func:`os.replace`, so a crash leaves either the old
 or the new version, never a torn file.
 """
@@ -42,7 +42,7 @@ from ..constants import CORRECTION_WEIGHT
 from ..demo.io import KROCO_LABELS
 from ..files import InputFileError, atomic_write_text, file_state, read_text
 from .classifier import SkillClassifier
-from .model_file import current_feature_version
+from .model_file import current_feature_count, current_feature_version
 
 __all__ = [
     "MEMORY_FORMAT",
@@ -150,7 +150,8 @@ class LongTermMemory:
     labels:
         Label vocabulary; ``None`` = :data:`~fof_framework.demo.io.KROCO_LABELS`.
     n_features:
-        Width of the feature vectors (30 = Table 4.1).
+        Width of the feature vectors; ``None`` = ``len(features.FEATURE_NAMES)`` (33: Table
+        4.1 and the contact-frame features).
     autosave:
         Write the file after every :meth:`add` (default). Otherwise call :meth:`save`.
     """
@@ -161,7 +162,7 @@ class LongTermMemory:
         *,
         feature_version: str | None = None,
         labels: Sequence[str] | None = None,
-        n_features: int = 30,
+        n_features: int | None = None,
         autosave: bool = True,
     ) -> None:
         self.path = Path(path)
@@ -169,7 +170,7 @@ class LongTermMemory:
             str(feature_version) if feature_version is not None else current_feature_version()
         )
         self.labels: tuple[str, ...] = tuple(labels) if labels is not None else KROCO_LABELS
-        self.n_features = int(n_features)
+        self.n_features = int(n_features) if n_features is not None else current_feature_count()
         self.autosave = autosave
         self._records: list[MemoryRecord] = []
         # The version of the file this memory was read from: a save refuses to replace

@@ -134,8 +134,20 @@ def trust_model(path: str | os.PathLike[str], *, data: bytes | None = None) -> s
     return digest
 
 
+def current_feature_count() -> int:
+    """Number of features (``len(FEATURE_NAMES)``) of the feature module, imported lazily."""
+    try:
+        module = importlib.import_module(_FEATURES_MODULE)
+        return len(module.FEATURE_NAMES)
+    except (ImportError, AttributeError) as exc:
+        raise RuntimeError(
+            f"cannot determine the number of features ({_FEATURES_MODULE}.FEATURE_NAMES is "
+            f"unavailable: {exc}); pass it explicitly"
+        ) from exc
+
+
 def current_feature_version() -> str:
-    """``FEATURE_VERSION`` of the feature module (Table 4.1), imported lazily.
+    """``FEATURE_VERSION`` of the feature module, imported lazily.
 
     Raises :class:`RuntimeError` with a hint when the module cannot be imported, so callers
     know to pass the version explicitly.

@@ -1,7 +1,7 @@
 """Skill recognition end to end (thesis Fig. 4.13): segment → features → classify.
 
 :func:`contact_dataset` turns labelled single-skill demonstrations into the feature matrix
-Z (m × 30) and labels y* of thesis 4.3.2, reporting — not hiding — demonstrations that
+Z (m × 33) and labels y* of thesis 4.3.2, reporting — not hiding — demonstrations that
 give no usable contact segment. :class:`SkillRecognizer` bundles a segmenter and a
 trained :class:`~.classifier.SkillClassifier` for new demonstrations;
 :func:`~.results.record_recognition` records what it found in the knowledge base.
@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 from ..constants import UNSURE_MARGIN
 from ..demo.model import FORCE, Demonstration
 from .classifier import SkillClassifier
-from .features import MIN_SAMPLES, SegmentTooShort, contact_features
+from .features import FEATURE_NAMES, MIN_SAMPLES, SegmentTooShort, contact_features
 from .segmentation import ContactSegment, ContactSegmenter
 
 
@@ -39,7 +39,7 @@ class ContactDataset:
     """Features of the usable demonstrations plus what went wrong with the others.
 
     Attributes:
-        X: feature matrix (m × 30), y: labels (m,), tools/environments: metadata (m,),
+        X: feature matrix (m × 33), y: labels (m,), tools/environments: metadata (m,),
         index: position of each row's demonstration in the input, segments: the contact
         segment used per row, problems: (input index, demonstration name, message),
         attributes: each row's demonstration attributes (e.g. the teaching simulator's
@@ -79,7 +79,7 @@ def contact_dataset(
     demos: Iterable[Demonstration],
     segmenter: ContactSegmenter | None = None,
 ) -> ContactDataset:
-    """Segment each demonstration, take its main contact, compute its 30 features.
+    """Segment each demonstration, take its main contact, compute its 33 features.
 
     Demonstrations without a label, without contact, or with a main contact shorter
     than :data:`~.features.MIN_SAMPLES` are listed in ``problems`` and skipped.
@@ -122,7 +122,7 @@ def contact_dataset(
         index.append(i)
         used.append(seg)
         attributes.append(demo.attributes)
-    features = np.array(rows) if rows else np.zeros((0, 30))
+    features = np.array(rows) if rows else np.zeros((0, len(FEATURE_NAMES)))
     return ContactDataset(
         features,
         np.array(labels, dtype=object),

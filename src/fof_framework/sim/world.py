@@ -297,6 +297,10 @@ class SimWorld:
         kwargs: dict[str, Any] = {"spinningFriction": 0.0, "rollingFriction": 0.0}
         if design.friction is not None:
             kwargs["lateralFriction"] = design.friction
+        if design.contact_stiffness is not None:
+            # a compliant surface: Bullet's soft contact, penetration ≈ force / stiffness
+            kwargs["contactStiffness"] = design.contact_stiffness
+            kwargs["contactDamping"] = design.contact_damping
         if geom.kind == "mesh" and design.mass <= 0.0:
             # Bullet's default 1 mm margin would close sub-millimetre clearances
             kwargs["collisionMargin"] = 0.0

@@ -24,6 +24,8 @@ CONTOUR_CASES = [
     ("box_corner", "cylinder", 3),
     ("box_corner", "short_cylinder", 4),
     ("ellipse", "cylinder", 5),
+    ("hexagon", "cylinder", 6),
+    ("hexagon", "short_cylinder", 7),
 ]
 INSERT_CASES = [
     ("deep_block", "cylinder", 1),
@@ -106,6 +108,8 @@ def test_contour_force_direction_rotates_with_the_wall(demos):
         assert abs(turned - d.attributes["turn"]) <= 30.0, (turned, d.attributes["turn"])
         if env == "box_corner":
             assert abs(abs(turned) - 90.0) <= 30.0
+        elif env == "hexagon":  # 60° at each of its corners
+            assert abs(abs(turned) - 60.0 * d.attributes["corners"]) <= 30.0
         else:
             assert 60.0 - 30.0 <= abs(d.attributes["turn"]) <= 150.0
 

@@ -13,6 +13,7 @@ from fof_framework.demo.teaching.cli_hooks import synth_command
 from fof_framework.demo.teaching.quality import label_span, physics_checks
 from fof_framework.demo.teaching.skills import (
     PUSH_OBJECTS,
+    PUSH_TOOLS,
     SLIDE_SURFACES,
     SURFACES,
     press,
@@ -40,17 +41,16 @@ def demos(scene):
     """Every surface script, every tool and surface at least once."""
     out: dict[str, list[Demonstration]] = {"touch": [], "press": [], "press_and_slide": []}
     for i, tool in enumerate(TOOLS):
-        out["touch"].append(demonstration(scene, "touch", 3, i, tool=tool, environment=SURFACES[i]))
-        out["press"].append(
-            demonstration(scene, "press", 3, i, tool=tool, environment=SURFACES[-1 - i])
-        )
+        touched, pressed = SURFACES[i % len(SURFACES)], SURFACES[-1 - i % len(SURFACES)]
+        out["touch"].append(demonstration(scene, "touch", 3, i, tool=tool, environment=touched))
+        out["press"].append(demonstration(scene, "press", 3, i, tool=tool, environment=pressed))
         env = SLIDE_SURFACES[i % len(SLIDE_SURFACES)]
         out["press_and_slide"].append(
             demonstration(scene, "press_and_slide", 3, i, tool=tool, environment=env)
         )
     out["push"] = [
         demonstration(scene, "push", 3, i, tool=tool, environment=PUSH_OBJECTS[i % 2])
-        for i, tool in enumerate(TOOLS)
+        for i, tool in enumerate(PUSH_TOOLS)
     ]
     return out
 

@@ -336,6 +336,10 @@ def test_touch_style(made, style):
         assert travel > 0.35 * demo.attributes["glance_length"] > 0.003
     else:
         assert travel < 0.002
+    # the force is built up over 0.1 s (tap, glancing) or 0.25–0.4 s (probe); measured on
+    # the recorded force the two overlap (filter, noise, teacher speed), so the commanded
+    # time is checked, and that a probe, too, stays light and brief (assert_physics)
+    assert (demo.attributes["rise"] >= 0.25) == (style == "probe")
 
 
 def test_push_family_is_its_object(scene):  # noqa: F811

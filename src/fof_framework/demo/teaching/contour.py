@@ -18,7 +18,10 @@ beside the table):
   a 60-140° turn of its normal is followed;
 * ``straight_edge``: 3-5 cm along one straight face of the box, the normal never turns
   (an edge followed like a ruler: the force is sideways, against the wall, which tells
-  it from a slide over a surface).
+  it from a slide over a surface);
+* ``hexagon``: a hexagonal form (4.5 cm sides, a triangle mesh); 2-4 cm of one face,
+  round 1 or 2 of its 120° corners (the normal turns 60° at each) and 2-4 cm of the last
+  face, on the side facing the robot.
 
 Tools: the round ones (``cylinder``, ``short_cylinder``); the tool points down with its
 tip 5-10 mm above the table, so that its lower side touches the 0.04 m high wall.
@@ -66,7 +69,7 @@ from .teacher import Move
 TOOLS: tuple[str, ...] = ("cylinder", "short_cylinder")
 """Tools this script supports: the round ones (the flat pads of the bare fingers and the
 square bar keep their own face normal against a curved wall and catch on a corner)."""
-ENVIRONMENTS: tuple[str, ...] = ("wood_form", "box_corner", "ellipse", "straight_edge")
+ENVIRONMENTS: tuple[str, ...] = ("wood_form", "box_corner", "ellipse", "straight_edge", "hexagon")
 """Environments this script supports."""
 
 TABLE_Z = 0.75
@@ -85,7 +88,10 @@ ELLIPSE_AXES = (0.065, 0.04)
 BOX = "vw:teaching_contour_box"
 BOX_HALF = (0.04, 0.03)
 """Half sizes of the contour box (local x, y), m."""
-_PROPS = (*WOOD_FORMS.values(), ELLIPSE, BOX)
+HEXAGON = "vw:teaching_hexagon_form"
+HEXAGON_SIDE = 0.045
+"""Side (= circumradius) of the hexagonal form, m; a vertex on its local +x axis."""
+_PROPS = (*WOOD_FORMS.values(), ELLIPSE, BOX, HEXAGON)
 _UP = np.array([0.0, 0.0, 1.0])
 LEAD = 0.006
 """How far the hand's set point leads the tool along the contour at most, m."""
@@ -197,11 +203,50 @@ def _straight_edge(rng: np.random.Generator) -> tuple[str, Pose, tuple, dict]:
     return BOX, pose, (points, normals), {"face_lengths": [length]}
 
 
+def _hexagon(rng: np.random.Generator) -> tuple[str, Pose, tuple, dict]:
+    """Round 1 or 2 corners of the hexagon facing the robot (-x), in either direction."""
+    yaw = float(rng.uniform(0.0, np.pi / 3))  # the hexagon repeats every 60°
+    centre = np.array([rng.uniform(0.16, 0.17), rng.uniform(-0.22, -0.10)])
+    corners = int(rng.integers(1, 3))
+    # face k runs from vertex k to k + 1, outward normal at 30° + 60° k (local); the run
+    # of faces k0 … k0 + corners is centred on the direction towards the robot (180°)
+    k0 = round((np.pi - yaw - np.pi / 6) / (np.pi / 3) - corners / 2)
+    vertex = [
+        HEXAGON_SIDE * np.array([np.cos(k * np.pi / 3), np.sin(k * np.pi / 3)])
+        for k in range(k0, k0 + corners + 2)
+    ]
+    normal = [
+        np.array([np.cos(a), np.sin(a)])
+        for a in np.pi / 6 + np.pi / 3 * np.arange(k0, k0 + corners + 1)
+    ]
+    first, last = (float(rng.uniform(0.02, 0.04)) for _ in range(2))
+    path: list[tuple[NDArray, NDArray]] = []
+    for i in range(corners + 1):
+        a, b = vertex[i], vertex[i + 1]
+        lo = 1.0 - first / HEXAGON_SIDE if i == 0 else 0.0
+        hi = last / HEXAGON_SIDE if i == corners else 1.0
+        path += [(a + u * (b - a), normal[i]) for u in np.linspace(lo, hi, 40, endpoint=False)]
+        if i < corners:  # round the corner at b: the normal turns 60° about it
+            path += [
+                (b, np.array([np.cos(p), np.sin(p)]))
+                for p in np.pi / 6 + np.pi / 3 * (k0 + i) + np.linspace(0.0, np.pi / 3, 21)
+            ]
+    path.append((vertex[-2] + (last / HEXAGON_SIDE) * (vertex[-1] - vertex[-2]), normal[-1]))
+    if rng.random() < 0.5:
+        path = path[::-1]
+    r = _rot2(yaw)
+    points = centre + np.array([p for p, _ in path]) @ r.T
+    normals = np.array([n for _, n in path]) @ r.T
+    pose = Pose(np.array([*centre, TABLE_Z + FORM_HEIGHT / 2]), _yaw_q(yaw))
+    return HEXAGON, pose, (points, normals), {"corners": corners, "face_lengths": [first, last]}
+
+
 _ENVIRONMENTS = {
     "wood_form": _wood_form,
     "box_corner": _box_corner,
     "ellipse": _ellipse,
     "straight_edge": _straight_edge,
+    "hexagon": _hexagon,
 }
 
 

@@ -107,8 +107,17 @@ TOOLS: dict[str, Tool] = {
     "short_cylinder": Tool(
         "short_cylinder", "vw:TeachingShortCylinderDesign", reach=0.055, radius=0.009, width=0.225
     ),
+    # compliant: the end face sinks in by force / fof:contactStiffness (the reach is the
+    # unloaded one)
+    "sponge": Tool(
+        "sponge", "vw:TeachingSpongeDesign", reach=0.05, half_extents=(0.025, 0.02), width=0.5
+    ),
+    "pad": Tool("pad", "vw:TeachingPadDesign", reach=0.07, half_extents=(0.02, 0.02), width=0.5),
 }
 """Tools of the teaching simulator by name (designs in ``teaching/tools.ttl``)."""
+
+COMPLIANT_TOOLS = ("sponge", "pad")
+"""Tools whose surface gives way (a sponge, a rubber pad): only the surface skills use them."""
 
 
 def get_tool(name: str, allowed: Iterable[str] | None = None) -> Tool:
@@ -478,6 +487,7 @@ def descent(
 
 
 __all__ = [
+    "COMPLIANT_TOOLS",
     "CONTACT_DAMPING",
     "CONTACT_STIFFNESS",
     "DESCENT_DAMPING",

@@ -12,8 +12,9 @@ A recogniser trained on one way of doing a skill misreads the others (issue 11: 
 circles on a plate read as ``contour``), so each surface skill also varies *how* it is
 done, its *variant*, chosen per demonstration or fixed by a keyword:
 
-* ``touch(style=...)`` (:data:`TOUCH_STYLES`): ``tap`` straight onto the surface, or
-  ``glancing``, a tap while the hand moves 1–2 cm sideways;
+* ``touch(style=...)`` (:data:`TOUCH_STYLES`): ``tap`` straight onto the surface,
+  ``glancing``, a tap while the hand moves 1–2 cm sideways, or ``probe``, the force built
+  up slowly and let go at once;
 * ``press(style=...)`` (:data:`PRESS_STYLES`): ``ramp`` (force ramped in over 0.2–0.35 s),
   ``slow`` (over 0.8–1.5 s, released slowly), ``impact`` (a stiff descent that hits the
   surface at speed, the force overshooting before it settles) and ``repeated`` (2–3 presses
@@ -28,9 +29,11 @@ Every demonstration records the variant (``style`` / ``path``) and its *family*
 evaluation holds out.
 
 Surfaces: the table top (in the free strip right of the paper), the paper, the ink pad
-(with the hand turned 90° so that it clears the stamp) and the ramp
-(``ontology/workcells/teaching/surfaces.ttl``). ``push`` shifts a light box or a housing
-(``vw:BoxDesign`` / ``vw:HousingDesign``) over the table by its side.
+(with the hand turned 90° so that it clears the stamp), the ramp and, for slides, the
+curved drum (``ontology/workcells/teaching/surfaces.ttl``). Tools: every one of
+:data:`~.scene.TOOLS`, the compliant sponge and pad too, except for push. ``push``
+shifts a light box or a housing (``vw:BoxDesign`` / ``vw:HousingDesign``) over the table
+by its side.
 
 Contact is made the way a careful person does (:func:`~.scene.descent`): a free move to
 5 mm off the surface, a brief stop, a slow descent with a soft normal stiffness; the force
@@ -54,6 +57,7 @@ from ...geometry import Pose, matrix_from_quaternion, quaternion_from_matrix
 from ...sim.world import GRAVITY
 from ..model import Demonstration
 from .scene import (
+    COMPLIANT_TOOLS,
     CONTACT_DAMPING,
     CONTACT_STIFFNESS,
     DESCENT_DAMPING,
@@ -74,16 +78,19 @@ from .scene import TOOLS as ALL_TOOLS
 from .teacher import FREE_STIFFNESS, Move, Teacher, minimum_jerk
 
 SURFACE_TOOLS = tuple(ALL_TOOLS)
-"""Tools of the surface scripts (all of them)."""
+"""Tools of touch, press and press and slide (all of them, the compliant sponge and pad too)."""
+PUSH_TOOLS = tuple(t for t in ALL_TOOLS if t not in COMPLIANT_TOOLS)
+"""Tools of push (the rigid ones: a sponge folds against a box's side)."""
 SURFACES = ("table", "paper", "ink_pad", "ramp")
 """Surfaces of touch and press."""
-SLIDE_SURFACES = ("table", "paper", "ramp")
+SLIDE_SURFACES = ("table", "paper", "ramp", "drum")
 """Surfaces large enough to slide on."""
 PUSH_OBJECTS = ("box", "housing")
 """Objects ``push`` shifts."""
 
-TOUCH_STYLES = ("tap", "glancing")
-"""Ways of touching: straight onto the surface, or while moving sideways."""
+TOUCH_STYLES = ("tap", "glancing", "probe")
+"""Ways of touching: straight onto the surface, while moving sideways, or slowly (feeling
+for the surface and leaving at once)."""
 PRESS_STYLES = ("ramp", "slow", "impact", "repeated")
 """Ways of pressing: force ramped in briskly or slowly, hitting the surface, repeatedly."""
 SLIDE_PATHS = ("line", "zigzag", "arc", "circle", "spiral", "strokes")
@@ -91,6 +98,20 @@ SLIDE_PATHS = ("line", "zigzag", "arc", "circle", "spiral", "strokes")
 
 RAMP = "vw:teaching_ramp"
 RAMP_CENTRE = np.array([-0.36, 0.26, 0.815])
+DRUM = "vw:teaching_drum"
+DRUM_RADIUS = 0.10
+"""Radius of the curved surface (``teaching/surfaces.ttl``), m."""
+DRUM_CENTRE = np.array([0.0, 0.1, 0.72])
+"""World position of the drum's axis centre while a slide uses it: over the paper, its
+crown 7 cm above the table (where the ramp stands, 35 cm from the robot's base, a tool
+pointing down at the crown's height is at the edge of the arm's reach), m."""
+DRUM_FORCE_MIN = 8.0
+"""Least normal force of a slide over the drum, N (elsewhere 5 N)."""
+DRUM_TOOL_TURN = 0.5
+"""Fraction of the surface normal's turn the teacher turns the tool by along a slide over
+the drum (1 would keep the tool normal to the surface: the wrist's lag behind a turn that
+fast lifts a long tool's tip off or jams it in; 0 would keep the hand still)."""
+_PARKED_DRUM = Pose(np.array([1.6, 1.2, 0.2]), np.array([np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)]))
 """World position of the ramp's centre (the pivot of its random inclination)."""
 RAMP_HALF = 0.07
 RAMP_THICKNESS = 0.01
@@ -107,6 +128,10 @@ CRUISE_RAMP = 0.25
 """Time the hand takes to get up to speed along a curved path (and to slow down), s."""
 GLANCE_LENGTH = (0.01, 0.02)
 """Sideways travel of the hand during a glancing touch, m."""
+PROBE_RISE = (0.25, 0.4)
+"""Time a probing touch takes to build its force up, s (a tap: 0.1 s)."""
+PROBE_FALL = (0.15, 0.25)
+"""… and to let it go again, s, without dwelling at the peak."""
 RELEASE_FORCE = (1.5, 2.0)
 """Normal force a repeated press eases to between its presses (the tool stays on), N."""
 IMPACT_SPEED = (0.012, 0.016)
@@ -139,6 +164,40 @@ class TaskFrame:
         return self.origin + u * self.rotation[:, 0] + v * self.rotation[:, 1]
 
 
+@dataclass(frozen=True)
+class Drum:
+    """The curved surface: a horizontal cylinder; surface coordinates (u, v) = (along the
+    axis from ``centre``, arc length across it from the crown)."""
+
+    centre: NDArray
+    axis: NDArray
+    radius: float = DRUM_RADIUS
+
+    def frame(self, uv: NDArray) -> TaskFrame:
+        """The task frame at (u, v): x along the axis, y along the arc, z the normal."""
+        up = np.array([0.0, 0.0, 1.0])
+        across = np.cross(up, self.axis)
+        phi = float(uv[1]) / self.radius
+        normal = np.sin(phi) * across + np.cos(phi) * up
+        tangent = np.cross(normal, self.axis)
+        rotation = np.column_stack([self.axis, tangent, normal])
+        return TaskFrame(rotation, self.centre + float(uv[0]) * self.axis + self.radius * normal)
+
+
+def place_drum(scene: Scene, rng: np.random.Generator | None) -> Drum | None:
+    """Pose the drum over the paper, its axis turned randomly about the vertical;
+    ``rng=None`` parks it beside the table instead."""
+    if rng is None:
+        scene.set_world_pose(DRUM, _PARKED_DRUM)
+        return None
+    heading = float(rng.uniform(0.0, np.pi))
+    axis = np.array([np.cos(heading), np.sin(heading), 0.0])
+    up = np.array([0.0, 0.0, 1.0])
+    body = np.column_stack([up, np.cross(axis, up), axis])  # the cylinder's z along the axis
+    scene.set_world_pose(DRUM, Pose(DRUM_CENTRE, quaternion_from_matrix(body)))
+    return Drum(DRUM_CENTRE.copy(), axis)
+
+
 # xy ranges (lo, hi) of the task frame per flat surface, world frame, m. The table's ends
 # at x = 0.175, about 0.775 m from the robot's base: beyond, the arm stretched this low
 # trails its set point by 5–25 mm (measured with every tool, at rest on the table)
@@ -156,10 +215,26 @@ _SLIDE_REGIONS: dict[str, tuple[tuple[float, float], tuple[float, float]]] = {
     "table": ((0.13, 0.17), (-0.06, 0.11)),
     "paper": ((-0.08, 0.08), (0.03, 0.2)),
     "ramp": ((-(RAMP_HALF - 0.02), RAMP_HALF - 0.02), (-(RAMP_HALF - 0.02), RAMP_HALF - 0.02)),
+    # 3 cm in from the drum's ends; ±23° of arc about the crown
+    "drum": ((-0.05, 0.05), (-0.04, 0.04)),
 }
+_SMALL_SLIDE_SURFACES = ("ramp", "drum")
+"""Surfaces whose slide region is about 10 cm square (paths drawn smaller)."""
 # (centre, half range) of the tool's yaw about the normal per surface, rad
-_YAW = {"table": (0.0, 0.5), "paper": (0.0, 0.8), "ink_pad": (np.pi / 2, 0.25), "ramp": (0.0, 0.5)}
-_SURFACE_IRI = {"table": "vw:table", "paper": "vw:paper", "ink_pad": "vw:ink_pad", "ramp": RAMP}
+_YAW = {
+    "table": (0.0, 0.5),
+    "paper": (0.0, 0.8),
+    "ink_pad": (np.pi / 2, 0.25),
+    "ramp": (0.0, 0.5),
+    "drum": (0.0, 0.5),
+}
+_SURFACE_IRI = {
+    "table": "vw:table",
+    "paper": "vw:paper",
+    "ink_pad": "vw:ink_pad",
+    "ramp": RAMP,
+    "drum": DRUM,
+}
 
 
 def surface_frame(
@@ -317,7 +392,9 @@ def touch(
     touches do (Fig. 4.14), so the teacher taps rather than strokes. A ``glancing`` touch
     (:data:`TOUCH_STYLES`) taps with 7–10 N while the hand travels 1–2 cm sideways
     (minimum-jerk over the tap, so it is at full speed when the force peaks; the tool,
-    held by friction, drags behind).
+    held by friction, drags behind). A ``probe`` is a careful person's touch: the force
+    builds up slowly (:data:`PROBE_RISE`) to a 6–9 N peak and is let go at once
+    (:data:`PROBE_FALL`), without a dwell.
     """
     env = choose(rng, environment, SURFACES, "environment")
     style = choose(rng, style, TOUCH_STYLES, "style")
@@ -335,10 +412,17 @@ def touch(
     n = frame.normal
     # a glancing tool dragged over the surface presses less than it is pushed with
     # (measured: down to 80 % of the set point), and must still pass the 5 N threshold
-    force = float(rng.uniform(6.0, 10.0) if style == "tap" else rng.uniform(7.0, 10.0))
+    force = float(
+        rng.uniform(6.0, 10.0)
+        if style == "tap"
+        else rng.uniform(7.0, 10.0)
+        if style == "glancing"
+        else rng.uniform(6.0, 9.0)
+    )
     dwell = float(rng.uniform(0.05, 0.15))
     touch_point = contact - 0.001 * n
     teacher = make_teacher(scene, rng)
+    rise_time = 0.1
     if style == "tap":
         tap = [
             _contact_move(touch_point, 0.1, -force * n, "touch", o, frame, soft=True),
@@ -347,7 +431,11 @@ def touch(
         ]
         end = contact
     else:
-        rise, hold, fall = (_samples(teacher, d) for d in (0.1, dwell, 0.08))
+        durations = (0.1, dwell, 0.08)
+        if style == "probe":
+            rise_time = float(rng.uniform(*PROBE_RISE))
+            durations = (rise_time, 0.0, float(rng.uniform(*PROBE_FALL)))
+        rise, hold, fall = (_samples(teacher, d) for d in durations)
         total = rise + hold + fall
         k = np.arange(1, total + 1)
         pulse = np.minimum(_smoothstep(k / rise), _smoothstep((total - k) / fall))
@@ -383,7 +471,9 @@ def touch(
         environment=env,
         on_sample=on_sample,
         attributes={
-            **_attributes(teacher, frame, force=force, friction=mu, glance_length=glance),
+            **_attributes(
+                teacher, frame, force=force, friction=mu, glance_length=glance, rise=rise_time
+            ),
             **_variant("touch", "style", style),
         },
     )
@@ -652,7 +742,7 @@ def slide_path(rng: np.random.Generator, shape: str, env: str) -> tuple[SlidePat
     Heading and handedness are random; a ``line`` on the table or the paper runs mostly
     along +y (within ±0.5 rad), as the slides always have.
     """
-    on_ramp = env == "ramp"
+    on_ramp = env in _SMALL_SLIDE_SURFACES
     path = SlidePath(shape, _path_legs(rng, shape, on_ramp))
     if rng.random() < 0.5:  # mirrored: turns right, zigzags to the other side
         path = path.mapped(lambda p: p * np.array([1.0, -1.0]))
@@ -737,15 +827,24 @@ def press_and_slide(
     """
     env = choose(rng, environment, SLIDE_SURFACES, "environment")
     shape = choose(rng, path, SLIDE_PATHS, "path")
-    plane = _slide_plane(scene, rng, env)
+    drum = place_drum(scene, rng) if env == "drum" else None
+    plane = _slide_plane(scene, rng, env) if drum is None else drum.frame(np.zeros(2))
     route, scale = slide_path(rng, shape, env)
     start_uv = route.legs[0][0]
-    frame = TaskFrame(plane.rotation, plane.point(*start_uv))
+    frame = (
+        TaskFrame(plane.rotation, plane.point(*start_uv)) if drum is None else drum.frame(start_uv)
+    )
     t, o, contact, above, mu = _prepare(scene, rng, tool, env, frame)
+    if drum is not None:  # the end face's centre on the surface, as along the slide
+        face_centre = frame.origin - t.reach * matrix_from_quaternion(o)[:, 2]
+        above, contact = above + (face_centre - contact), face_centre
     mu = float(rng.uniform(0.3, 0.7)) if env != "ramp" else mu
     set_friction(scene, scene.body(_SURFACE_IRI[env]), mu)
     n = frame.normal
-    f = float(rng.uniform(5.0, 15.0)) if force is None else float(force)
+    # on the drum a person presses harder: a rigid tool's force on a curved surface
+    # wavers by ±3 N, and at 5 N it would keep dropping below the contact threshold
+    low = DRUM_FORCE_MIN if drum is not None else 5.0
+    f = float(rng.uniform(low, 15.0)) if force is None else float(force)
     length = route.length
     speed = max(float(rng.uniform(*SLIDE_SPEED)), length / SLIDE_DURATION_MAX)
     teacher = make_teacher(scene, rng)
@@ -760,6 +859,9 @@ def press_and_slide(
     sliding: list[Move] = []
     for leg in route.legs:
         duration = _polyline_length(leg) / speed
+        if drum is not None:
+            sliding += _follow_drum(teacher, drum, leg, duration, t, o, frame, f, label)
+            continue
         if len(leg) == 2:
             duration = max(duration, LEG_DURATION_MIN)
             sliding.append(_contact_move(tcp(leg[1])[0], duration, pushing, label, o, frame))
@@ -771,33 +873,90 @@ def press_and_slide(
         uv = np.column_stack([np.interp(at, along, leg[:, i]) for i in range(2)])
         forces = np.tile(pushing, (samples, 1))
         sliding += _follow(teacher, tcp(uv), forces, [label] * samples, o, frame)
-    end = tcp(route.legs[-1][-1])[0]
+    end, end_o, end_frame = tcp(route.legs[-1][-1])[0], o, frame
+    if sliding and drum is not None:
+        end, end_o = sliding[-1].position, sliding[-1].orientation
+        end_frame = drum.frame(route.legs[-1][-1])
+    lift = float(np.linalg.norm(above - contact)) * end_frame.normal
     moves = [
         *descent(rng, contact, n, o, frame.rotation),
         _contact_move(contact, 0.25, pushing, label, o, frame),
         *sliding,
-        _contact_move(end, 0.2, np.zeros(3), label, o, frame),
-        Move(end + (above - contact), 0.5, label="retreat", hesitate=True, orientation=o),
+        _contact_move(end, 0.2, np.zeros(3), label, end_o, end_frame),
+        Move(end + lift, 0.5, label="retreat", hesitate=True, orientation=end_o),
     ]
-    return teacher.guide(
-        moves,
-        label=label,
-        tool=t.name,
-        environment=env,
-        on_sample=on_sample,
-        attributes={
-            **_attributes(
-                teacher,
-                frame,
-                force=f,
-                friction=mu,
-                slide_length=length,
-                path_speed=speed,
-                path_scale=scale,
-            ),
-            **_variant("press_and_slide", "path", shape),
-        },
-    )
+    try:
+        return teacher.guide(
+            moves,
+            label=label,
+            tool=t.name,
+            environment=env,
+            on_sample=on_sample,
+            attributes={
+                **_attributes(
+                    teacher,
+                    frame,
+                    force=f,
+                    friction=mu,
+                    slide_length=length,
+                    path_speed=speed,
+                    path_scale=scale,
+                ),
+                **_variant("press_and_slide", "path", shape),
+            },
+        )
+    finally:
+        if drum is not None:  # it stands over the paper: out of every other script's way
+            place_drum(scene, None)
+
+
+def _turn_between(a: NDArray, b: NDArray, fraction: float) -> NDArray:
+    """``fraction`` of the rotation that turns unit vector ``a`` onto ``b`` (3×3)."""
+    axis = np.cross(a, b)
+    sin = float(np.linalg.norm(axis))
+    if sin < 1e-12:
+        return np.eye(3)
+    angle = float(np.arctan2(sin, float(a @ b)))
+    return rotation_about(axis / sin, fraction * angle)
+
+
+def _follow_drum(
+    teacher: Teacher,
+    drum: Drum,
+    leg: NDArray,
+    duration: float,
+    tool: Tool,
+    orientation: NDArray,
+    start: TaskFrame,
+    force: float,
+    label: str,
+) -> list[Move]:
+    """One leg of a slide over the drum, a move per control period: the contact point
+    follows the leg's surface points, the hand turns the tool by :data:`DRUM_TOOL_TURN`
+    of the normal's turn (a person wiping a curved surface turns the tool partly with
+    it) and the overlay presses along the local normal. A straight leg (two points) goes
+    rest to rest (minimum jerk), a curve at a cruising pace, as on the flat surfaces."""
+    if len(leg) == 2:
+        samples = _samples(teacher, max(duration, LEG_DURATION_MIN))
+        progress = minimum_jerk(np.arange(1, samples + 1) / samples)
+    else:
+        samples = _samples(teacher, max(duration, CURVE_DURATION_MIN))
+        progress = _cruise_progress(samples, _samples(teacher, CRUISE_RAMP))
+    at = progress * (len(leg) - 1)
+    along = np.arange(len(leg))
+    uv = np.column_stack([np.interp(at, along, leg[:, i]) for i in range(2)])
+    nominal = teacher.robot.dt * teacher.human.speed
+    held = matrix_from_quaternion(orientation)
+    moves = []
+    for point in uv:
+        local = drum.frame(point)
+        turn = _turn_between(start.normal, local.normal, DRUM_TOOL_TURN)
+        o = quaternion_from_matrix(turn @ held)
+        # the end face's centre on the surface: on a convex surface a flat face touches
+        # near its centre, not at the rim a plane tilted the same way would meet
+        target = local.origin - tool.reach * matrix_from_quaternion(o)[:, 2]
+        moves.append(_contact_move(target, nominal, -force * local.normal, label, o, local))
+    return moves
 
 
 # ---------------------------------------------------------------------------- push
@@ -824,7 +983,7 @@ def push(
 ) -> Demonstration:
     """Push a box or a housing over the table by its side (3–8 cm along +x), retreat."""
     env = choose(rng, environment, PUSH_OBJECTS, "environment")
-    t = get_tool(choose(rng, tool, SURFACE_TOOLS, "tool"), SURFACE_TOOLS)
+    t = get_tool(choose(rng, tool, PUSH_TOOLS, "tool"), PUSH_TOOLS)
     world = scene.world
     table_z = scene.surface_z["table"]
     _, size, height = _PUSH_DESIGNS[env]
@@ -911,13 +1070,16 @@ def _attributes(teacher: Teacher, frame: TaskFrame, **values: float) -> dict[str
 __all__ = [
     "PRESS_STYLES",
     "PUSH_OBJECTS",
+    "PUSH_TOOLS",
     "SLIDE_PATHS",
     "SLIDE_SURFACES",
     "SURFACES",
     "SURFACE_TOOLS",
     "TOUCH_STYLES",
+    "Drum",
     "SlidePath",
     "TaskFrame",
+    "place_drum",
     "press",
     "press_and_slide",
     "push",

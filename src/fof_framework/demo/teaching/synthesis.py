@@ -37,7 +37,7 @@ SCRIPTS: dict[str, Script] = {
     "insert": Script(insert.insert, insert.TOOLS, insert.ENVIRONMENTS),
     "hand_over": Script(hand_over.hand_over, hand_over.TOOLS, hand_over.ENVIRONMENTS),
     "turn": Script(turn.turn, turn.TOOLS, turn.ENVIRONMENTS),
-    "push": Script(skills.push, skills.SURFACE_TOOLS, skills.PUSH_OBJECTS),
+    "push": Script(skills.push, skills.PUSH_TOOLS, skills.PUSH_OBJECTS),
 }
 """Teaching scripts by KROCO class name."""
 
