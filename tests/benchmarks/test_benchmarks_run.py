@@ -86,32 +86,30 @@ def test_bench_validation_runs_small() -> None:
     assert "validate task, 40 steps" in result.stdout and "pySHACL alone" in result.stdout
 
 
-def test_compare_feature_sets_runs_on_a_small_file(tmp_path: Path) -> None:
+def _family_file(path: Path, per_kind: int, families: int) -> Path:
+    """Synthetic presses and slides, their family ``kind:i`` for i < ``families``."""
     from fof_framework.demo.io import write_kroco
     from tests.recognition.helpers import contact_demo
 
     demos = [
-        contact_demo(kind, s).replace(attributes={"family": f"{kind}:x"})
+        contact_demo(kind, s).replace(attributes={"family": f"{kind}:{s % families}"})
         for kind in ("press", "press_and_slide")
-        for s in range(3)
+        for s in range(per_kind)
     ]
-    write_kroco(tmp_path / "t.h5", demos)
-    result = _run("compare_feature_sets.py", "--test", str(tmp_path / "t.h5"))
+    write_kroco(path, demos)
+    return path
+
+
+def test_compare_feature_sets_runs_on_a_small_file(tmp_path: Path) -> None:
+    test = _family_file(tmp_path / "t.h5", 3, 1)
+    result = _run("compare_feature_sets.py", "--test", str(test))
     assert result.returncode == 0, result.stderr
-    assert "default_features compressed" in result.stdout and "press:x" in result.stdout
+    assert "default_features compressed" in result.stdout and "press:0" in result.stdout
 
 
 def test_reject_on_held_out_families_runs_on_a_small_file(tmp_path: Path) -> None:
-    from fof_framework.demo.io import write_kroco
-    from tests.recognition.helpers import contact_demo
-
-    demos = [
-        contact_demo(kind, s).replace(attributes={"family": f"{kind}:{s % 2}"})
-        for kind in ("press", "press_and_slide")
-        for s in range(8)
-    ]
-    write_kroco(tmp_path / "t.h5", demos)
-    result = _run("reject_on_held_out_families.py", "--data", str(tmp_path / "t.h5"))
+    data = _family_file(tmp_path / "t.h5", 8, 2)
+    result = _run("reject_on_held_out_families.py", "--data", str(data))
     assert result.returncode == 0, result.stderr
     assert "16 segments held out by family" in result.stdout
     assert "errors asked" in result.stdout and "0.20" in result.stdout

@@ -353,6 +353,18 @@ def synth(
         str | None,
         typer.Option("--environment", help="Fix the environment (default: random per demo)."),
     ] = None,
+    variant: Annotated[
+        str | None,
+        typer.Option(
+            "--variant",
+            help=(
+                "Fix the way of doing the skill, its family (default: random per demo): "
+                "touch tap/glancing/probe, press ramp/slow/impact/repeated, press_and_slide "
+                "line/zigzag/arc/circle/spiral/strokes, insert search_sharp/"
+                "search_chamfered/direct/tilted; the other skills' family is --environment."
+            ),
+        ),
+    ] = None,
 ) -> None:
     """Synthesise single-skill kinesthetic demonstrations with the teaching simulator.
 
@@ -365,16 +377,18 @@ def synth(
       fof demo synth --skill press --n 20 --seed 1 --out press.h5
 
       fof demo synth --skill insert --tool short_cylinder --environment shallow_block --out i.h5
+
+      fof demo synth --skill press_and_slide --variant circle --environment drum --tool sponge
     """
     from .teaching.cli_hooks import synth_command
     from .teaching.synthesis import check_request
 
     try:
-        check_request(skill, tool, environment)
+        check_request(skill, tool, environment, variant)
     except ValueError as error:
         raise _fail(str(error)) from None
     output(out, H5_SUFFIXES)
-    synth_command(skill, n, seed, out, tool=tool, environment=environment)
+    synth_command(skill, n, seed, out, tool=tool, environment=environment, variant=variant)
     typer.echo(f"wrote {out} ({n} demonstrations of {skill})")
 
 

@@ -134,32 +134,27 @@ def trust_model(path: str | os.PathLike[str], *, data: bytes | None = None) -> s
     return digest
 
 
-def current_feature_count() -> int:
-    """Number of features (``len(FEATURE_NAMES)``) of the feature module, imported lazily."""
+def _from_features_module(name: str, what: str) -> Any:
+    """Attribute ``name`` of the feature module, imported lazily (this module must not
+    import it at load time); :class:`RuntimeError` with a hint when it is unavailable, so
+    callers know to pass ``what`` explicitly."""
     try:
-        module = importlib.import_module(_FEATURES_MODULE)
-        return len(module.FEATURE_NAMES)
+        return getattr(importlib.import_module(_FEATURES_MODULE), name)
     except (ImportError, AttributeError) as exc:
         raise RuntimeError(
-            f"cannot determine the number of features ({_FEATURES_MODULE}.FEATURE_NAMES is "
-            f"unavailable: {exc}); pass it explicitly"
+            f"cannot determine {what} ({_FEATURES_MODULE}.{name} is unavailable: {exc}); "
+            "pass it explicitly"
         ) from exc
+
+
+def current_feature_count() -> int:
+    """Number of features (``len(FEATURE_NAMES)``) of the feature module."""
+    return len(_from_features_module("FEATURE_NAMES", "the number of features"))
 
 
 def current_feature_version() -> str:
-    """``FEATURE_VERSION`` of the feature module, imported lazily.
-
-    Raises :class:`RuntimeError` with a hint when the module cannot be imported, so callers
-    know to pass the version explicitly.
-    """
-    try:
-        module = importlib.import_module(_FEATURES_MODULE)
-        return str(module.FEATURE_VERSION)
-    except (ImportError, AttributeError) as exc:
-        raise RuntimeError(
-            f"cannot determine the feature version ({_FEATURES_MODULE}.FEATURE_VERSION is "
-            f"unavailable: {exc}); pass it explicitly"
-        ) from exc
+    """``FEATURE_VERSION`` of the feature module (:class:`RuntimeError` when unavailable)."""
+    return str(_from_features_module("FEATURE_VERSION", "the feature version"))
 
 
 class _ForbiddenObjectError(Exception):

@@ -298,7 +298,8 @@ class SimWorld:
         if design.friction is not None:
             kwargs["lateralFriction"] = design.friction
         if design.contact_stiffness is not None:
-            # a compliant surface: Bullet's soft contact, penetration ≈ force / stiffness
+            # a compliant surface: Bullet's soft contact (its constraint mixing makes the
+            # stiffness measured in contact higher than stated; docs/teaching.md)
             kwargs["contactStiffness"] = design.contact_stiffness
             kwargs["contactDamping"] = design.contact_damping
         if geom.kind == "mesh" and design.mass <= 0.0:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fof_framework.demo.model import FORCE, Demonstration
+from fof_framework.demo.model import FORCE, POSITION, Demonstration
 from fof_framework.demo.teaching import make_scene
 from fof_framework.demo.teaching.contour import ENVIRONMENTS as CONTOUR_ENVS
 from fof_framework.demo.teaching.contour import TOOLS as CONTOUR_TOOLS
@@ -26,6 +26,7 @@ CONTOUR_CASES = [
     ("ellipse", "cylinder", 5),
     ("hexagon", "cylinder", 6),
     ("hexagon", "short_cylinder", 7),
+    ("ring_inside", "cylinder", 8),
 ]
 INSERT_CASES = [
     ("deep_block", "cylinder", 1),
@@ -110,6 +111,10 @@ def test_contour_force_direction_rotates_with_the_wall(demos):
             assert abs(abs(turned) - 90.0) <= 30.0
         elif env == "hexagon":  # 60° at each of its corners
             assert abs(abs(turned) - 60.0 * d.attributes["corners"]) <= 30.0
+        elif env == "ring_inside":  # a concave wall: the tool presses outward, off the axis
+            centre = np.array(d.attributes["centre"])
+            radial = d.data[window, POSITION][norm > 0.5 * d.attributes["force"], :2] - centre
+            assert np.median(np.einsum("ij,ij->i", f[:, :2], radial)) > 0.0
         else:
             assert 60.0 - 30.0 <= abs(d.attributes["turn"]) <= 150.0
 

@@ -215,6 +215,27 @@ def test_fof_demo_synth_writes_a_kroco_file(tmp_path) -> None:
     assert bad.returncode == 2 and "no teaching script for 'fly'" in bad.stderr
 
 
+@pytest.mark.sim
+def test_fof_demo_synth_makes_the_family_asked_for(tmp_path) -> None:
+    from tests.conftest import run_fof
+
+    out = tmp_path / "probe.h5"
+    args = ("demo", "synth", "--skill", "touch", "--variant", "probe", "--n", "2")
+    result = run_fof(*args, "--tool", "sponge", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    demos = read_kroco(out)
+    assert [d.attributes["family"] for d in demos] == ["touch:probe"] * 2
+    assert {d.tool for d in demos} == {"sponge"}
+    x = str(tmp_path / "x.h5")
+    bad = run_fof("demo", "synth", "--skill", "touch", "--variant", "wobble", "--out", x)
+    assert bad.returncode == 2 and "variant 'wobble' is not supported" in bad.stderr
+    assert "probe" in bad.stderr
+    bad = run_fof("demo", "synth", "--skill", "contour", "--variant", "hexagon", "--out", x)
+    assert bad.returncode == 2 and "choose it with the environment" in bad.stderr
+    assert "hexagon" in bad.stderr
+    assert not (tmp_path / "x.h5").exists()
+
+
 def test_teaching_styles_change_the_person_not_the_task():
     from fof_framework.demo.teaching.scene import TEACHER_STYLES, make_teacher
 

@@ -16,6 +16,7 @@ def synth_command(
     *,
     tool: str | None = None,
     environment: str | None = None,
+    variant: str | None = None,
 ) -> None:
     """Synthesise ``n`` teaching demonstrations of ``skill`` and write a KROCO file."""
     from rich.progress import Progress
@@ -28,6 +29,7 @@ def synth_command(
             seed,
             tool=tool,
             environment=environment,
+            variant=variant,
             progress=lambda k: progress.update(task, completed=k),
         )
     write_kroco(out, demos)

@@ -21,7 +21,10 @@ beside the table):
   it from a slide over a surface);
 * ``hexagon``: a hexagonal form (4.5 cm sides, a triangle mesh); 2-4 cm of one face,
   round 1 or 2 of its 120° corners (the normal turns 60° at each) and 2-4 cm of the last
-  face, on the side facing the robot.
+  face, on the side facing the robot;
+* ``ring_inside``: the concave wall inside a ring (inner radius 6 cm, a triangle mesh),
+  60-120° of it on the far side from the robot, the tool pressing outward against it
+  (the normal points to the ring's axis and turns the other way round than on a form).
 
 Tools: the round ones (``cylinder``, ``short_cylinder``); the tool points down with its
 tip 5-10 mm above the table, so that its lower side touches the 0.04 m high wall.
@@ -69,7 +72,14 @@ from .teacher import Move
 TOOLS: tuple[str, ...] = ("cylinder", "short_cylinder")
 """Tools this script supports: the round ones (the flat pads of the bare fingers and the
 square bar keep their own face normal against a curved wall and catch on a corner)."""
-ENVIRONMENTS: tuple[str, ...] = ("wood_form", "box_corner", "ellipse", "straight_edge", "hexagon")
+ENVIRONMENTS: tuple[str, ...] = (
+    "wood_form",
+    "box_corner",
+    "ellipse",
+    "straight_edge",
+    "hexagon",
+    "ring_inside",
+)
 """Environments this script supports."""
 
 TABLE_Z = 0.75
@@ -91,7 +101,11 @@ BOX_HALF = (0.04, 0.03)
 HEXAGON = "vw:teaching_hexagon_form"
 HEXAGON_SIDE = 0.045
 """Side (= circumradius) of the hexagonal form, m; a vertex on its local +x axis."""
-_PROPS = (*WOOD_FORMS.values(), ELLIPSE, BOX, HEXAGON)
+RING = "vw:teaching_ring_form"
+RING_INNER_RADIUS = 0.06
+"""Radius of the ring's inner (concave) wall, m (a 48-gon: within 0.1 mm of the circle
+where its faces are, 0.5 mm at its vertices)."""
+_PROPS = (*WOOD_FORMS.values(), ELLIPSE, BOX, HEXAGON, RING)
 _UP = np.array([0.0, 0.0, 1.0])
 LEAD = 0.006
 """How far the hand's set point leads the tool along the contour at most, m."""
@@ -241,12 +255,29 @@ def _hexagon(rng: np.random.Generator) -> tuple[str, Pose, tuple, dict]:
     return HEXAGON, pose, (points, normals), {"corners": corners, "face_lengths": [first, last]}
 
 
+def _ring_inside(rng: np.random.Generator) -> tuple[str, Pose, tuple, dict]:
+    """60-120° of the ring's inner wall on the side away from the robot (+x), cw or ccw."""
+    centre = np.array([rng.uniform(0.10, 0.13), rng.uniform(-0.20, -0.12)])
+    arc = np.radians(rng.uniform(60.0, 120.0))
+    mid = rng.uniform(-0.3, 0.3)  # the wall point furthest from the robot is at angle 0
+    sign = 1.0 if rng.random() < 0.5 else -1.0
+    theta = mid - sign * arc / 2 + sign * np.linspace(0.0, arc, 181)
+    radial = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    points = centre + RING_INNER_RADIUS * radial
+    normals = -radial  # from the wall into the free space inside
+    pose = Pose(
+        np.array([*centre, TABLE_Z + FORM_HEIGHT / 2]), _yaw_q(float(rng.uniform(0, 2 * np.pi)))
+    )
+    return RING, pose, (points, normals), {"radius": RING_INNER_RADIUS, "centre": centre.tolist()}
+
+
 _ENVIRONMENTS = {
     "wood_form": _wood_form,
     "box_corner": _box_corner,
     "ellipse": _ellipse,
     "straight_edge": _straight_edge,
     "hexagon": _hexagon,
+    "ring_inside": _ring_inside,
 }
 
 

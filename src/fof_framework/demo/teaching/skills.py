@@ -841,8 +841,8 @@ def press_and_slide(
     mu = float(rng.uniform(0.3, 0.7)) if env != "ramp" else mu
     set_friction(scene, scene.body(_SURFACE_IRI[env]), mu)
     n = frame.normal
-    # on the drum a person presses harder: a rigid tool's force on a curved surface
-    # wavers by ±3 N, and at 5 N it would keep dropping below the contact threshold
+    # on the drum a person presses harder: at 5–7 N a rigid tool's force on the curve
+    # dropped below the 5 N contact threshold for up to a third of the slide (measured)
     low = DRUM_FORCE_MIN if drum is not None else 5.0
     f = float(rng.uniform(low, 15.0)) if force is None else float(force)
     length = route.length

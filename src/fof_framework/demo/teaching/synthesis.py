@@ -22,19 +22,36 @@ from .scene import Scene, make_scene
 
 @dataclass(frozen=True)
 class Script:
-    """A teaching script and what it can be asked for."""
+    """A teaching script and what it can be asked for.
+
+    ``variants`` are the ways of doing the skill the script's keyword ``variant_keyword``
+    selects (family ``<skill>:<variant>``); scripts without one name their family after
+    the environment.
+    """
 
     run: Callable[..., Demonstration]
     tools: tuple[str, ...]
     environments: tuple[str, ...]
+    variant_keyword: str | None = None
+    variants: tuple[str, ...] = ()
 
 
 SCRIPTS: dict[str, Script] = {
-    "touch": Script(skills.touch, skills.SURFACE_TOOLS, skills.SURFACES),
-    "press": Script(skills.press, skills.SURFACE_TOOLS, skills.SURFACES),
-    "press_and_slide": Script(skills.press_and_slide, skills.SURFACE_TOOLS, skills.SLIDE_SURFACES),
+    "touch": Script(
+        skills.touch, skills.SURFACE_TOOLS, skills.SURFACES, "style", skills.TOUCH_STYLES
+    ),
+    "press": Script(
+        skills.press, skills.SURFACE_TOOLS, skills.SURFACES, "style", skills.PRESS_STYLES
+    ),
+    "press_and_slide": Script(
+        skills.press_and_slide,
+        skills.SURFACE_TOOLS,
+        skills.SLIDE_SURFACES,
+        "path",
+        skills.SLIDE_PATHS,
+    ),
     "contour": Script(contour.contour, contour.TOOLS, contour.ENVIRONMENTS),
-    "insert": Script(insert.insert, insert.TOOLS, insert.ENVIRONMENTS),
+    "insert": Script(insert.insert, insert.TOOLS, insert.ENVIRONMENTS, "family", insert.VARIANTS),
     "hand_over": Script(hand_over.hand_over, hand_over.TOOLS, hand_over.ENVIRONMENTS),
     "turn": Script(turn.turn, turn.TOOLS, turn.ENVIRONMENTS),
     "push": Script(skills.push, skills.PUSH_TOOLS, skills.PUSH_OBJECTS),
@@ -50,10 +67,24 @@ def script(skill: str) -> Script:
     return SCRIPTS[skill]
 
 
-def check_request(skill: str, tool: str | None = None, environment: str | None = None) -> Script:
-    """The script of ``skill`` if it supports ``tool`` and ``environment`` (``None``: any);
-    ``ValueError`` naming the choices otherwise."""
+def check_request(
+    skill: str,
+    tool: str | None = None,
+    environment: str | None = None,
+    variant: str | None = None,
+) -> Script:
+    """The script of ``skill`` if it supports ``tool``, ``environment`` and ``variant``
+    (``None``: any); ``ValueError`` naming the choices otherwise."""
     spec = script(skill)
+    if variant is not None and variant not in spec.variants:
+        if not spec.variants:
+            raise ValueError(
+                f"{skill}: the way of doing it is its environment; choose it with the "
+                f"environment (one of {spec.environments}), not a variant"
+            )
+        raise ValueError(
+            f"{skill}: variant {variant!r} is not supported (expected one of {spec.variants})"
+        )
     if tool is not None and tool not in spec.tools:
         raise ValueError(f"{skill}: tool {tool!r} is not supported (expected one of {spec.tools})")
     if environment is not None and environment not in spec.environments:
@@ -101,6 +132,7 @@ def synthesize(
     *,
     tool: str | None = None,
     environment: str | None = None,
+    variant: str | None = None,
     progress: Callable[[int], None] | None = None,
     scene: Scene | None = None,
     **params: Any,
@@ -113,14 +145,18 @@ def synthesize(
     Args:
         tool, environment: fix the tool / environment (random per demonstration when
             ``None``); see :data:`SCRIPTS` for the choices.
+        variant: fix the way of doing the skill (``Script.variants``: a touch or press
+            style, a slide path, an insert variant).
         progress: called with the number of finished demonstrations.
         scene: a scene to reuse (made and closed here when ``None``).
         params: extra keyword arguments of the script (e.g. ``force``).
 
     Raises:
-        ValueError: unknown skill, unsupported tool or environment.
+        ValueError: unknown skill, unsupported tool, environment or variant.
     """
-    check_request(skill, tool, environment)
+    spec = check_request(skill, tool, environment, variant)
+    if variant is not None and spec.variant_keyword is not None:
+        params = {**params, spec.variant_keyword: variant}
     own = scene is None
     scene = make_scene() if scene is None else scene
     try:
