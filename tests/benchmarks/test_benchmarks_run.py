@@ -113,3 +113,22 @@ def test_reject_on_held_out_families_runs_on_a_small_file(tmp_path: Path) -> Non
     assert result.returncode == 0, result.stderr
     assert "16 segments held out by family" in result.stdout
     assert "errors asked" in result.stdout and "0.20" in result.stdout
+
+
+def test_window_recognition_runs_on_small_files(tmp_path: Path) -> None:
+    from fof_framework.demo.io import write_sequence
+    from tests.recognition.test_window_features import _task
+
+    write_sequence(tmp_path / "train.h5", [_task(s) for s in range(3)])
+    write_sequence(tmp_path / "test.h5", [_task(9)])
+    result = _run(
+        "window_recognition.py",
+        "--train",
+        str(tmp_path / "train.h5"),
+        "--test",
+        str(tmp_path / "test.h5"),
+    )
+    assert result.returncode == 0, result.stderr
+    assert "trained on" in result.stdout and result.stdout.strip().splitlines()[-1].startswith(
+        "all"
+    )

@@ -41,6 +41,8 @@ __all__ = [
     "ZPC_DEADBAND_ABS",
     "ZPC_DEADBAND_REL",
     "SegmentTooShort",
+    "angular_steps",
+    "check_samples",
     "contact_features",
     "feature_matrix",
 ]
@@ -192,23 +194,31 @@ class SegmentTooShort(ValueError):  # noqa: N818 - the name the recognition API 
     """A segment with fewer than :data:`MIN_SAMPLES` samples."""
 
 
-def _check(segment: ArrayLike) -> NDArray[np.float64]:
-    arr = np.asarray(segment, dtype=float)
+def check_samples(
+    samples: ArrayLike, *, what: str = "contact segment", min_samples: int = MIN_SAMPLES
+) -> NDArray[np.float64]:
+    """``samples`` as an (n, 15) float array of at least ``min_samples`` rows with finite
+    pose and wrench; the errors name ``what``, the sample and the column.
+
+    Raises:
+        SegmentTooShort: fewer than ``min_samples`` rows.
+        ValueError: another width, or NaN/inf in pose or wrench.
+    """
+    arr = np.asarray(samples, dtype=float)
     if arr.ndim != 2 or arr.shape[1] != len(SAMPLE_COLUMNS):
         raise ValueError(
-            f"a contact segment must have shape (n, {len(SAMPLE_COLUMNS)}) with columns "
+            f"a {what} must have shape (n, {len(SAMPLE_COLUMNS)}) with columns "
             f"{', '.join(SAMPLE_COLUMNS)}; got shape {arr.shape}"
         )
-    if len(arr) < MIN_SAMPLES:
+    if len(arr) < min_samples:
         raise SegmentTooShort(
-            f"contact segment has {len(arr)} sample(s); features need at least {MIN_SAMPLES}"
+            f"{what} has {len(arr)} sample(s); features need at least {min_samples}"
         )
     wanted = arr[:, : TORQUE.stop]
     if not np.isfinite(wanted).all():
         row, col = np.argwhere(~np.isfinite(wanted))[0]
         raise ValueError(
-            f"contact segment has a non-finite value (NaN/inf) at sample {row} column "
-            f"{SAMPLE_COLUMNS[col]}"
+            f"{what} has a non-finite value (NaN/inf) at sample {row} column {SAMPLE_COLUMNS[col]}"
         )
     return arr
 
@@ -229,6 +239,21 @@ def _relative_rotations(q_to: NDArray, q_from: NDArray) -> tuple[NDArray, NDArra
     tiny = s < 1e-12
     scale = np.where(tiny, 2.0 / np.maximum(np.abs(w), 1e-300), angle / np.where(tiny, 1.0, s))
     return v * (scale * sign)[:, None], angle
+
+
+def angular_steps(quaternions: ArrayLike) -> NDArray:
+    """World-frame rotation vectors (n − 1, 3) of the steps ``q⁽ᵗ⁺¹⁾ ⊗ q⁽ᵗ⁾⁻¹`` (the
+    orientation displacement of the conventions above; q and −q agree).
+
+    Raises:
+        ValueError: a zero quaternion.
+    """
+    q = np.asarray(quaternions, dtype=float)
+    qn = _norms(q)
+    if (qn < 1e-9).any():
+        raise ValueError(f"zero quaternion at sample {int(np.argmin(qn))}")
+    q = q / qn[:, None]
+    return _relative_rotations(q[1:], q[:-1])[0]
 
 
 def _central(delta: NDArray, dt: float) -> NDArray:
@@ -292,7 +317,7 @@ def contact_features(segment: ArrayLike, *, sample_rate: float = SAMPLE_RATE) ->
         SegmentTooShort: fewer than :data:`MIN_SAMPLES` samples.
         ValueError: wrong width, NaN/inf in pose or wrench, or a zero quaternion.
     """
-    arr = _check(segment)
+    arr = check_samples(segment)
     n = len(arr)
     dt = 1.0 / sample_rate
     p = arr[:, POSITION]
