@@ -132,3 +132,13 @@ def test_window_recognition_runs_on_small_files(tmp_path: Path) -> None:
     assert "trained on" in result.stdout and result.stdout.strip().splitlines()[-1].startswith(
         "all"
     )
+
+
+def test_symbolic_sequences_runs_on_a_small_file(tmp_path: Path) -> None:
+    from fof_framework.demo.io import write_sequence
+    from tests.recognition.test_window_features import _task
+
+    write_sequence(tmp_path / "t.h5", [_task(1)])
+    result = _run("symbolic_sequences.py", str(tmp_path / "t.h5"))
+    assert result.returncode == 0, result.stderr
+    assert "contact(s), ground truth 2 contact skill(s)" in result.stdout

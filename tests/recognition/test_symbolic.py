@@ -114,3 +114,18 @@ def test_bad_samples_are_refused_with_a_reason():
         symbolic_segments(data)
     with pytest.raises(ValueError, match="sample has a non-finite value"):
         SymbolicRecognizer().push(data[5])
+
+
+def test_a_contact_flicker_does_not_reset_a_pick():
+    """The squeeze on an object reads 5.4 N for one sample (seen in a simulated assembly):
+    a contact shorter than MIN_CONTACT is dropped instead of winning over the pick."""
+    base = _phase(10, g0=1.0, g1=1.0, h=-1)
+    closing = _phase(8, g0=0.9, g1=0.45, h=[0] * 8)
+    closing[3, 9] = -5.4
+    held = _phase(10, g0=0.44, g1=0.44, h=1)
+    found = symbolic_segments(np.vstack([base, closing, held]))
+    assert [s.label for s in found] == ["move", "pick", "move"]
+    three = closing.copy()
+    three[3:7, 9] = -5.4  # 4 samples: a contact, DONE first; the pick, reset, starts
+    found = symbolic_segments(np.vstack([base, three, held]))  # again as the fingers go on
+    assert [s.label for s in found] == ["move", "contact", "move", "pick", "move"]

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ...constants import FORCE_THRESHOLD, HOLDING, NO_OBJECT, TORQUE_THRESHOLD
+from ...constants import FORCE_THRESHOLD, HOLDING, NO_OBJECT, SAMPLE_RATE, TORQUE_THRESHOLD
 from ...demo.model import FORCE, GRASP, GRIPPER, TORQUE, Segment
 from ..features import check_samples
 
@@ -42,6 +42,7 @@ __all__ = [
     "GRIPPER_SKILLS",
     "GRIPPER_STEP",
     "LOGIC_SKILLS",
+    "MIN_CONTACT",
     "SymbolicRecognizer",
     "symbolic_segments",
 ]
@@ -50,6 +51,13 @@ GRIPPER_SKILLS: tuple[str, ...] = ("pick", "place", "open_gripper", "close_gripp
 """The gripper skills of Fig. 5.2a."""
 LOGIC_SKILLS: tuple[str, ...] = ("move", "contact", *GRIPPER_SKILLS)
 """Every skill the symbolic pipeline recognizes (``contact`` is abstract)."""
+
+MIN_CONTACT = 0.06
+"""Shortest contact that counts, s (3 samples at 50 Hz). A force hovering at the 5 N
+threshold crosses it up and down within a sample or two; taken as DONE, such a flicker
+would reset a pick in progress (Algorithm 1's first-DONE-wins), as it did in one of 8
+simulated assemblies (the fingers' squeeze on the housing read 5.4 N for one sample).
+Shorter contacts are dropped without resetting anything; the thesis has no such rule."""
 
 GRIPPER_STEP = 0.002
 """A change of the normalised gripper opening per sample above which the gripper counts
@@ -82,10 +90,13 @@ class SymbolicRecognizer:
         force_threshold: float = FORCE_THRESHOLD,
         torque_threshold: float = TORQUE_THRESHOLD,
         gripper_step: float = GRIPPER_STEP,
+        min_contact: float = MIN_CONTACT,
+        sample_rate: float = SAMPLE_RATE,
     ) -> None:
         self.force_threshold = float(force_threshold)
         self.torque_threshold = float(torque_threshold)
         self.gripper_step = float(gripper_step)
+        self.min_contact_samples = max(1, round(float(min_contact) * float(sample_rate)))
         self._skills = {name: _Skill(name) for name in LOGIC_SKILLS if name != "move"}
         self._previous: np.ndarray | None = None
         self._t = 0
@@ -149,6 +160,10 @@ class SymbolicRecognizer:
         }
         for name, post in posts.items():
             skill = skills[name]
+            flicker = name == "contact" and t - skill.start < self.min_contact_samples
+            if skill.active and post and flicker:  # dropped, nothing reset
+                skill.start = -1
+                continue
             if skill.active and post and t > skill.start:
                 start = max(skill.start, self._covered)
                 out = [*self._fill(start), Segment(start, t, name)]
@@ -165,6 +180,8 @@ def symbolic_segments(
     force_threshold: float = FORCE_THRESHOLD,
     torque_threshold: float = TORQUE_THRESHOLD,
     gripper_step: float = GRIPPER_STEP,
+    min_contact: float = MIN_CONTACT,
+    sample_rate: float = SAMPLE_RATE,
 ) -> tuple[Segment, ...]:
     """Algorithm 1 over a whole (n, 15) demonstration: its logic-skill segments, the
     gaps filled with ``move``, in time order (end exclusive)."""
@@ -173,6 +190,8 @@ def symbolic_segments(
         force_threshold=force_threshold,
         torque_threshold=torque_threshold,
         gripper_step=gripper_step,
+        min_contact=min_contact,
+        sample_rate=sample_rate,
     )
     out: list[Segment] = []
     for x in arr:
