@@ -69,6 +69,17 @@ ModelOption = Annotated[
         "pickle: only files this user trained (or trusted with --trust-model) are loaded.",
     ),
 ]
+UnsureMarginOption = Annotated[
+    float,
+    typer.Option(
+        "--unsure-margin",
+        min=0.0,
+        max=1.0,
+        help="The reject option: 'unsure: A or B' when the second skill's probability is "
+        "within this of the first's (0 never, 1 always); evaluate reports how it did "
+        "(models with probabilities).",
+    ),
+]
 TrustOption = Annotated[
     bool,
     typer.Option(
@@ -174,15 +185,7 @@ def evaluate(
     confusion: Annotated[
         Path | None, typer.Option("--confusion", help="Write the confusion matrix as PNG.")
     ] = None,
-    unsure_margin: Annotated[
-        float,
-        typer.Option(
-            "--unsure-margin",
-            min=0.0,
-            max=1.0,
-            help="Also report the reject option at this margin (models with probabilities).",
-        ),
-    ] = UNSURE_MARGIN,
+    unsure_margin: UnsureMarginOption = UNSURE_MARGIN,
     by: Annotated[
         str | None,
         typer.Option(
@@ -460,16 +463,7 @@ def recognize(
     save_kb: Annotated[
         Path | None, typer.Option("--save-kb", help="Where to write the KB (Turtle).")
     ] = None,
-    unsure_margin: Annotated[
-        float,
-        typer.Option(
-            "--unsure-margin",
-            min=0.0,
-            max=1.0,
-            help="Say 'unsure: A or B' when the second skill's probability is within this "
-            "of the first's (0 never, 1 always).",
-        ),
-    ] = UNSURE_MARGIN,
+    unsure_margin: UnsureMarginOption = UNSURE_MARGIN,
     gripper: GripperOption = Gripper.kroco,
     wrench_sign: WrenchSignOption = KROCO_WRENCH_SIGN,
 ) -> None:

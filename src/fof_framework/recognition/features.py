@@ -29,6 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fof_framework.constants import SAMPLE_COLUMNS, SAMPLE_RATE
 from fof_framework.demo.model import FORCE, POSITION, QUATERNION, TORQUE
+from fof_framework.geometry import matrix_from_quaternion
 
 __all__ = [
     "CONTACT_FRAME",
@@ -42,6 +43,7 @@ __all__ = [
     "ZPC_DEADBAND_REL",
     "SegmentTooShort",
     "angular_steps",
+    "central_velocity",
     "check_samples",
     "contact_features",
     "feature_matrix",
@@ -256,7 +258,7 @@ def angular_steps(quaternions: ArrayLike) -> NDArray:
     return _relative_rotations(q[1:], q[:-1])[0]
 
 
-def _central(delta: NDArray, dt: float) -> NDArray:
+def central_velocity(delta: NDArray, dt: float) -> NDArray:
     """Central-difference velocity (n, 3) from the n − 1 consecutive displacements."""
     out = np.empty((len(delta) + 1, delta.shape[1]))
     out[1:-1] = (delta[:-1] + delta[1:]) / (2.0 * dt)
@@ -357,8 +359,8 @@ def contact_features(segment: ArrayLike, *, sample_rate: float = SAMPLE_RATE) ->
     z[5] = float(_norms(p[-1] - p).max())  # ID 5: max_t ‖p⁽ᴺ⁾ − p⁽ᵗ⁾‖
     z[6] = float(to_last.max())  # ID 6: max_t ∠(q⁽ᴺ⁾, q⁽ᵗ⁾)
 
-    v = _central(dp, dt)
-    w = _central(do, dt)
+    v = central_velocity(dp, dt)
+    w = central_velocity(do, dt)
     stacked = np.concatenate((p, rot, v, w, f, tau), axis=1)  # (n, 18)
     triples = stacked.reshape(n, 6, 3)
     norms = np.sqrt(np.einsum("nki,nki->kn", triples, triples))
@@ -410,13 +412,7 @@ def contact_features(segment: ArrayLike, *, sample_rate: float = SAMPLE_RATE) ->
     # motion. A slide presses along the tool and moves across it (1, 0, 0), a contour
     # presses and moves across it (0, 0, 0), a push moves along its force (·, 1, ·), an
     # insert moves along its axis (·, ·, 1) — whatever the world axes.
-    axis = np.column_stack(
-        (
-            2.0 * (q[:, 0] * q[:, 2] + q[:, 3] * q[:, 1]),
-            2.0 * (q[:, 1] * q[:, 2] - q[:, 3] * q[:, 0]),
-            1.0 - 2.0 * (q[:, 0] ** 2 + q[:, 1] ** 2),
-        )
-    )
+    axis = matrix_from_quaternion(q.T)[:, 2].T  # TCP z of every sample, (n, 3)
     nv = norms[2]
     z[30] = _alignment(f, axis, nf)
     z[31] = _alignment(f, v, nf * nv)

@@ -90,6 +90,16 @@ def assert_keeps_contact(demo: Demonstration) -> None:
     assert lifted <= LIFT_OFF, f"lifted off for {lifted:.2f} s"
 
 
+def checked(made: Callable[..., Demonstration], skill: str, key: str, variant: str):
+    """The seeded demonstration of a variant, after the checks every variant passes: its
+    family, contact kept through the labelled phase, the physics checks."""
+    demo = made(skill, key, variant)
+    assert_family(demo, skill, key, variant)
+    assert_keeps_contact(demo)
+    assert_physics(demo)
+    return demo
+
+
 def surface_track(demo: Demonstration) -> np.ndarray:
     """TCP positions of the contact phase in the surface plane, (N, 2), smoothed.
 
@@ -234,10 +244,7 @@ def assert_physics(demo: Demonstration) -> None:
 
 @pytest.mark.parametrize("shape", SLIDE_PATHS)
 def test_slide_follows_the_path_asked_for(made, shape):
-    demo = made("press_and_slide", "path", shape)
-    assert_family(demo, "press_and_slide", "path", shape)
-    assert_keeps_contact(demo)
-    assert_physics(demo)
+    demo = checked(made, "press_and_slide", "path", shape)
     _SHAPE[shape](surface_track(demo), demo)
     assert demo.attributes["slide_length"] > 0.03
 
@@ -291,10 +298,7 @@ def rise_time(fn: np.ndarray, sample_rate: float) -> float:
 
 @pytest.mark.parametrize("style", PRESS_STYLES)
 def test_press_style(made, style):
-    demo = made("press", "style", style)
-    assert_family(demo, "press", "style", style)
-    assert_keeps_contact(demo)
-    assert_physics(demo)
+    demo = checked(made, "press", "style", style)
     fn = normal_force(demo)
     assert fn is not None
     pressing = fn[contact_span(demo)]
@@ -324,10 +328,7 @@ def test_press_style(made, style):
 
 @pytest.mark.parametrize("style", TOUCH_STYLES)
 def test_touch_style(made, style):
-    demo = made("touch", "style", style)
-    assert_family(demo, "touch", "style", style)
-    assert_keeps_contact(demo)
-    assert_physics(demo)
+    demo = checked(made, "touch", "style", style)
     fn = normal_force(demo)
     assert fn is not None and fn.max() > FORCE_THRESHOLD
     moved = demo.data[contact_span(demo), POSITION]

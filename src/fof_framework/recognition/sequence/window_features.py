@@ -29,7 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ...constants import SAMPLE_RATE
 from ...demo.model import FORCE, POSITION, QUATERNION, TORQUE
-from ..features import MIN_SAMPLES, angular_steps, check_samples
+from ..features import MIN_SAMPLES, angular_steps, central_velocity, check_samples
 
 __all__ = [
     "ADDED_FEATURES",
@@ -80,17 +80,12 @@ def _check(samples: ArrayLike) -> NDArray[np.float64]:
 
 
 def _velocities(arr: NDArray, sample_rate: float) -> tuple[NDArray, NDArray]:
-    """Central-difference ṗ and ȯ (n, 3) of the samples, one-sided at the two ends."""
+    """Central-difference ṗ and ȯ (n, 3) of the samples, as :mod:`..features` takes them."""
     dt = 1.0 / sample_rate
-    p_steps = np.diff(arr[:, POSITION], axis=0)
-    o_steps = angular_steps(arr[:, QUATERNION])
-    out = []
-    for steps in (p_steps, o_steps):
-        v = np.empty((len(steps) + 1, 3))
-        v[1:-1] = (steps[:-1] + steps[1:]) / (2.0 * dt)
-        v[0], v[-1] = steps[0] / dt, steps[-1] / dt
-        out.append(v)
-    return out[0], out[1]
+    return (
+        central_velocity(np.diff(arr[:, POSITION], axis=0), dt),
+        central_velocity(angular_steps(arr[:, QUATERNION]), dt),
+    )
 
 
 def signal_norms(samples: ArrayLike, *, sample_rate: float = SAMPLE_RATE) -> NDArray:
