@@ -18,17 +18,15 @@ SEED = 3
 
 NOMINAL = {
     "stamping": [
-        "move", "open_gripper", "pick", "close_gripper", "move", "press", "move", "press",
-        "move", "place", "open_gripper", "move",
+        "move", "open_gripper", "move", "pick", "move", "press", "move", "press", "move",
+        "place", "move",
     ],
     "assembly": [
-        "move", "open_gripper", "pick", "close_gripper", "move", "slide", "move", "place",
-        "open_gripper", "move", "open_gripper", "pick", "close_gripper", "move", "place",
-        "press", "open_gripper", "move",
+        "move", "open_gripper", "move", "pick", "move", "slide", "move", "place", "move",
+        "open_gripper", "move", "pick", "move", "press", "place", "move",
     ],
     "insertion": [
-        "move", "open_gripper", "pick", "close_gripper", "move", "peg_in_hole",
-        "open_gripper", "move",
+        "move", "open_gripper", "move", "pick", "move", "peg_in_hole", "place", "move",
     ],
 }  # fmt: skip
 
@@ -68,9 +66,9 @@ def test_nominal_label_order_and_grasp(runs, task) -> None:
     # held from the end of each grasp to the next release
     segs = demo.segments
     h = demo.grasp
-    closes = [s for s in segs if s.label == "close_gripper"]
+    closes = [s for s in segs if s.label == "pick"]
     for closed in closes:
-        opened = next(s for s in segs if s.label == "open_gripper" and s.start > closed.end)
+        opened = next(s for s in segs if s.label == "place" and s.start > closed.end)
         assert h[closed.end - 1] == 1
         assert np.all(h[closed.end : opened.start] == 1)
     assert h[-1] == -1  # released at the end
@@ -126,10 +124,10 @@ def test_insertion_motor_ends_inside_the_housing(runs) -> None:
 
 EXPECTED = {
     ("stamping", "extra_press"): lambda n: [*n[:8], "move", "press", *n[8:]],
-    ("stamping", "press_before_place"): lambda n: [*n[:10], "press", *n[10:]],
+    ("stamping", "press_before_place"): lambda n: [*n[:9], "press", *n[9:]],
     ("assembly", "close_before_press"): lambda n: [
-        *n[:15],
-        "open_gripper",
+        *n[:13],
+        "place",
         "move",
         "close_gripper",
         "move",

@@ -23,16 +23,16 @@ Variations (the users' strategies of Table 5.3 / 5.4.6; ``None`` draws one at ra
 
 * stamping ``nominal``; ``extra_press`` (the stamp is pressed twice onto the paper: one
   more ``press``); ``press_before_place`` (the stamp is set down forcefully in the holder:
-  a ``press`` between ``place`` and ``open_gripper``).
+  a ``press`` before the ``place``, as subject 4 of Table 5.3).
 * assembly ``nominal`` (subject 1: the object is pressed onto the glue while still held
-  and the gripper opened in contact: ``…, place, press, open_gripper, move``);
+  and the gripper opened in contact: ``…, move, press, place, move``);
   ``close_before_press`` (subject 5: set down without force, open, move over it, close
-  the empty gripper, press it with the closed fingers: ``…, place, open_gripper, move,
+  the empty gripper, press it with the closed fingers: ``…, move, place, move,
   close_gripper, move, press, move``); ``two_slides`` (the glue applied in two strokes,
   5.4.6: "multiple sliding interactions").
 * insertion ``nominal``; ``press_holding_then_open`` (after the insertion the teacher
   presses on while still holding, then opens the gripper in contact: a ``press`` between
-  ``peg_in_hole`` and ``open_gripper``); ``close_before_press`` (release without force,
+  ``peg_in_hole`` and ``place``); ``close_before_press`` (release without force,
   move over the motor, close the empty gripper, come down and press the motor home with
   the closed fingers).
 
@@ -42,11 +42,15 @@ the first sample of a gripper phase):
 * ``move``: free motion: to and along approach/departure waypoints above objects,
   transport with or without the object, the brisk move to the stand-off above a surface
   and the brief stop there, lifting off after a contact, retreat.
-* ``pick``: the descent with the open gripper from the grasp approach waypoint (KB
-  approach path) to the grasp pose.
-* ``place``: the slow descent of the held object onto its place until it stands there.
-* ``open_gripper`` / ``close_gripper``: the robot stands still while the fingers move
-  (and the grasp status changes); the phase lasts until the fingers have stopped.
+  The descent along a grasp's approach path and the slow descent of a held object onto
+  its place are free motion too (the thesis' stamping: "move, pick, move, …, move,
+  place, move", Table 5.3).
+* ``pick`` / ``place``: the robot stands still while the fingers close on the object /
+  open and let it go (the grasp status changes); the phase lasts until the fingers have
+  stopped. These are the gripper skills of thesis Fig. 5.2a.
+* ``open_gripper`` / ``close_gripper``: the same with no object in the hand (the opening
+  before a grasp; the empty hand closed to press with the fingers). A command that moves
+  nothing (the fingers already there) is ``move``.
 * ``press``: a force interaction with a surface: the slow descent feeling for it, the
   force ramp-up, the hold and the ramp-down (ends when the lift-off starts).
 * ``slide``: the same for a press moved along the surface (the glue stroke).
@@ -151,6 +155,7 @@ class _Script:
     moves: list[Move]
     gripper: dict[int, tuple[float, float]]
     forces: list[tuple[str, float]]
+    width: float | None = None  # the last commanded opening (None: not known)
 
     def add(self, move: Move) -> None:
         self.moves.append(move)
@@ -174,9 +179,15 @@ class _Script:
 
     def grip(self, width: float, label: str, force: float = GRIP_FORCE) -> None:
         """Press the gripper button: the fingers go to ``width`` (normalised) while the
-        robot stands still (until they have stopped, on the object or at ``width``)."""
+        robot stands still (until they have stopped, on the object or at ``width``).
+
+        A command to the width the fingers were last sent to moves nothing: its phase is
+        labelled ``move`` (no gripper skill can be seen in the data).
+        """
+        unchanged = self.width is not None and abs(float(width) - self.width) < 1e-9
         self.gripper[len(self.moves)] = (float(width), float(force))
-        self.to(self.position, float(self.rng.uniform(0.85, 1.05)), label)
+        self.width = float(width)
+        self.to(self.position, float(self.rng.uniform(0.85, 1.05)), "move" if unchanged else label)
 
 
 def _guide(
@@ -277,10 +288,10 @@ def _pick(s: _Script, grasp: _Grasp, o: NDArray) -> None:
     s.pause()
     s.grip(grasp.open_width, "open_gripper")
     for w in grasp.approach[1:]:
-        s.to(w.position, float(rng.uniform(0.6, 0.8)), "pick")
-    s.to(grasp.tcp.position, float(rng.uniform(0.7, 0.9)), "pick")
-    s.to(grasp.tcp.position, float(rng.uniform(0.1, 0.2)), "pick")
-    s.grip(0.0, "close_gripper")
+        s.to(w.position, float(rng.uniform(0.6, 0.8)), "move")
+    s.to(grasp.tcp.position, float(rng.uniform(0.7, 0.9)), "move")
+    s.to(grasp.tcp.position, float(rng.uniform(0.1, 0.2)), "move")
+    s.grip(0.0, "pick")
     for w in grasp.departure:
         s.to(w.position, float(rng.uniform(0.5, 0.7)), "move")
 
@@ -323,7 +334,7 @@ def _stamping(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[_
     for w in grasp.approach[1:]:
         s.to(w.position, float(rng.uniform(0.6, 0.8)), "move")
     seat = grasp.tcp.position - 0.0015 * Z
-    s.add(_contact(seat, float(rng.uniform(1.3, 1.6)), 0.0, "place", o, soft=True))
+    s.add(_contact(seat, float(rng.uniform(1.3, 1.6)), 0.0, "move", o, soft=True))
     if variation == "press_before_place":
         f = float(rng.uniform(5.0, 15.0))
         forces.append(f)
@@ -332,8 +343,8 @@ def _stamping(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[_
         s.add(_contact(grasp.tcp.position, float(rng.uniform(0.15, 0.3)), 0.0, "press", o))
         s.forces.append(("press", f))
     else:  # the hand relaxes to where the stamp stands
-        s.add(_contact(grasp.tcp.position, float(rng.uniform(0.15, 0.25)), 0.0, "place", o))
-    s.grip(grasp.open_width, "open_gripper")
+        s.add(_contact(grasp.tcp.position, float(rng.uniform(0.15, 0.25)), 0.0, "move", o))
+    s.grip(grasp.open_width, "place")
     for w in grasp.departure:
         s.to(w.position, float(rng.uniform(0.5, 0.7)), "move")
     s.to(s.position + float(rng.uniform(0.05, 0.1)) * Z, float(rng.uniform(0.6, 0.9)), "move")
@@ -396,10 +407,10 @@ def _assembly(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[_
     for w in stick.approach[1:]:
         s.to(w.position, float(rng.uniform(0.6, 0.8)), "move")
     seat = stick.tcp.position - 0.0015 * Z
-    s.add(_contact(seat, float(rng.uniform(1.2, 1.5)), 0.0, "place", s.orientation, soft=True))
-    s.add(_contact(stick.tcp.position, float(rng.uniform(0.15, 0.25)), 0.0, "place",
+    s.add(_contact(seat, float(rng.uniform(1.2, 1.5)), 0.0, "move", s.orientation, soft=True))
+    s.add(_contact(stick.tcp.position, float(rng.uniform(0.15, 0.25)), 0.0, "move",
                    s.orientation))  # fmt: skip
-    s.grip(stick.open_width, "open_gripper")
+    s.grip(stick.open_width, "place")
     for w in stick.departure:
         s.to(w.position, float(rng.uniform(0.5, 0.7)), "move")
     # the housing: picked from its storage place and set onto the glued spot
@@ -414,14 +425,14 @@ def _assembly(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[_
     s.to(on_glue + float(rng.uniform(0.06, 0.09)) * Z, float(rng.uniform(0.6, 0.8)), "move")
     s.pause()
     s.to(on_glue + 0.01 * Z, float(rng.uniform(0.6, 0.8)), "move")
-    s.add(_contact(on_glue - 0.0015 * Z, float(rng.uniform(1.2, 1.5)), 0.0, "place", o2,
+    s.add(_contact(on_glue - 0.0015 * Z, float(rng.uniform(1.2, 1.5)), 0.0, "move", o2,
                    soft=True))  # fmt: skip
     press = float(rng.uniform(8.0, 20.0))
     forces.append(press)
     if variation == "close_before_press":
         # subject 5: set down without force, open, close the empty hand over it, press
-        s.add(_contact(on_glue, float(rng.uniform(0.15, 0.25)), 0.0, "place", o2))
-        s.grip(housing.open_width, "open_gripper")
+        s.add(_contact(on_glue, float(rng.uniform(0.15, 0.25)), 0.0, "move", o2))
+        s.grip(housing.open_width, "place")
         s.to(on_glue + float(rng.uniform(0.04, 0.06)) * Z, float(rng.uniform(0.6, 0.8)), "move")
         s.pause()
         s.grip(0.0, "close_gripper")
@@ -433,7 +444,7 @@ def _assembly(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[_
         s.add(_contact(on_glue - 0.0015 * Z, float(rng.uniform(0.4, 0.9)), press, "press", o2))
         s.add(_contact(on_glue, float(rng.uniform(0.15, 0.3)), 0.0, "press", o2))
         s.forces.append(("press", press))
-        s.grip(housing.open_width, "open_gripper")
+        s.grip(housing.open_width, "place")
     s.to(s.position + float(rng.uniform(0.05, 0.08)) * Z, float(rng.uniform(0.6, 0.8)), "move")
     s.to(s.position + float(rng.uniform(0.05, 0.1)) * Z, float(rng.uniform(0.6, 0.9)), "move")
     return s, {
@@ -515,7 +526,7 @@ def _insertion(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[
         s.add(_contact(seat, float(rng.uniform(0.4, 0.8)), f, "press", o))
         s.add(_contact(touch, float(rng.uniform(0.2, 0.3)), 0.0, "press", o))
         s.forces.append(("press", f))
-    s.grip(grasp.open_width, "open_gripper")
+    s.grip(grasp.open_width, "place")
     out = np.array([*centre, top + grasp.reach + float(rng.uniform(0.03, 0.05))])
     s.to(out, float(rng.uniform(0.7, 0.9)), "move")
     if variation == "close_before_press":
@@ -551,7 +562,7 @@ def _start(scene: Scene, rng: np.random.Generator, o: NDArray) -> _Script:
     scene.robot.command_gripper(0.0)  # the default finger speed and force again
     start(scene, tcp, o)
     scene.world.sync_from_kb()
-    return _Script(rng, tcp, o, [], {}, [])
+    return _Script(rng, tcp, o, [], {}, [], width=0.0)
 
 
 _BUILDERS = {"stamping": _stamping, "assembly": _assembly, "insertion": _insertion}
