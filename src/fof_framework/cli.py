@@ -63,6 +63,9 @@ from .demo.cli import dataset_app, demo_app  # noqa: E402
 
 app.add_typer(demo_app, name="demo")
 app.add_typer(dataset_app, name="dataset")
+from .kb.sequence_cli import sequence_app  # noqa: E402
+
+app.add_typer(sequence_app, name="sequence")
 
 out = Console(soft_wrap=True, highlight=False)
 err = Console(stderr=True, soft_wrap=True, highlight=False)

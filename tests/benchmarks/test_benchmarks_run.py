@@ -134,11 +134,20 @@ def test_window_recognition_runs_on_small_files(tmp_path: Path) -> None:
     )
 
 
-def test_symbolic_sequences_runs_on_a_small_file(tmp_path: Path) -> None:
+def test_sequence_benchmarks_run_on_small_files(tmp_path: Path) -> None:
     from fof_framework.demo.io import write_sequence
-    from tests.recognition.test_window_features import _task
+    from tests.recognition.helpers import whole_task
 
-    write_sequence(tmp_path / "t.h5", [_task(1)])
-    result = _run("symbolic_sequences.py", str(tmp_path / "t.h5"))
+    train, test = tmp_path / "train.h5", tmp_path / "test.h5"
+    write_sequence(train, [whole_task(s) for s in range(4)])
+    write_sequence(test, [whole_task(s) for s in (40, 41)])
+    model = tmp_path / "seq.joblib"
+    from tests.conftest import run_fof
+
+    assert run_fof("train-sequence", "--data", str(train), "--out", str(model)).returncode == 0
+    result = _run("sequence_recognition.py", "--model", str(model), str(test))
     assert result.returncode == 0, result.stderr
-    assert "contact(s), ground truth 2 contact skill(s)" in result.stdout
+    assert "test.h5" in result.stdout and "combined" in result.stdout
+    result = _run("sequence_throughput.py", str(test), "--model", str(model), "--seconds", "5")
+    assert result.returncode == 0, result.stderr
+    assert "samples/s" in result.stdout

@@ -305,17 +305,55 @@ def plot(
         bool,
         typer.Option("--contacts", help="Also mark the contact segments (thesis Algorithm 4)."),
     ] = False,
+    recognized: Annotated[
+        bool,
+        typer.Option(
+            "--recognized",
+            help="Recognize the skill sequence and shade it under the ground truth (Fig. 5.9).",
+        ),
+    ] = False,
+    approaches: Annotated[
+        bool,
+        typer.Option(
+            "--approaches",
+            help="Symbolic, data-driven and combined recognition one above the other (Fig. 5.7).",
+        ),
+    ] = False,
+    model: Annotated[
+        Path | None,
+        typer.Option(
+            "--model", help="Sequence model (fof train-sequence) for --recognized/--approaches."
+        ),
+    ] = None,
+    trust_model: Annotated[
+        bool, typer.Option("--trust-model", help="Trust a --model file trained elsewhere.")
+    ] = False,
 ) -> None:
     """Plot position, force and torque of demonstration i with its labelled segments.
+
+    With --recognized or --approaches (whole-task files) the skill sequence recognition
+    (thesis ch. 5) runs on it and the plot shows its skills under the ground truth.
 
     Examples:
 
       fof demo plot demos.h5 --index 3 --out demo.png
 
       fof demo plot demos.h5 --index 3 --contacts --out demo.png
+
+      fof demo plot stamping.h5 --recognized --out recognized.png
+
+      fof demo plot stamping.h5 --approaches --out approaches.png
     """
     output(out_path, (".png",))
+    if recognized and approaches:
+        raise _fail("use either --recognized or --approaches (one plot per file)")
     (demo,) = read_file(file, gripper, wrench_sign, index=index)
+    if recognized or approaches:
+        from ..recognition.sequence.cli import plot_recognition
+
+        plot_recognition(demo, out_path, model, trust_model, compare=approaches)
+        out.print(f"wrote {escape(str(out_path))}")
+        return
     title = f"{file.name} [{index}]" + (f" — {demo.label}" if demo.label else "")
     found: list[tuple[int, int]] = []
     if contacts:
@@ -400,24 +438,49 @@ def synth_task(
     out: Annotated[Path, typer.Option("--out", help="Sequence HDF5 file to write.")] = Path(
         "tasks.h5"
     ),
+    variation: Annotated[
+        str | None,
+        typer.Option(
+            "--variation",
+            help="Fix the user variation (default: random per demonstration): stamping "
+            "nominal/extra_press/press_before_place, assembly nominal/close_before_press/"
+            "two_slides, insertion nominal/press_holding_then_open/close_before_press.",
+        ),
+    ] = None,
+    teacher: Annotated[
+        str,
+        typer.Option("--teacher", help="Teaching style: default, brisk or careful."),
+    ] = "default",
 ) -> None:
     """Synthesise whole-task demonstrations with per-sample ground-truth labels.
 
     Stamping and assembly (gluing) as in thesis 5.4.2 (Figs. 5.8, 5.10) and the motor
     insertion of 8.2.2, each demonstration with a random user variation of Table 5.3
-    (e.g. an extra press), built from the example workcell of the KB; written as a
-    sequence file (docs/formats.md).
+    (e.g. an extra press) unless --variation fixes one, built from the example workcell
+    of the KB; written as a sequence file (docs/formats.md).
 
-    Example:
+    Examples:
 
       fof demo synth-task --task stamping --n 5 --seed 0 --out stamping.h5
+
+      fof demo synth-task --task assembly --variation nominal --n 4 --out assembly.h5
+
+      fof demo synth-task --task stamping --teacher careful --seed 3 --out careful.h5
     """
     output(out, H5_SUFFIXES)
-    from .teaching.tasks import TASKS, synth_task_command
+    from .teaching.scene import TEACHER_STYLES
+    from .teaching.tasks import TASKS, VARIATIONS, synth_task_command
+
+    if teacher not in TEACHER_STYLES:
+        raise _fail(f"unknown teaching style {teacher!r}; one of {', '.join(TEACHER_STYLES)}")
 
     if task not in TASKS:
         raise _fail(f"unknown task {task!r}; available: {', '.join(TASKS)}")
-    synth_task_command(task, n, seed, out)
+    if variation is not None and variation not in VARIATIONS[task]:
+        raise _fail(
+            f"unknown {task} variation {variation!r}; available: {', '.join(VARIATIONS[task])}"
+        )
+    synth_task_command(task, n, seed, out, variation=variation, teacher=teacher)
     typer.echo(f"wrote {out} ({n} demonstrations of {task})")
 
 

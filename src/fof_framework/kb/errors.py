@@ -72,3 +72,10 @@ class SkillError(KBError):
 
 class ReasonerUnavailableError(KBError):
     """The OWL reasoner cannot run here (HermiT needs a Java runtime)."""
+
+
+class SequenceError(KBError, ValueError):
+    """A recognized task or an edit of it that does not fit (an index out of range, a
+    split point outside the skill, segments that do not tile the demonstration, an
+    unknown label …); nothing was changed. Also a ``ValueError``, like the argument
+    errors of :mod:`fof_framework.kb.recognition`."""

@@ -10,7 +10,9 @@ world. It is composed of the parts it is made of, one module each:
   mechanisms and the world-state updates;
 * :mod:`.library` — the skill library generated from the skill declarations, tasks of
   skill instances, their outputs and execution traces;
-* :mod:`.recognition` — demonstrations and recognized segments.
+* :mod:`.recognition` — demonstrations and recognized segments;
+* :mod:`.sequence` — tasks recognized in whole-task demonstrations and their undoable
+  edits.
 """
 
 from __future__ import annotations
@@ -20,10 +22,11 @@ from typing import Any
 from .backend import Backend
 from .library import SkillLibrary
 from .recognition import RecognitionResults
+from .sequence import RecognizedTasks
 from .world import WorldState
 
 
-class KnowledgeBase(RecognitionResults, SkillLibrary, WorldState):
+class KnowledgeBase(RecognizedTasks, RecognitionResults, SkillLibrary, WorldState):
     """RDF knowledge base with frames, named queries, world-state updates and validation.
 
     Args:

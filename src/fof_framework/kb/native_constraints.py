@@ -6,8 +6,11 @@ engine needs several milliseconds for each of these small queries. The skill-ins
 and task shapes have one focus node per step, and the task constraints compare every
 step with every other one, so a 5 000-step task took minutes to validate; the spatial,
 transform, place and occupation shapes have one per frame, transform, place or
-occupation of a workcell. This module evaluates exactly those constraints in Python, in
-time linear in the size of the graph.
+occupation of a workcell; the segment, skill-score and recognized-skill shapes one per
+segment, score or step of a recognized task, whose tiling constraints compare every step
+with every other one. This module evaluates exactly those constraints in Python, in time
+linear in the size of the graph (the score pairs of one segment are compared pairwise;
+a segment has a score per skill type).
 
 The shapes files stay the definition. Each evaluator here is registered under the
 digest of the ``sh:select`` text it implements; a constraint whose text differs (an
@@ -17,7 +20,8 @@ to RDF term per row) with rdflib's semantics of ``STR``, ``=``, ``<``, arithmeti
 ``DATATYPE`` (see the helpers below), and :func:`fof_framework.kb.validation.validate_graph`
 turns the rows into results the way pySHACL does. ``tests/kb/test_native_constraints.py``
 checks that the reports are equal with and without the evaluators on every SHACL
-fixture and on randomly generated tasks and worlds (design decision in
+fixture and on randomly generated tasks and worlds, ``tests/kb/test_sequence_tasks.py``
+on the recognized-task fixtures and random recognized tasks (design decision in
 ``docs/decisions/0006-native-shacl-constraints.md``).
 """
 
@@ -50,14 +54,25 @@ _F = SimpleNamespace(
     **{
         name: FOF[name]
         for name in (
+            "Skill",
             "WorldFrame",
             "causes",
             "declaresOutput",
             "declaresParameter",
+            "demonstratedBy",
+            "editIndex",
+            "endSample",
+            "forSkill",
+            "fromDemonstration",
             "fromOutput",
+            "acceptedSkill",
+            "hasEdit",
             "hasParameter",
             "hasPlace",
+            "hasScore",
+            "hasSegment",
             "hasStep",
+            "numSamples",
             "ofPlace",
             "ofStep",
             "outputName",
@@ -70,10 +85,16 @@ _F = SimpleNamespace(
             "qx",
             "qy",
             "qz",
+            "rank",
+            "recognizedSkill",
             "required",
+            "skillName",
+            "skillType",
             "spatialParent",
+            "startSample",
             "stepIndex",
             "transform",
+            "undone",
             "value",
             "world",
         )
@@ -81,6 +102,7 @@ _F = SimpleNamespace(
 )
 """The fof: terms the evaluators use (rdflib's Namespace attribute lookup is slow)."""
 _TRUE = Literal(True)
+_FALSE = Literal(False)
 _NUMERIC_FILTER_TYPES = (XSD.double, XSD.float, XSD.decimal, XSD.integer)
 
 
@@ -120,6 +142,32 @@ def _less(left: Node, right: Node) -> bool:
         return False
     try:
         result = left.__lt__(right)
+    except (TypeError, SPARQLError):
+        return False
+    return result is not NotImplemented and bool(result)
+
+
+_RELATIONS: dict[str, Callable[[Literal, Literal], object]] = {
+    "<": lambda x, y: x.__lt__(y),
+    ">": lambda x, y: x.__gt__(y),
+    ">=": lambda x, y: x.__ge__(y),
+}
+
+
+def _compare(op: str, left: Node, right: Node) -> bool:
+    """``FILTER (?a op ?b)`` for ``<``, ``>``, ``>=`` as rdflib's RelationalExpression
+    evaluates it (literals only; two non-XSD datatypes or incomparable values: false)."""
+    if not isinstance(left, Literal) or not isinstance(right, Literal):
+        return False
+    if (
+        left.datatype is not None
+        and left.datatype not in XSD_DTs
+        and right.datatype is not None
+        and right.datatype not in XSD_DTs
+    ):
+        return False
+    try:
+        result = _RELATIONS[op](left, right)
     except (TypeError, SPARQLError):
         return False
     return result is not NotImplemented and bool(result)
@@ -553,6 +601,211 @@ def _occupant_elsewhere(index: GraphIndex, this: Node) -> Iterator[Row]:
                 yield {"this": this, "artifact": artifact, "place": place}
 
 
+# ------------------------------------------ recognition.ttl (segments and skill scores)
+
+
+def _is_skill_type(index: GraphIndex, value: Node) -> bool:
+    """``?value rdfs:subClassOf+ fof:Skill ; fof:skillName ?name``."""
+    if not index.objects(value, _F.skillName):
+        return False
+    return any(
+        _F.Skill in index.superclasses(parent) for parent in index.objects(value, RDFS.subClassOf)
+    )
+
+
+def _segment_reversed(index: GraphIndex, this: Node) -> Iterator[Row]:
+    for start in index.objects(this, _F.startSample):
+        for end in index.objects(this, _F.endSample):
+            if _compare(">=", start, end):
+                yield {"this": this, "start": start, "end": end, "path": _F.endSample}
+
+
+def _segment_beyond_demonstration(index: GraphIndex, this: Node) -> Iterator[Row]:
+    for demo in index.subjects(_F.hasSegment, this):
+        for total in index.objects(demo, _F.numSamples):
+            for end in index.objects(this, _F.endSample):
+                if _compare(">", end, total):
+                    yield {
+                        "this": this,
+                        "end": end,
+                        "total": total,
+                        "demo": demo,
+                        "path": _F.endSample,
+                    }
+
+
+def _segment_skill_not_a_type(index: GraphIndex, this: Node) -> Iterator[Row]:
+    for path in (_F.recognizedSkill, _F.acceptedSkill):
+        for value in index.objects(this, path):
+            if not _is_skill_type(index, value):
+                yield {"this": this, "path": path, "value": value}
+
+
+def _scores_share_rank_or_skill(index: GraphIndex, this: Node) -> Iterator[Row]:
+    scores = index.objects(this, _F.hasScore)
+    for a in scores:
+        for b in scores:
+            if not _less(Literal(_str(a)), Literal(_str(b))):
+                continue
+            same_rank = any(
+                _equal(rank, other)
+                for rank in index.objects(a, _F.rank)
+                for other in index.objects(b, _F.rank)
+            )
+            same_skill = any(index.has(b, _F.forSkill, s) for s in index.objects(a, _F.forSkill))
+            if same_rank or same_skill:
+                yield {"this": this, "a": a, "b": b, "path": _F.hasScore}
+
+
+def _score_skill_not_a_type(index: GraphIndex, this: Node) -> Iterator[Row]:
+    for value in index.objects(this, _F.forSkill):
+        if not _is_skill_type(index, value):
+            yield {"this": this, "path": _F.forSkill, "value": value}
+
+
+# ----------------------------------------- sequences.ttl (recognized tasks and skills)
+
+
+def _numbered_steps(index: GraphIndex, task: Node) -> list[tuple[Node, float | None]]:
+    """``(?step, ?index * 1.0e0)`` of the task's steps (``None``: an ill-typed index)."""
+    return [(step, _times_one(value)) for step, value in _step_indices(index, task)]
+
+
+def _segment_values(index: GraphIndex, step: Node, predicate: URIRef) -> list[Node]:
+    """``?step fof:demonstratedBy ?segment . ?segment <predicate> ?value``."""
+    return [
+        value
+        for segment in index.objects(step, _F.demonstratedBy)
+        for value in index.objects(segment, predicate)
+    ]
+
+
+def _first_not_at_zero(index: GraphIndex, this: Node) -> Iterator[Row]:
+    for step, number in _numbered_steps(index, this):
+        if number != 0.0:
+            continue
+        for start in _segment_values(index, step, _F.startSample):
+            start_number = _times_one(start)
+            if start_number is not None and start_number != 0.0:
+                yield {"this": this, "step": step, "start": start}
+
+
+def _steps_not_adjacent(index: GraphIndex, this: Node) -> Iterator[Row]:
+    numbered = _numbered_steps(index, this)
+    by_number: dict[float, list[Node]] = defaultdict(list)
+    for step, number in numbered:
+        if number is not None:
+            by_number[number].append(step)
+    for step, number in numbered:
+        if number is None:
+            continue
+        starts = _segment_values(index, step, _F.startSample)
+        for previous in by_number.get(number - 1.0, []):
+            for end in _segment_values(index, previous, _F.endSample):
+                end_number = _times_one(end)
+                for start in starts:
+                    start_number = _times_one(start)
+                    if (
+                        end_number is not None
+                        and start_number is not None
+                        and end_number != start_number
+                    ):
+                        yield {
+                            "this": this,
+                            "step": step,
+                            "start": start,
+                            "previous": previous,
+                            "end": end,
+                        }
+
+
+def _last_not_at_end(index: GraphIndex, this: Node) -> Iterator[Row]:
+    numbered = _numbered_steps(index, this)
+    numbers = [number for _step, number in numbered if number is not None]
+    for step, number in numbered:
+        if number is not None and any(other > number for other in numbers):
+            continue
+        for demo in index.objects(this, _F.fromDemonstration):
+            for total in index.objects(demo, _F.numSamples):
+                total_number = _times_one(total)
+                for end in _segment_values(index, step, _F.endSample):
+                    end_number = _times_one(end)
+                    if (
+                        end_number is not None
+                        and total_number is not None
+                        and end_number != total_number
+                    ):
+                        yield {"this": this, "step": step, "end": end, "total": total, "demo": demo}
+
+
+def _duplicate_edit_index(index: GraphIndex, this: Node) -> Iterator[Row]:
+    edits_by_index: dict[Node, set[Node]] = defaultdict(set)
+    for edit in index.objects(this, _F.hasEdit):
+        for value in index.objects(edit, _F.editIndex):
+            edits_by_index[value].add(edit)
+    for value, edits in edits_by_index.items():
+        if len(edits) > 1:
+            yield {"this": this, "value": value}
+
+
+def _kept_after_undone(index: GraphIndex, this: Node) -> Iterator[Row]:
+    edits = index.objects(this, _F.hasEdit)
+    for undone in edits:
+        if not index.has(undone, _F.undone, _TRUE):
+            continue
+        for kept in edits:
+            if not index.has(kept, _F.undone, _FALSE):
+                continue
+            for undone_index in index.objects(undone, _F.editIndex):
+                for kept_index in index.objects(kept, _F.editIndex):
+                    a, b = _times_one(kept_index), _times_one(undone_index)
+                    if a is not None and b is not None and a > b:
+                        yield {"this": this, "undone": undone, "kept": kept}
+
+
+def _other_demonstration(index: GraphIndex, this: Node) -> Iterator[Row]:
+    for task in index.subjects(_F.hasStep, this):
+        for demo in index.objects(task, _F.fromDemonstration):
+            for value in index.objects(this, _F.fromDemonstration):
+                if value != demo:
+                    yield {
+                        "this": this,
+                        "path": _F.fromDemonstration,
+                        "value": value,
+                        "task": task,
+                        "demo": demo,
+                    }
+
+
+def _segment_outside_demonstration(index: GraphIndex, this: Node) -> Iterator[Row]:
+    for demo in index.objects(this, _F.fromDemonstration):
+        for segment in index.objects(this, _F.demonstratedBy):
+            for total in index.objects(demo, _F.numSamples):
+                for start in index.objects(segment, _F.startSample):
+                    for end in index.objects(segment, _F.endSample):
+                        end_number, total_number = _times_one(end), _times_one(total)
+                        if end_number is None or total_number is None:
+                            continue
+                        if end_number > total_number:
+                            yield {
+                                "this": this,
+                                "path": _F.demonstratedBy,
+                                "start": start,
+                                "end": end,
+                                "total": total,
+                                "demo": demo,
+                            }
+
+
+def _typed_as_another_skill(index: GraphIndex, this: Node) -> Iterator[Row]:
+    for value in index.objects(this, RDF.type):
+        if not index.objects(value, _F.skillName):
+            continue
+        for skill_type in index.objects(this, _F.skillType):
+            if value != skill_type:
+                yield {"this": this, "path": RDF.type, "value": value, "type": skill_type}
+
+
 # ----------------------------------------------------------------------- registry
 
 
@@ -569,8 +822,9 @@ def _per_focus(evaluate: Callable[[GraphIndex, Node], Iterator[Row]]) -> Solver:
 _SOLVERS: dict[tuple[str, str], Solver] = {}
 """(shape IRI, first 16 hex digits of :func:`query_digest` of the select text) -> evaluator."""
 
-# Digests of the sh:select texts in ontology/shapes/skills.ttl and tasks.ttl; a test
-# fails when a shapes file changes without its evaluator being checked again.
+# Digests of the sh:select texts in ontology/shapes/skills.ttl, tasks.ttl, spatial.ttl,
+# storage.ttl, recognition.ttl and sequences.ttl; a test fails when a shapes file changes
+# without its evaluator being checked again.
 _REGISTERED: tuple[tuple[str, str, Callable[[GraphIndex, Node], Iterator[Row]]], ...] = (
     ("SkillInstanceShape", "3e078d45f2cf49c5", _required_missing),
     ("SkillInstanceShape", "db3ae12eb155c190", _undeclared_name),
@@ -593,6 +847,19 @@ _REGISTERED: tuple[tuple[str, str, Callable[[GraphIndex, Node], Iterator[Row]]],
     ("PlaceShape", "2b0c95e1f031b927", _shared_place_index),
     ("OccupationShape", "f15aee3305d3493e", _place_occupied_twice),
     ("OccupationShape", "39a173337e989b73", _occupant_elsewhere),
+    ("SegmentShape", "a597156f6b797ce1", _segment_reversed),
+    ("SegmentShape", "8b77991bf7af588a", _segment_beyond_demonstration),
+    ("SegmentShape", "b7c4535a009b9f9c", _segment_skill_not_a_type),
+    ("SegmentShape", "258651da36b650e3", _scores_share_rank_or_skill),
+    ("SkillScoreShape", "aedddc83b4f3a3ee", _score_skill_not_a_type),
+    ("RecognizedTaskShape", "de49e978c5e9c9e1", _first_not_at_zero),
+    ("RecognizedTaskShape", "ba413678da71dd5e", _steps_not_adjacent),
+    ("RecognizedTaskShape", "11f55ef364f28747", _last_not_at_end),
+    ("RecognizedTaskShape", "db1197ba52f84dab", _duplicate_edit_index),
+    ("RecognizedTaskShape", "afcf6e6e44d9d492", _kept_after_undone),
+    ("RecognizedSkillInstanceShape", "94a77b8bb660609c", _other_demonstration),
+    ("RecognizedSkillInstanceShape", "b06448191606b16c", _segment_outside_demonstration),
+    ("RecognizedSkillInstanceShape", "c04caab8ad54b688", _typed_as_another_skill),
 )
 for _shape, _prefix, _evaluate in _REGISTERED:
     _SOLVERS[(_SHAPES + _shape, _prefix)] = _per_focus(_evaluate)

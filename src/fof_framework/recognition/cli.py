@@ -753,8 +753,11 @@ def _provenance(path: Path, dataset: ContactDataset) -> dict[str, Any]:
 
 def register(app: typer.Typer) -> None:
     """Add the recognition commands to the ``fof`` app."""
+    from .sequence.cli import register as register_sequence
+
     for command in (train, evaluate, cv, recognize, retrain, features):
         app.command(command.__name__)(command)
+    register_sequence(app)
 
 
 __all__ = ["register"]

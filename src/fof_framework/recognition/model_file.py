@@ -48,8 +48,10 @@ __all__ = [
     "current_feature_version",
     "file_digest",
     "is_trusted",
+    "load_estimator",
     "load_model",
     "read_header",
+    "save_estimator",
     "save_model",
     "trust_model",
     "trust_store_path",
@@ -200,19 +202,42 @@ def save_model(
         }
     )
     classes = classifier.classes_.tolist()
+    return save_estimator(
+        classifier,
+        path,
+        format=FORMAT,
+        feature_version=str(feature_version),
+        fields={
+            "labels": list(classifier.labels) if classifier.labels is not None else classes,
+            "classes": [str(c) for c in classes],
+            "n_features": int(classifier.n_features_in_),
+            "metadata": metadata,
+        },
+    )
+
+
+def save_estimator(
+    estimator: Any,
+    path: str | os.PathLike[str],
+    *,
+    format: str,
+    feature_version: str,
+    fields: dict[str, Any],
+) -> Path:
+    """Write ``estimator`` atomically as a model file of ``format``: the plain-data header
+    ``{format, format_version, feature_version, sklearn_version, **fields}`` (checked to
+    be JSON data before anything is written), then the joblib payload; the file is added
+    to the trust store (this user wrote it)."""
     header: dict[str, Any] = {
-        "format": FORMAT,
+        "format": format,
         "format_version": FORMAT_VERSION,
         "feature_version": str(feature_version),
-        "labels": list(classifier.labels) if classifier.labels is not None else classes,
-        "classes": [str(c) for c in classes],
-        "n_features": int(classifier.n_features_in_),
         "sklearn_version": sklearn.__version__,
-        "metadata": metadata,
+        **fields,
     }
     # Fail early (before writing anything) if metadata is not plain data.
     json.dumps(header)
-    payload = dict(header, estimator=classifier)
+    payload = dict(header, estimator=estimator)
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
 
@@ -225,14 +250,15 @@ def save_model(
     return written
 
 
-def read_header(path: str | os.PathLike[str]) -> dict[str, Any]:
+def read_header(path: str | os.PathLike[str], *, format: str = FORMAT) -> dict[str, Any]:
     """The plain-data header of a model file, read without unpickling any object.
 
     Raises:
         FileNotFoundError: no such file.
-        ModelFormatError: not a model file (naming the file and what was found).
+        ModelFormatError: not a model file of ``format`` (naming the file and what was
+            found).
     """
-    return _header(_model_bytes(Path(path)), Path(path))
+    return _header(_model_bytes(Path(path)), Path(path), format)
 
 
 def _model_bytes(p: Path) -> bytes:
@@ -244,22 +270,22 @@ def _model_bytes(p: Path) -> bytes:
     return p.read_bytes()
 
 
-def _header(data: bytes, p: Path) -> dict[str, Any]:
+def _header(data: bytes, p: Path, format: str = FORMAT) -> dict[str, Any]:
     try:
         with io.BytesIO(data) as fh:
             header = _PlainUnpickler(fh).load()
     except _ForbiddenObjectError as exc:
         raise ModelFormatError(
-            f"{p}: not a {FORMAT} file (expected a plain-data header, found an object of "
+            f"{p}: not a {format} file (expected a plain-data header, found an object of "
             f"{exc}; a joblib/pickle file of something else?)"
         ) from None
     except Exception as exc:  # any unpickling failure means "not our file"
         raise ModelFormatError(
-            f"{p}: not a {FORMAT} file (cannot read a header: {type(exc).__name__}: {exc})"
+            f"{p}: not a {format} file (cannot read a header: {type(exc).__name__}: {exc})"
         ) from None
-    if not isinstance(header, dict) or header.get("format") != FORMAT:
+    if not isinstance(header, dict) or header.get("format") != format:
         found = header.get("format") if isinstance(header, dict) else type(header).__name__
-        raise ModelFormatError(f"{p}: expected format {FORMAT!r}, found {found!r}")
+        raise ModelFormatError(f"{p}: expected format {format!r}, found {found!r}")
     return header
 
 
@@ -289,15 +315,42 @@ def load_model(
         UntrustedModelError: the file is not in the trust store and ``trust`` is false.
         ModelFormatError: each failed check, naming the file and expected vs found values.
     """
+    if expected_feature_version is _CURRENT:
+        expected_feature_version = current_feature_version()
+    est, info = load_estimator(
+        path,
+        format=FORMAT,
+        expected_type=SkillClassifier,
+        expected_feature_version=expected_feature_version,
+        trust=trust,
+    )
+    est.model_info_ = info
+    return est
+
+
+def load_estimator(
+    path: str | os.PathLike[str],
+    *,
+    format: str,
+    expected_type: type,
+    expected_feature_version: str | None,
+    trust: bool = False,
+) -> tuple[Any, dict[str, Any]]:
+    """Load the estimator of a model file of ``format`` (see :func:`load_model` for the
+    checks and the trust store) and the header fields.
+
+    Raises:
+        FileNotFoundError: no such file.
+        UntrustedModelError: the file is not in the trust store and ``trust`` is false.
+        ModelFormatError: each failed check, naming the file and expected vs found values.
+    """
     p = Path(path)
     data = _model_bytes(p)  # checked, hashed and unpickled: the same bytes
-    header = _header(data, p)
+    header = _header(data, p, format)
     if header.get("format_version") != FORMAT_VERSION:
         raise ModelFormatError(
             f"{p}: expected format_version {FORMAT_VERSION}, found {header.get('format_version')!r}"
         )
-    if expected_feature_version is _CURRENT:
-        expected_feature_version = current_feature_version()
     if (
         expected_feature_version is not None
         and header.get("feature_version") != expected_feature_version
@@ -327,11 +380,10 @@ def load_model(
             f"({type(exc).__name__}: {exc})"
         ) from None
     est = payload.get("estimator") if isinstance(payload, dict) else None
-    if not isinstance(est, SkillClassifier):
+    if not isinstance(est, expected_type):
         raise ModelFormatError(
-            f"{p}: expected a SkillClassifier in the payload, found {type(est).__name__}"
+            f"{p}: expected a {expected_type.__name__} in the payload, found {type(est).__name__}"
         )
     if payload.get("feature_version") != header.get("feature_version"):
         raise ModelFormatError(f"{p}: header and payload disagree on feature_version")
-    est.model_info_ = {k: v for k, v in payload.items() if k != "estimator"}
-    return est
+    return est, {k: v for k, v in payload.items() if k != "estimator"}

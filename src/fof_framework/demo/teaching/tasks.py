@@ -47,15 +47,19 @@ the first sample of a gripper phase):
   place, move", Table 5.3).
 * ``pick`` / ``place``: the robot stands still while the fingers close on the object /
   open and let it go (the grasp status changes); the phase lasts until the fingers have
-  stopped. These are the gripper skills of thesis Fig. 5.2a.
+  stopped (their opening changes by less than :data:`FINGERS_STILL` a sample and the
+  grasp status has settled); the teacher's wait after that is ``move``. These are the
+  gripper skills of thesis Fig. 5.2a.
 * ``open_gripper`` / ``close_gripper``: the same with no object in the hand (the opening
   before a grasp; the empty hand closed to press with the fingers). A command that moves
   nothing (the fingers already there) is ``move``.
-* ``press``: a force interaction with a surface: the slow descent feeling for it, the
-  force ramp-up, the hold and the ramp-down (ends when the lift-off starts).
+* ``press``: a force interaction with a surface: the force ramp-up, the hold and the
+  ramp-down (ends when the lift-off starts). The slow descent feeling for the surface
+  before it is ``move``: the thesis' press is "the region of large force magnitude"
+  (5.4.3), and its skills begin where the contact does.
 * ``slide``: the same for a press moved along the surface (the glue stroke).
-* ``peg_in_hole``: the slow descent onto the housing top beside the bore, the search,
-  the push into the bore and the relaxation of the push force.
+* ``peg_in_hole``: from the touch beside the bore: the search, the push into the bore and
+  the relaxation of the push force.
 
 Randomised per demonstration: the teacher's imperfections (:class:`~.teacher.HumanMotion`:
 speed, tremor, force drift/noise), press forces (5–20 N), hold times, pauses, grasp yaw
@@ -90,6 +94,7 @@ from .scene import (
     make_teacher,
     start,
 )
+from .skills import RAMP
 from .teacher import Move, Teacher
 
 TASKS: tuple[str, ...] = ("stamping", "assembly", "insertion")
@@ -124,6 +129,8 @@ PUSH_DAMPING = np.array([120.0, 120.0, 80.0, 0.8, 0.8, 0.8])
 PUSH_LIGHT = 1.5
 """Overlay while the motor is pushed into the bore, N."""
 OPEN_MARGIN = 0.02
+RAMP_PARKING = 30
+"""Parking slot of the teaching ramp during whole-task demonstrations."""
 """The teacher opens the gripper this much wider than the grasp width, m."""
 GRIPPER_SPEED = 0.1
 """Finger speed of the gripper button, m/s."""
@@ -241,8 +248,7 @@ def _press(s: _Script, contact_tcp: NDArray, force: float, *, lift: float | None
     """Descend onto the surface below (feeling for it), press ``force`` N, release, lift."""
     rng, o = s.rng, s.orientation
     approach = descent(rng, contact_tcp, Z, o, np.eye(3))
-    s.extend([replace(m, label="move") for m in approach[:2]])
-    s.add(replace(approach[2], label="press"))
+    s.extend([replace(m, label="move") for m in approach])  # feeling for the surface
     s.add(_contact(contact_tcp, float(rng.uniform(0.2, 0.35)), force, "press", o))
     s.add(_contact(contact_tcp, float(rng.uniform(0.4, 0.9)), force, "press", o))
     s.add(_contact(contact_tcp, float(rng.uniform(0.15, 0.3)), 0.0, "press", o))
@@ -367,8 +373,7 @@ def _slide(s: _Script, start: NDArray, end: NDArray, force: float) -> None:
     to ``end`` at a hand's pace, release, lift."""
     rng, o = s.rng, s.orientation
     approach = descent(rng, start, Z, o, np.eye(3))
-    s.extend([replace(m, label="move") for m in approach[:2]])
-    s.add(replace(approach[2], label="slide"))
+    s.extend([replace(m, label="move") for m in approach])  # feeling for the surface
     s.add(_contact(start, float(rng.uniform(0.2, 0.3)), force, "slide", o))
     speed = float(rng.uniform(0.05, 0.1))
     s.add(_contact(end, float(np.linalg.norm(end - start)) / speed, force, "slide", o))
@@ -485,8 +490,7 @@ def _insertion(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[
     s.to(contact + float(rng.uniform(0.05, 0.08)) * Z, float(rng.uniform(1.4, 1.8)), "move")
     s.pause()
     approach = descent(rng, contact, Z, s.orientation, np.eye(3))
-    s.extend([replace(m, label="move") for m in approach[:2]])
-    s.add(replace(approach[2], label="peg_in_hole"))
+    s.extend([replace(m, label="move") for m in approach])  # feeling for the housing
     f_search = float(rng.uniform(2.5, 5.0))
     z_touch = top + grasp.reach - 0.002
     s.add(_contact([*first, z_touch], float(rng.uniform(0.2, 0.3)), f_search, "peg_in_hole",
@@ -521,7 +525,7 @@ def _insertion(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[
         forces.append(f)
         touch = np.array([*centre, top + FINGERS.reach])
         seat = touch - 0.0015 * Z
-        s.add(_contact(seat, float(rng.uniform(0.9, 1.2)), 0.0, "press", o, soft=True))
+        s.add(_contact(seat, float(rng.uniform(0.9, 1.2)), 0.0, "move", o, soft=True))
         s.add(_contact(seat, float(rng.uniform(0.3, 0.45)), f, "press", o))
         s.add(_contact(seat, float(rng.uniform(0.4, 0.8)), f, "press", o))
         s.add(_contact(touch, float(rng.uniform(0.2, 0.3)), 0.0, "press", o))
@@ -562,6 +566,9 @@ def _start(scene: Scene, rng: np.random.Generator, o: NDArray) -> _Script:
     scene.robot.command_gripper(0.0)  # the default finger speed and force again
     start(scene, tcp, o)
     scene.world.sync_from_kb()
+    # the single-skill demonstrations' ramp is no part of the tasks' workcell, and its
+    # edge lies under the fingers' approach to the housing in its storage
+    scene.park(RAMP, RAMP_PARKING)
     return _Script(rng, tcp, o, [], {}, [], width=0.0)
 
 
@@ -591,7 +598,35 @@ def task_demonstration(
     teacher = make_teacher(scene, rng)
     attributes = {"task": task, "variation": variation, "speed": teacher.human.speed, **info}
     demo = _guide(teacher, script, attributes=attributes, on_sample=on_sample)
-    return demo.replace(label=task, tool="gripper", environment="variable_workstation")
+    return demo.replace(
+        label=task,
+        tool="gripper",
+        environment="variable_workstation",
+        labels=_gripper_phases_end_when_still(demo),
+    )
+
+
+GRIPPER_LABELS = ("pick", "place", "open_gripper", "close_gripper")
+FINGERS_STILL = 0.1e-3 / MAX_OPENING
+"""Opening change per sample (normalised) below which the fingers have stopped: 0.1 mm."""
+
+
+def _gripper_phases_end_when_still(demo: Demonstration) -> list[str | None]:
+    """The labels with each gripper phase ending where the fingers stopped (the rest of
+    the button-press standstill is ``move``), as the labelling rule says."""
+    labels = list(demo.labels or ())
+    g, h = demo.gripper, demo.grasp
+    for seg in demo.segments:
+        if seg.label not in GRIPPER_LABELS:
+            continue
+        moving = [
+            k
+            for k in range(seg.start + 1, seg.end)
+            if abs(g[k] - g[k - 1]) > FINGERS_STILL or h[k] != h[k - 1]
+        ]
+        stopped = moving[-1] + 1 if moving else seg.start + 1
+        labels[stopped : seg.end] = ["move"] * (seg.end - stopped)
+    return labels
 
 
 def synthesize_tasks(
@@ -625,17 +660,32 @@ def synthesize_tasks(
             scene.close()
 
 
-def synth_task_command(task: str, n: int, seed: int, out: Path) -> None:
-    """Synthesise ``n`` whole-task demonstrations of ``task`` and write a sequence file."""
+def synth_task_command(
+    task: str,
+    n: int,
+    seed: int,
+    out: Path,
+    *,
+    variation: str | None = None,
+    teacher: str = "default",
+) -> None:
+    """Synthesise ``n`` whole-task demonstrations of ``task`` (all of ``variation``, or
+    random ones) by a person of the teaching style ``teacher``; write a sequence file."""
     from rich.progress import Progress
 
     from ..io import write_sequence
 
     with Progress() as progress:
         bar = progress.add_task(f"teaching {task}", total=n)
-        demos = synthesize_tasks(
-            task, n, seed, progress=lambda k: progress.update(bar, completed=k)
-        )
+        with make_scene(teacher=teacher) as scene:
+            demos = synthesize_tasks(
+                task,
+                n,
+                seed,
+                progress=lambda k: progress.update(bar, completed=k),
+                variation=variation,
+                scene=scene,
+            )
     write_sequence(out, demos)
 
 

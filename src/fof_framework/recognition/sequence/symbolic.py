@@ -29,6 +29,7 @@ place).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,6 +66,10 @@ as moving (0.16 mm of the 80 mm stroke at 50 Hz: the teaching simulator's finger
 2 mm per sample, a person's slow squeeze about 0.5 mm)."""
 
 
+_Reading = tuple[float, float, float, float]
+"""What the symbols are made of: ‖f‖, ‖ϱ‖, g and h of one sample."""
+
+
 @dataclass
 class _Skill:
     name: str
@@ -98,17 +103,28 @@ class SymbolicRecognizer:
         self.gripper_step = float(gripper_step)
         self.min_contact_samples = max(1, round(float(min_contact) * float(sample_rate)))
         self._skills = {name: _Skill(name) for name in LOGIC_SKILLS if name != "move"}
-        self._previous: np.ndarray | None = None
+        self._previous: _Reading | None = None
         self._t = 0
         self._covered = 0  # samples before this are in emitted segments
 
     def push(self, sample: ArrayLike) -> list[Segment]:
         """Process the next sample; the segments that became DONE with it."""
         x = check_samples(np.atleast_2d(sample), what="sample", min_samples=1)[0]
+        return self.push_checked(x)
+
+    def push_checked(self, x: np.ndarray) -> list[Segment]:
+        """:meth:`push` for a (15,) sample the caller has checked already."""
+        values = x.tolist()
+        now = (
+            math.hypot(*values[FORCE]),
+            math.hypot(*values[TORQUE]),
+            values[GRIPPER],
+            values[GRASP],
+        )
         done: list[Segment] = []
         if self._previous is not None:
-            done = self._step(self._previous, x)
-        self._previous = x
+            done = self._step(self._previous, now)
+        self._previous = now
         self._t += 1
         return done
 
@@ -123,21 +139,21 @@ class SymbolicRecognizer:
             return [Segment(self._covered, until, "move")]
         return []
 
-    def _step(self, a: np.ndarray, b: np.ndarray) -> list[Segment]:
+    def _step(self, a: _Reading, b: _Reading) -> list[Segment]:
         """Symbols between samples ``t − 1`` (a) and ``t`` (b); b is sample ``self._t``."""
         t = self._t
-        fa, fb = np.linalg.norm(a[FORCE]), np.linalg.norm(b[FORCE])
-        ta, tb = np.linalg.norm(a[TORQUE]), np.linalg.norm(b[TORQUE])
+        fa, ta, ga, ha = a
+        fb, tb, gb, hb = b
         df, dt = self.force_threshold, self.torque_threshold
         rising = (fa < df < fb) or (ta < dt < tb)
         falling = ((fa > df > fb) and tb < dt) or ((ta > dt > tb) and fb < df)
-        dg = float(b[GRIPPER] - a[GRIPPER])
+        dg = gb - ga
         closes, opens = dg < -self.gripper_step, dg > self.gripper_step
         still = not (closes or opens)
-        held_before = a[GRASP] == HOLDING
+        held_before = ha == HOLDING
         # the grasp status reads 0 (fingers moving) until the fingers settle: only −1 and
         # 1 decide between a closing without an object and a pick
-        held_now, empty_now = b[GRASP] == HOLDING, b[GRASP] == NO_OBJECT
+        held_now, empty_now = hb == HOLDING, hb == NO_OBJECT
         skills = self._skills
         # preconditions (a skill already ACTIVE keeps its start)
         starts = {

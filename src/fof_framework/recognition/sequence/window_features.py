@@ -23,6 +23,8 @@ when the force is constant. All values are invariant to a rigid transform of the
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from numpy.typing import ArrayLike, NDArray
@@ -33,14 +35,20 @@ from ..features import MIN_SAMPLES, angular_steps, central_velocity, check_sampl
 
 __all__ = [
     "ADDED_FEATURES",
+    "SEQUENCE_FEATURE_VERSION",
     "SIGNALS",
     "STATISTICS",
     "WINDOW_FEATURE_NAMES",
     "WINDOW_SECONDS",
     "segment_features",
+    "segments_features",
     "signal_norms",
     "window_features",
 ]
+
+SEQUENCE_FEATURE_VERSION = "table5.1-v1"
+"""Version of the sequence features; sequence model and feature files record it and are
+refused by code that computes other features. Bump it with any change of the values."""
 
 WINDOW_SECONDS = 0.4
 """Window length W of the sliding-window recognizer, s (thesis Table 5.2: 0.4 s, i.e. 20
@@ -95,11 +103,7 @@ def signal_norms(samples: ArrayLike, *, sample_rate: float = SAMPLE_RATE) -> NDA
         SegmentTooShort: fewer than 3 samples (a ``ValueError``).
         ValueError: not (n, 15), NaN/inf in pose or wrench, a zero quaternion.
     """
-    arr = _check(samples)
-    v, w = _velocities(arr, sample_rate)
-    return np.column_stack(
-        [np.linalg.norm(x, axis=1) for x in (v, w, arr[:, FORCE], arr[:, TORQUE])]
-    )
+    return _signals(_check(samples), sample_rate)[2]
 
 
 def _statistics(views: NDArray) -> NDArray:
@@ -162,6 +166,15 @@ def _added(
     return np.column_stack([power_p, power_o, to_max, from_max, duration, distance, _r2(tau, f)])
 
 
+def _signals(arr: NDArray, sample_rate: float) -> tuple[NDArray, NDArray, NDArray]:
+    """Velocities ṗ, ȯ (n, 3) and the signal norms (n, 4) of checked samples."""
+    v, w = _velocities(arr, sample_rate)
+    norms = np.column_stack(
+        [np.linalg.norm(x, axis=1) for x in (v, w, arr[:, FORCE], arr[:, TORQUE])]
+    )
+    return v, w, norms
+
+
 def window_features(
     samples: ArrayLike,
     *,
@@ -183,10 +196,7 @@ def window_features(
         raise ValueError(f"window must hold at least {MIN_SAMPLES} samples, got {width}")
     if width > len(arr):
         raise ValueError(f"window of {width} samples is longer than the {len(arr)} samples")
-    v, w = _velocities(arr, sample_rate)
-    norms = np.column_stack(
-        [np.linalg.norm(x, axis=1) for x in (v, w, arr[:, FORCE], arr[:, TORQUE])]
-    )
+    v, w, norms = _signals(arr, sample_rate)
 
     def windows(x: NDArray) -> NDArray:
         view = sliding_window_view(x, width, axis=0)  # (m, …, W)
@@ -205,7 +215,47 @@ def window_features(
     return np.hstack([stats, added])
 
 
+def segments_features(
+    samples: ArrayLike,
+    bounds: Sequence[tuple[int, int]],
+    *,
+    sample_rate: float = SAMPLE_RATE,
+) -> NDArray:
+    """The 35 features of the segments ``[start, end)`` of ``samples`` (m, 35), each
+    described as one window over all its samples, with the velocities of ``samples``
+    (central differences across a segment's ends, where there are neighbours).
+
+    The combined recognition scores its candidates (Sec. 5.2.4) and the segment SVM is
+    trained through this one function, so candidates and training segments are described
+    alike; a segment's features do not depend on samples more than one step outside it.
+
+    Raises:
+        ValueError: bad samples, or a segment of fewer than 3 samples or outside them.
+    """
+    arr = _check(samples)
+    v, w, norms = _signals(arr, sample_rate)
+    rows = np.empty((len(bounds), len(WINDOW_FEATURE_NAMES)))
+    for k, (start, end) in enumerate(bounds):
+        if not (start >= 0 and end <= len(arr) and end - start >= MIN_SAMPLES):
+            raise ValueError(
+                f"segment [{start}, {end}) must hold at least {MIN_SAMPLES} of the "
+                f"{len(arr)} samples"
+            )
+        part = slice(start, end)
+        rows[k, : len(SIGNALS) * len(STATISTICS)] = _statistics(norms[part].T[None])[0]
+        rows[k, len(SIGNALS) * len(STATISTICS) :] = _added(
+            arr[None, part, POSITION],
+            v[None, part],
+            w[None, part],
+            arr[None, part, FORCE],
+            arr[None, part, TORQUE],
+            norms[None, part, 2],
+            sample_rate,
+        )[0]
+    return rows
+
+
 def segment_features(samples: ArrayLike, *, sample_rate: float = SAMPLE_RATE) -> NDArray:
     """The 35 features of one whole segment (a single window over all its samples)."""
     arr = _check(samples)
-    return window_features(arr, window=len(arr), sample_rate=sample_rate)[0]
+    return segments_features(arr, [(0, len(arr))], sample_rate=sample_rate)[0]
