@@ -225,3 +225,18 @@ def test_teach_streams_the_growing_task_and_saves_it(tmp_path) -> None:
     shown = run_fof("sequence", "show", str(kb), "stamping_2", "--format", "json")
     assert shown.returncode == 0, shown.stderr
     assert "press" in shown.stdout and "pick" in shown.stdout
+
+
+def test_recordings_with_executor_skill_names_are_mapped(tmp_path) -> None:
+    demo = whole_task(4)
+    executor = {"slide": "press_and_slide", "press": "press", "move": "move"}
+    labels = [executor.get(x, x) for x in demo.labels]
+    path = tmp_path / "recording.h5"
+    write_sequence(path, [demo.replace(labels=labels)], vocabulary=None)
+    (mapped,) = read_training_demonstrations([path]).demonstrations
+    assert list(mapped.labels) == list(demo.labels)  # press_and_slide → slide
+    result = run_fof("evaluate-sequence", "--data", str(path), "--format", "json")
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["per_demo"][0]["truth_sequence"] == [
+        s.label for s in demo.segments
+    ]

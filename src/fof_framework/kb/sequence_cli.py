@@ -51,8 +51,15 @@ sequence_app = typer.Typer(
     no_args_is_help=True,
 )
 
-out = Console(soft_wrap=True, highlight=False)
-err = Console(stderr=True, soft_wrap=True, highlight=False)
+
+def _out() -> Console:
+    # made per use, not at import: the terminal width is read when the command runs
+    return Console(soft_wrap=True, highlight=False)
+
+
+def _err() -> Console:
+    return Console(stderr=True, soft_wrap=True, highlight=False)
+
 
 KbFile = Annotated[
     Path,
@@ -66,7 +73,7 @@ FormatOption = Annotated[str, typer.Option("--format", "-f", help="text or json"
 
 
 def _fail(message: str, code: int) -> typer.Exit:
-    err.print(f"[bold red]error:[/] {escape(message)}")
+    _err().print(f"[bold red]error:[/] {escape(message)}")
     return typer.Exit(code)
 
 
@@ -130,20 +137,20 @@ def _show_task(kb: KnowledgeBase, path: Path, task: str, fmt: str) -> None:
             "task": info.to_dict(),
             "skills": [_step_json(s, info.sample_rate) for s in steps],
         }
-        out.print_json(json.dumps(payload))
+        _out().print_json(json.dumps(payload))
         return
     header = f"[bold]task {escape(info.name)}[/]" + (
         f" — {escape(info.label)}" if info.label else ""
     )
-    out.print(header)
+    _out().print(header)
     digest = (info.data_sha256 or "no SHA-256")[:12]
-    out.print(
+    _out().print(
         f"demonstration {escape(kb.qname(info.demonstration))}: {escape(info.data_file)} "
         f"#{info.demo_index}, {info.num_samples} samples at {info.sample_rate:g} Hz "
         f"(SHA-256 {escape(digest)}…)"
     )
-    out.print(_skills_table(steps, info.sample_rate))
-    out.print(f"{info.edits} edit(s) to undo, {info.undone} to redo")
+    _out().print(_skills_table(steps, info.sample_rate))
+    _out().print(f"{info.edits} edit(s) to undo, {info.undone} to redo")
 
 
 @sequence_app.command("show")
@@ -175,10 +182,10 @@ def show(
     except KBError as exc:
         raise _fail(f"{file}: {exc}", EXIT_INVALID) from None
     if fmt == "json":
-        out.print_json(json.dumps({"file": str(file), "tasks": [i.to_dict() for i in infos]}))
+        _out().print_json(json.dumps({"file": str(file), "tasks": [i.to_dict() for i in infos]}))
         return
     if not infos:
-        out.print(f"no recognized tasks in {escape(str(file))}")
+        _out().print(f"no recognized tasks in {escape(str(file))}")
         return
     table = Table("task", "skills", "samples", "seconds", "data file", "edits", "undone")
     for info in infos:
@@ -191,7 +198,7 @@ def show(
             str(info.edits),
             str(info.undone),
         )
-    out.print(table)
+    _out().print(table)
 
 
 def _edit(
@@ -226,13 +233,13 @@ def _edit(
             "edit": edit.to_dict(),
             "skills": [_step_json(s, info.sample_rate) for s in steps],
         }
-        out.print_json(json.dumps(payload))
-        err.print(f"wrote {escape(str(file))}")
+        _out().print_json(json.dumps(payload))
+        _err().print(f"wrote {escape(str(file))}")
         return
     done = {"edit": "edit", "undo": "undid edit", "redo": "redid edit"}[verb]
-    out.print(f"{done} {edit.index}: {escape(edit.description)}")
-    out.print(_skills_table(steps, info.sample_rate))
-    out.print(f"wrote {escape(str(file))}")
+    _out().print(f"{done} {edit.index}: {escape(edit.description)}")
+    _out().print(_skills_table(steps, info.sample_rate))
+    _out().print(f"wrote {escape(str(file))}")
 
 
 @sequence_app.command("relabel")
@@ -377,10 +384,10 @@ def history(file: KbFile, task: TaskName, fmt: FormatOption = "text") -> None:
         raise _fail(f"{file}: {exc}", EXIT_INVALID) from None
     if fmt == "json":
         payload = {"file": str(file), "task": info.name, "edits": [e.to_dict() for e in edits]}
-        out.print_json(json.dumps(payload))
+        _out().print_json(json.dumps(payload))
         return
     if not edits:
-        out.print(f"task {escape(info.name)} in {escape(str(file))} has no edits")
+        _out().print(f"task {escape(info.name)} in {escape(str(file))} has no edits")
         return
     table = Table("#", "kind", "what", "undone", "time (UTC)")
     for edit in edits:
@@ -391,7 +398,7 @@ def history(file: KbFile, task: TaskName, fmt: FormatOption = "text") -> None:
             "undone" if edit.undone else "",
             escape(edit.time or ""),
         )
-    out.print(table)
+    _out().print(table)
 
 
 __all__ = ["sequence_app"]

@@ -1,7 +1,7 @@
 """Whole-task demonstrations to skill sequences (thesis ch. 5).
 
 * :mod:`.symbolic` — the symbolic recognition of the logic skills (Algorithm 1);
-* :mod:`.window_features`, :mod:`.windowed` — the sliding-window features (Sec. 5.2.3,
+* :mod:`.sequence_features`, :mod:`.windowed` — the sliding-window features (Sec. 5.2.3,
   Table 5.1) and the window SVM (Algorithm 2);
 * :mod:`.combined` — the segments pool, the segment SVM's scores, greedy insertion and
   finalisation (Sec. 5.2.4);
@@ -41,14 +41,7 @@ if TYPE_CHECKING:
         ConsolidationState,
         RecognizedSkill,
     )
-    from fof_framework.recognition.sequence.symbolic import (
-        GRIPPER_SKILLS,
-        GRIPPER_STEP,
-        LOGIC_SKILLS,
-        SymbolicRecognizer,
-        symbolic_segments,
-    )
-    from fof_framework.recognition.sequence.window_features import (
+    from fof_framework.recognition.sequence.sequence_features import (
         ADDED_FEATURES,
         SIGNALS,
         STATISTICS,
@@ -57,6 +50,13 @@ if TYPE_CHECKING:
         segment_features,
         signal_norms,
         window_features,
+    )
+    from fof_framework.recognition.sequence.symbolic import (
+        GRIPPER_SKILLS,
+        GRIPPER_STEP,
+        LOGIC_SKILLS,
+        SymbolicRecognizer,
+        symbolic_segments,
     )
     from fof_framework.recognition.sequence.windowed import (
         CLASSIFIED_SKILLS,
@@ -69,7 +69,7 @@ if TYPE_CHECKING:
     )
 
 _EXPORTS: dict[str, str] = {
-    "ADDED_FEATURES": "window_features",
+    "ADDED_FEATURES": "sequence_features",
     "CLASSIFIED_SKILLS": "windowed",
     "CONSOLIDATION_STATES": "result",
     "ConsolidationState": "result",
@@ -79,28 +79,28 @@ _EXPORTS: dict[str, str] = {
     "MIN_SKILL_SECONDS": "combined",
     "OnlineSequenceRecognizer": "online",
     "RecognizedSkill": "result",
-    "SIGNALS": "window_features",
-    "STATISTICS": "window_features",
+    "SIGNALS": "sequence_features",
+    "STATISTICS": "sequence_features",
     "SequenceRecognizer": "recognizer",
     "SequenceUpdate": "online",
     "SymbolicRecognizer": "symbolic",
     "WINDOW_C": "windowed",
-    "WINDOW_FEATURE_NAMES": "window_features",
+    "WINDOW_FEATURE_NAMES": "sequence_features",
     "WINDOW_GAMMA": "windowed",
     "WINDOW_STRIDE": "windowed",
-    "WINDOW_SECONDS": "window_features",
+    "WINDOW_SECONDS": "sequence_features",
     "WindowRecognizer": "windowed",
     "combine": "combined",
     "combine_region": "combined",
     "label_runs": "windowed",
     "merge_short": "combined",
-    "segment_features": "window_features",
+    "segment_features": "sequence_features",
     "segments_pool": "combined",
-    "signal_norms": "window_features",
+    "signal_norms": "sequence_features",
     "symbolic_segments": "symbolic",
     "training_segments": "recognizer",
     "training_windows": "windowed",
-    "window_features": "window_features",
+    "window_features": "sequence_features",
 }
 
 __all__ = [

@@ -46,8 +46,8 @@ from ...constants import SAMPLE_RATE
 from ...demo.model import Segment
 from ..features import MIN_SAMPLES
 from .result import ConsolidationState, RecognizedSkill
+from .sequence_features import segments_features
 from .symbolic import GRIPPER_SKILLS
-from .window_features import segments_features
 from .windowed import WindowRecognizer
 
 __all__ = [
@@ -283,6 +283,19 @@ def combine_region(
     labelled = [Segment(s.start, s.end, classes[int(s.label)]) for s in picked]
     min_samples = max(1, round(min_skill * sample_rate))
     final = merge_short(_fill_gaps(labelled, lo, hi), min_samples)
+    # a merged skill is labelled by its own scores (those it is shown with), not by the
+    # piece it grew from; relabelling can make neighbours equal, so join and score again
+    for _ in range(2):
+        final_pool = [Candidate(s.start, s.end) for s in final]
+        scores = _scores(classifier, samples, final_pool, sample_rate, offset)
+        ranked = scores.copy()
+        _no_move_in_contact(ranked, final_pool, symbolic, lo, hi, classes)
+        final = _join_equal(
+            [
+                Segment(s.start, s.end, classes[int(np.argmax(r))]) if np.isfinite(r).any() else s
+                for s, r in zip(final, ranked, strict=True)
+            ]
+        )
     final_pool = [Candidate(s.start, s.end) for s in final]
     scores = _scores(classifier, samples, final_pool, sample_rate, offset)
     return [

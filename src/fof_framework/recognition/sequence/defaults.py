@@ -36,7 +36,7 @@ from ...demo.model import Demonstration
 from ...files import atomic_write
 from ..model_file import ModelFormatError, load_estimator, save_estimator
 from .recognizer import SequenceRecognizer, training_segments
-from .window_features import SEQUENCE_FEATURE_VERSION
+from .sequence_features import SEQUENCE_FEATURE_VERSION
 from .windowed import WINDOW_STRIDE, training_windows
 
 __all__ = [

@@ -33,8 +33,8 @@ from ..features import MIN_SAMPLES
 from .combined import absorb_short_region, combine_region
 from .recognizer import SequenceRecognizer
 from .result import RecognizedSkill
+from .sequence_features import segments_features
 from .symbolic import GRIPPER_SKILLS, SymbolicRecognizer
-from .window_features import segments_features
 from .windowed import chunk_rows, label_runs
 
 __all__ = ["OnlineSequenceRecognizer", "SequenceUpdate"]

@@ -26,8 +26,8 @@ from ...demo.model import Demonstration, DemonstrationError, Segment
 from ..features import MIN_SAMPLES
 from .combined import MIN_SKILL_SECONDS, combine
 from .result import RecognizedSkill
+from .sequence_features import segments_features
 from .symbolic import GRIPPER_STEP, MIN_CONTACT, symbolic_segments
-from .window_features import segments_features
 from .windowed import (
     CLASSIFIED_SKILLS,
     PREDICTION_CHUNK,

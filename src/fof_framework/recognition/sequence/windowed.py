@@ -1,7 +1,7 @@
 """Data-driven segmentation and recognition on a sliding window (thesis Algorithm 2).
 
 :class:`WindowRecognizer` is the SVM of Sec. 5.2.3: the window features
-(:mod:`.window_features`) z-scored dimension-wise, an RBF SVM with C = 100 and γ = 0.01
+(:mod:`.sequence_features`) z-scored dimension-wise, an RBF SVM with C = 100 and γ = 0.01
 (Table 5.2), predicting the *Classified Skills* of Fig. 5.2b (:data:`CLASSIFIED_SKILLS`).
 :meth:`WindowRecognizer.predict_samples` labels every sample of a demonstration with the
 prediction of the window ending there (the first W − 1 samples, before a window is
@@ -33,7 +33,7 @@ from sklearn.svm import SVC
 from ...constants import SAMPLE_RATE
 from ...demo.model import Demonstration, Segment, segments_from_labels
 from ..features import MIN_SAMPLES
-from .window_features import (
+from .sequence_features import (
     WINDOW_FEATURE_NAMES,
     WINDOW_SECONDS,
     segments_features,
@@ -210,7 +210,7 @@ class WindowRecognizer(ClassifierMixin, BaseEstimator):
         indices), from ``rows``: the samples from index ``offset`` on, holding the sample
         before the first window (when there is one) and the one after the last window
         end (unless it is the demonstration's last sample), so that the central-difference
-        velocities (:mod:`.window_features`) are those of the whole demonstration.
+        velocities (:mod:`.sequence_features`) are those of the whole demonstration.
 
         The batch (:meth:`predict_samples`) and the streaming path
         (:class:`~.online.OnlineSequenceRecognizer`) both predict in the chunks of
@@ -234,7 +234,7 @@ class WindowRecognizer(ClassifierMixin, BaseEstimator):
         The first W − 1 samples, before a window is complete, take the first window's.
 
         Raises:
-            ValueError: bad samples (see :func:`~.window_features.window_features`), or
+            ValueError: bad samples (see :func:`~.sequence_features.window_features`), or
                 fewer samples than a window.
         """
         self._fitted()
