@@ -4,10 +4,11 @@ gripper event to the consolidated sequence, and memory against demonstration len
 Whole-task demonstrations of a file are played back to back until a stream is at least
 ``--seconds`` long (60 s and 600 s by default), pushed sample by sample into the online
 recognizer. Reported per length: samples per second over the whole stream (``finish``
-included), the longest and the median time of the pushes that consolidated a stretch
-before a gripper skill (the latency: the consolidation runs inside that push), the most
-samples held at once, and the batch recognition's time for comparison. Targets of
-issue 12: ≥ 10 000 samples/s, ≤ 50 ms latency at 60 s, memory flat in the length::
+included; the best of ``--repeat`` runs); the longest and the median time of the pushes
+that consolidated a stretch before a gripper skill (the latency: the consolidation runs
+inside the push that ends the gripper skill); the most samples held at once; and the
+batch recognition's time for comparison. Targets of issue 12: ≥ 10 000 samples/s,
+≤ 50 ms latency at 60 s, memory flat in the length::
 
     fof demo synth-task --task assembly --n 4 --seed 1 --out assembly.h5
     python benchmarks/sequence_throughput.py assembly.h5
@@ -46,6 +47,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("file", type=Path, help="whole-task file")
     parser.add_argument("--model", type=Path, help="sequence model (default: shipped)")
     parser.add_argument("--seconds", type=float, nargs="+", default=[60.0, 600.0])
+    parser.add_argument("--repeat", type=int, default=3, help="throughput: best of N runs")
     args = parser.parse_args(argv)
     recognizer = load_sequence_model(args.model) if args.model else default_sequence_recognizer()
     print(
@@ -54,12 +56,14 @@ def main(argv: list[str] | None = None) -> None:
     )
     for seconds in args.seconds:
         data, rate = _stream_of(args.file, seconds)
-        stream = recognizer.stream(sample_rate=rate)  # throughput: nothing but the pushes
-        started = time.perf_counter()
-        for row in data:
-            stream.push(row)
-        stream.finish()
-        elapsed = time.perf_counter() - started
+        elapsed = float("inf")
+        for _ in range(args.repeat):  # throughput: nothing but the pushes, best run
+            stream = recognizer.stream(sample_rate=rate)
+            started = time.perf_counter()
+            for row in data:
+                stream.push(row)
+            stream.finish()
+            elapsed = min(elapsed, time.perf_counter() - started)
         watched = recognizer.stream(sample_rate=rate)  # latency and memory, instrumented
         latencies, held, consolidated = [], 0, 0
         for row in data:

@@ -261,3 +261,20 @@ def test_a_press_far_harder_than_any_trained_one_is_no_move(recognizer) -> None:
     found = recognizer.recognize(data)
     inside = [s for s in found if s.start < press.end and s.end > press.start and len(s) > 10]
     assert any(s.label != "move" for s in inside), found
+
+
+@pytest.mark.parametrize("n_classes", [2, 3, 5])
+def test_the_matrix_form_of_the_svm_decides_as_libsvm_does(n_classes) -> None:
+    from fof_framework.recognition.sequence import WindowRecognizer
+
+    rng = np.random.default_rng(n_classes)
+    X = rng.normal(size=(60 * n_classes, 35)) + np.repeat(np.arange(n_classes), 60)[:, None]
+    y = np.repeat([f"c{k}" for k in range(n_classes)], 60).astype(object)
+    svm = WindowRecognizer().fit(X, y)
+    test = rng.normal(size=(300, 35)) * 2.0 + rng.uniform(0, n_classes, (300, 1))
+    scaled = svm.scaler_.transform(test)
+    np.testing.assert_array_equal(svm.predict(test), svm.svc_.predict(scaled))
+    reference = svm.svc_.decision_function(scaled).reshape(len(test), -1)
+    if n_classes == 2:
+        reference = -reference  # scikit-learn's sign for two classes
+    np.testing.assert_allclose(svm._pairwise(scaled), reference, atol=1e-9)

@@ -23,7 +23,9 @@ sample, over-segmented. :func:`combine` merges them:
    every candidate overlapping it leaves the pool, until the region is covered.
 4. **Finalisation** (stage 4): the gripper skills are put in (they overwrite), equal
    neighbours are joined, and every skill shorter than the minimum length (0.4 s, Table
-   5.2) is split in the middle and its halves merged into the skills before and after.
+   5.2) is split in the middle and its halves merged into the skills before and after;
+   then two neighbouring contact skills are joined when the SVM scores the whole as one
+   of them, and every skill takes the label of its own scores.
    Gripper skills are never moved (the fixed points of Sec. 5.2.5), so a short skill
    next to one goes wholly to its other neighbour; a stretch before a gripper skill that
    is shorter than the minimum length as a whole becomes part of that gripper skill.
@@ -35,6 +37,7 @@ with exactly the batch result.
 
 from __future__ import annotations
 
+from bisect import bisect_left, bisect_right
 from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import pairwise
@@ -56,6 +59,7 @@ __all__ = [
     "absorb_short_region",
     "combine",
     "combine_region",
+    "fixed_gripper_skills",
     "merge_short",
     "regions",
     "segments_pool",
@@ -223,6 +227,44 @@ def _join_equal(segments: list[Segment]) -> list[Segment]:
     return out
 
 
+def _join_contact_neighbours(
+    segments: list[Segment],
+    classifier: WindowRecognizer,
+    samples: NDArray,
+    symbolic: Sequence[Segment],
+    lo: int,
+    hi: int,
+    rate: float,
+    offset: int,
+) -> list[Segment]:
+    """Join two neighbouring contact skills (no move between them) into one when the
+    segment SVM scores the whole as one of the two.
+
+    The greedy insertion prefers the clearer parts: a slide begun with a pause in place
+    (a careful teacher's) came out as ``press, slide``. Rule 2 already puts the joined
+    candidate into the pool; this step gives it the final say over its own parts — the
+    thesis' purpose of rule 2, skills "composed of multiple steps".
+    """
+    classes = [str(c) for c in classifier.classes_]
+    segs = list(segments)
+    joined = True
+    while joined and len(segs) > 1:
+        joined = False
+        for i in range(len(segs) - 1):
+            a, b = segs[i], segs[i + 1]
+            if "move" in (a.label, b.label):
+                continue
+            whole = [Candidate(a.start, b.end)]
+            z = _scores(classifier, samples, whole, rate, offset)
+            _no_move_in_contact(z, whole, symbolic, lo, hi, classes)
+            best = classes[int(np.argmax(z[0]))]
+            if best in (a.label, b.label):
+                segs[i : i + 2] = [Segment(a.start, b.end, best)]
+                joined = True
+                break
+    return segs
+
+
 def merge_short(segments: list[Segment], min_samples: int) -> list[Segment]:
     """Split every skill shorter than ``min_samples`` in the middle and merge the halves
     into its neighbours (stage 4's post-processing), shortest first, within one region
@@ -283,6 +325,9 @@ def combine_region(
     labelled = [Segment(s.start, s.end, classes[int(s.label)]) for s in picked]
     min_samples = max(1, round(min_skill * sample_rate))
     final = merge_short(_fill_gaps(labelled, lo, hi), min_samples)
+    final = _join_contact_neighbours(
+        final, classifier, samples, symbolic, lo, hi, sample_rate, offset
+    )
     # a merged skill is labelled by its own scores (those it is shown with), not by the
     # piece it grew from; relabelling can make neighbours equal, so join and score again
     for _ in range(2):
@@ -320,6 +365,20 @@ def absorb_short_region(lo: int, gripper: Segment, min_samples: int) -> Segment:
     return gripper
 
 
+def fixed_gripper_skills(
+    symbolic: Sequence[Segment], min_samples: int
+) -> list[tuple[Segment, bool]]:
+    """The symbolic gripper skills as the combined recognition fixes them (each begun
+    earlier when :func:`absorb_short_region` says so), and whether a stretch to
+    consolidate lies before each."""
+    out, cursor = [], 0
+    for g in (s for s in symbolic if s.label in GRIPPER_SKILLS):
+        fixed = absorb_short_region(cursor, g, min_samples)
+        out.append((fixed, fixed.start > cursor))
+        cursor = g.end
+    return out
+
+
 def regions(n_samples: int, gripper: Sequence[Segment]) -> list[tuple[int, int]]:
     """The stretches ``[lo, hi)`` of ``n_samples`` between the gripper skills."""
     out, cursor = [], 0
@@ -353,20 +412,28 @@ def combine(
         The task representation: skills tiling the demonstration, in time order.
     """
     min_samples = max(1, round(min_skill * sample_rate))
-    gripper, cursor = [], 0
-    for g in (s for s in symbolic if s.label in GRIPPER_SKILLS):
-        gripper.append(absorb_short_region(cursor, g, min_samples))
-        cursor = g.end
+    gripper = [g for g, _ in fixed_gripper_skills(symbolic, min_samples)]
     pieces = [RecognizedSkill(g.start, g.end, g.label) for g in gripper]
-    for lo, hi in regions(len(samples), gripper):
+    n = len(samples)
+    for lo, hi in regions(n, gripper):
+        first = max(0, lo - 1)  # the sample before the region: its central differences
         pieces += combine_region(
-            samples,
-            symbolic,
-            data_driven,
+            samples[first : min(n, hi + 1)],
+            _overlapping(symbolic, lo, hi),
+            _overlapping(data_driven, lo, hi),
             lo,
             hi,
             classifier,
             sample_rate=sample_rate,
             min_skill=min_skill,
+            offset=first,
         )
     return sorted(pieces, key=lambda s: s.start)
+
+
+def _overlapping(segments: Sequence[Segment], lo: int, hi: int) -> list[Segment]:
+    """The segments (in time order) that overlap ``[lo, hi)``."""
+    starts = [s.start for s in segments]
+    i = max(0, bisect_right(starts, lo) - 1)
+    j = bisect_left(starts, hi)
+    return [s for s in segments[i:j] if s.end > lo]

@@ -22,6 +22,7 @@ gripper skill (plus one window), not the whole demonstration.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,7 +36,7 @@ from .recognizer import SequenceRecognizer
 from .result import RecognizedSkill
 from .sequence_features import segments_features
 from .symbolic import GRIPPER_SKILLS, SymbolicRecognizer
-from .windowed import chunk_rows, label_runs
+from .windowed import chunk_rows, grid_stop, label_runs
 
 __all__ = ["OnlineSequenceRecognizer", "SequenceUpdate"]
 
@@ -112,11 +113,11 @@ class OnlineSequenceRecognizer:
         """
         if self._finished:
             raise RuntimeError("the demonstration is finished; start a new stream()")
-        row = self._check(sample)
+        row, values = self._check(sample)
         self._rows.append(row)
         self._n += 1
         self._predict_ready(final=False)
-        for seg in self._symbolic.push_checked(row):
+        for seg in self._symbolic.push_checked(values):
             self._changed = True
             self._pending.append(seg)
             if seg.label in GRIPPER_SKILLS:
@@ -144,19 +145,21 @@ class OnlineSequenceRecognizer:
 
     # ------------------------------------------------------------------ internals
 
-    def _check(self, sample: ArrayLike) -> NDArray:
+    def _check(self, sample: ArrayLike) -> tuple[NDArray, list[float]]:
+        """The sample as an array and as a list (the symbolic recognition's form)."""
         where = f"sample {self._n}"
         row = np.asarray(sample, dtype=float)
         if row.shape != (WIDTH,):
             raise ValueError(f"{where}: expected {WIDTH} values, got shape {row.shape}")
-        bad = ~np.isfinite(row[_FINITE_COLUMNS])
-        if bad.any():
-            raise ValueError(f"{where}: NaN or inf in column {int(np.argmax(bad))}")
-        if not 0.0 <= row[GRIPPER] <= 1.0:
-            raise ValueError(f"{where}: gripper opening g = {row[GRIPPER]} outside [0, 1]")
-        if row[GRASP] not in (-1.0, 0.0, 1.0):
-            raise ValueError(f"{where}: grasp status h = {row[GRASP]} not in {{-1, 0, 1}}")
-        return row
+        values = row.tolist()
+        if not all(map(math.isfinite, values[_FINITE_COLUMNS])):
+            column = next(k for k, v in enumerate(values) if not math.isfinite(v))
+            raise ValueError(f"{where}: NaN or inf in column {column}")
+        if not 0.0 <= values[GRIPPER] <= 1.0:
+            raise ValueError(f"{where}: gripper opening g = {values[GRIPPER]} outside [0, 1]")
+        if values[GRASP] not in (-1.0, 0.0, 1.0):
+            raise ValueError(f"{where}: grasp status h = {values[GRASP]} not in {{-1, 0, 1}}")
+        return row, values
 
     def _block(self, lo: int, hi: int) -> NDArray:
         return np.array(self._rows[lo - self._row0 : hi - self._row0])
@@ -167,20 +170,29 @@ class OnlineSequenceRecognizer:
         first = max(self._row0, lo - 1)
         return self._block(first, min(self._n, hi + 1)), first
 
-    def _predict_ready(self, *, final: bool) -> None:
-        """Window predictions of every chunk whose samples are all in."""
-        svm, width, chunk = self.recognizer.window_svm, self._width, self.recognizer.chunk
+    def _predict_ready(self, *, final: bool, until: int | None = None) -> None:
+        """Window predictions of every chunk whose samples are all in; with ``until``,
+        also the windows ending before it at once (:func:`~.windowed.early_splits`)."""
+        width, chunk = self._width, self.recognizer.chunk
         while self._next_end < self._n:
-            ends = range(self._next_end, min(self._next_end + chunk, self._n))
-            if not final and (len(ends) < chunk or ends.stop >= self._n):
+            stop = grid_stop(self._next_end, width, chunk)
+            if until is not None and self._next_end < until < stop:
+                self._predict(range(self._next_end, until))
+                continue
+            if not final and stop >= self._n:
                 return  # its last window's sample after it has not come yet
-            lo, hi = chunk_rows(ends, self._n, width)
-            labels = [str(y) for y in svm.predict_ends(self._block(lo, hi), lo, ends)]
-            if not self._labels and self._label0 == 0:  # before the first window
-                labels = [labels[0]] * (width - 1) + labels
-            self._labels += labels
-            self._next_end = ends.stop
-            self._changed = True
+            self._predict(range(self._next_end, min(stop, self._n)))
+
+    def _predict(self, ends: range) -> None:
+        width = self._width
+        lo, hi = chunk_rows(ends, self._n, width)
+        svm = self.recognizer.window_svm
+        labels = [str(y) for y in svm.predict_ends(self._block(lo, hi), lo, ends)]
+        if not self._labels and self._label0 == 0:  # before the first window
+            labels = [labels[0]] * (width - 1) + labels
+        self._labels += labels
+        self._next_end = ends.stop
+        self._changed = True
 
     def _predicted_until(self) -> int:
         return self._label0 + len(self._labels)
@@ -198,9 +210,14 @@ class OnlineSequenceRecognizer:
         return RecognizedSkill(seg.start, seg.end, best, scores, "symbolic")
 
     def _consolidate_ready(self) -> None:
-        """Consolidate up to each detected gripper skill whose predictions are in."""
-        while self._waiting and self._waiting[0].start <= self._predicted_until():
-            gripper = absorb_short_region(self._fixed, self._waiting.pop(0), self._min_skill)
+        """Consolidate up to each detected gripper skill, predicting what it needs."""
+        while self._waiting:
+            gripper = absorb_short_region(self._fixed, self._waiting[0], self._min_skill)
+            if gripper.start > self._fixed and gripper.start > self._predicted_until():
+                if gripper.start <= self._width - 1:  # pragma: no cover - min skill < W
+                    return  # before the first window: wait for it
+                self._predict_ready(final=False, until=gripper.start)
+            self._waiting.pop(0)
             self._consolidate(gripper.start)
             self._consolidated.append(RecognizedSkill(gripper.start, gripper.end, gripper.label))
             self._fixed = gripper.end

@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 from ...constants import FORCE_THRESHOLD, SAMPLE_RATE, TORQUE_THRESHOLD
 from ...demo.model import Demonstration, DemonstrationError, Segment
 from ..features import MIN_SAMPLES
-from .combined import MIN_SKILL_SECONDS, combine
+from .combined import MIN_SKILL_SECONDS, combine, fixed_gripper_skills
 from .result import RecognizedSkill
 from .sequence_features import segments_features
 from .symbolic import GRIPPER_STEP, MIN_CONTACT, symbolic_segments
@@ -35,6 +35,7 @@ from .windowed import (
     WINDOW_GAMMA,
     WINDOW_STRIDE,
     WindowRecognizer,
+    early_splits,
     label_runs,
     training_windows,
 )
@@ -210,10 +211,18 @@ class SequenceRecognizer:
     def predict_samples(
         self, samples: ArrayLike | Demonstration, *, sample_rate: float | None = None
     ) -> NDArray:
-        """Stage (1b): the window SVM's label of every sample (Algorithm 2)."""
+        """Stage (1b): the window SVM's label of every sample (Algorithm 2), predicted in
+        the chunks the online recognizer uses (cut where it consolidates early)."""
         demo = as_demonstration(samples, what="demonstration")
         rate = sample_rate or demo.sample_rate
-        return self.window_svm.predict_samples(demo.data, sample_rate=rate, chunk=self.chunk)
+        width = self.window_svm.window_length(rate)
+        gripper = fixed_gripper_skills(
+            self.symbolic(demo, sample_rate=rate), max(1, round(self.min_skill * rate))
+        )
+        splits = early_splits([g for g, region in gripper if region], width, self.chunk)
+        return self.window_svm.predict_samples(
+            demo.data, sample_rate=rate, chunk=self.chunk, splits=splits
+        )
 
     def data_driven(
         self, samples: ArrayLike | Demonstration, *, sample_rate: float | None = None

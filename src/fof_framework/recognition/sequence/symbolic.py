@@ -112,9 +112,9 @@ class SymbolicRecognizer:
         x = check_samples(np.atleast_2d(sample), what="sample", min_samples=1)[0]
         return self.push_checked(x)
 
-    def push_checked(self, x: np.ndarray) -> list[Segment]:
-        """:meth:`push` for a (15,) sample the caller has checked already."""
-        values = x.tolist()
+    def push_checked(self, x: np.ndarray | list[float]) -> list[Segment]:
+        """:meth:`push` for a (15,) sample (array or list) the caller has checked."""
+        values = x.tolist() if isinstance(x, np.ndarray) else x
         now = (
             math.hypot(*values[FORCE]),
             math.hypot(*values[TORQUE]),
@@ -155,6 +155,8 @@ class SymbolicRecognizer:
         # 1 decide between a closing without an object and a pick
         held_now, empty_now = hb == HOLDING, hb == NO_OBJECT
         skills = self._skills
+        if not (rising or closes or opens) and all(s.start < 0 for s in skills.values()):
+            return []  # all IDLE and no precondition: the common case, kept cheap
         # preconditions (a skill already ACTIVE keeps its start)
         starts = {
             "contact": rising,

@@ -21,6 +21,7 @@ place, open and close gripper) are left out: the symbolic pipeline recognizes th
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from itertools import pairwise
 from typing import Any
 
 import numpy as np
@@ -48,6 +49,8 @@ __all__ = [
     "WINDOW_STRIDE",
     "WindowRecognizer",
     "chunk_rows",
+    "early_splits",
+    "grid_stop",
     "label_runs",
     "prediction_chunks",
     "training_windows",
@@ -64,10 +67,12 @@ WINDOW_STRIDE = 10
 """Every how many windows inside a skill the window SVM is trained on (0.2 s at 50 Hz;
 the thesis does not say). Every 5th gave no better held-out recognition than every 10th
 (stamping and assembly of seed 1: F1 0.983 vs 0.989) at twice the training rows."""
-PREDICTION_CHUNK = 25
-"""Windows predicted together (0.5 s at 50 Hz): one feature computation and one SVM call
-per chunk instead of per sample is what keeps the online path above 10 000 samples/s;
-the preliminary labels lag by at most this many samples."""
+PREDICTION_CHUNK = 40
+"""Windows predicted together (0.8 s at 50 Hz): one feature computation and one SVM call
+per chunk instead of per sample is what keeps the online path above 10 000 samples/s on
+two cores (25: about 10 000, 40: 12 000, best of three on 135 s of assembly); the
+preliminary labels lag by at most this many samples. Consolidation does not wait for a
+chunk to fill (:func:`early_splits`)."""
 
 
 def _window_length(window: int | None, sample_rate: float) -> int:
@@ -150,11 +155,45 @@ class WindowRecognizer(ClassifierMixin, BaseEstimator):
         self.svc_ = SVC(C=self.C, kernel="rbf", gamma=self.gamma, decision_function_shape="ovo")
         self.svc_.fit(self.scaler_.transform(Xa), ya)
         self.classes_ = self.svc_.classes_
+        self._prepare_pairs()
         return self
+
+    def _prepare_pairs(self) -> None:
+        """The one-vs-one decisions as one matrix product (see :meth:`_pairwise`):
+        column p of ``pair_coef_`` holds the dual coefficients of pair p = (i, j) at the
+        support vectors of classes i and j (libsvm's layout), zero elsewhere."""
+        svc, k = self.svc_, len(self.svc_.classes_)
+        starts = np.concatenate([[0], np.cumsum(svc.n_support_)])
+        self.pairs_ = [(i, j) for i in range(k) for j in range(i + 1, k)]
+        dual = svc.dual_coef_
+        intercept = svc.intercept_
+        if k == 2:  # scikit-learn flips both for two classes; libsvm's signs below
+            dual, intercept = -dual, -intercept
+        coef = np.zeros((len(svc.support_vectors_), len(self.pairs_)))
+        for p, (i, j) in enumerate(self.pairs_):
+            si, sj = slice(starts[i], starts[i + 1]), slice(starts[j], starts[j + 1])
+            coef[si, p] = dual[j - 1, si]
+            coef[sj, p] = dual[i, sj]
+        self.pair_coef_ = coef
+        self.pair_intercept_ = np.asarray(intercept, dtype=float)
+        self.sv_sq_ = np.einsum("ij,ij->i", svc.support_vectors_, svc.support_vectors_)
+
+    def _pairwise(self, Xs: NDArray) -> NDArray:
+        """One-vs-one decision values (m, pairs) of scaled rows, positive for the pair's
+        first class: the RBF kernel against all support vectors in one BLAS product
+        instead of libsvm's per-sample loops (3 times faster on the online path's small
+        chunks; equal to ``SVC.decision_function`` to rounding, and the same predictions —
+        tested)."""
+        sv = self.svc_.support_vectors_
+        d2 = np.einsum("ij,ij->i", Xs, Xs)[:, None] + self.sv_sq_[None, :] - 2.0 * (Xs @ sv.T)
+        kernel = np.exp(-float(self.svc_.gamma) * np.maximum(d2, 0.0))
+        return kernel @ self.pair_coef_ + self.pair_intercept_
 
     def _fitted(self) -> None:
         if not hasattr(self, "svc_"):
             raise NotFittedError("WindowRecognizer is not fitted; call fit(X, y) first")
+        if not hasattr(self, "pair_coef_"):  # unpickled from before the matrix form
+            self._prepare_pairs()
 
     def _scaled(self, X: ArrayLike) -> NDArray:
         # StandardScaler.transform's arithmetic without its input validation, which
@@ -169,9 +208,15 @@ class WindowRecognizer(ClassifierMixin, BaseEstimator):
         return Xa
 
     def predict(self, X: ArrayLike) -> NDArray:
-        """Labels of window feature rows ``X``."""
+        """Labels of window feature rows ``X``: the one-vs-one vote (libsvm's rule: the
+        most votes, ties to the first class)."""
         self._fitted()
-        return self.svc_.predict(self._scaled(X))
+        d = self._pairwise(self._scaled(X))
+        votes = np.zeros((len(d), len(self.classes_)), dtype=int)
+        rows = np.arange(len(d))
+        for p, (i, j) in enumerate(self.pairs_):
+            np.add.at(votes, (rows, np.where(d[:, p] > 0, i, j)), 1)
+        return self.classes_[np.argmax(votes, axis=1)]
 
     def decision_function(self, X: ArrayLike) -> NDArray:
         """Decision scores z (m, classes) of feature rows ``X``, columns in ``classes_``
@@ -187,14 +232,9 @@ class WindowRecognizer(ClassifierMixin, BaseEstimator):
         best-first insertion (Sec. 5.2.4) needs to compare candidates of any length.
         """
         self._fitted()
-        d = np.atleast_2d(self.svc_.decision_function(self._scaled(X)))
-        k = len(self.classes_)
-        if k == 2:  # one column: positive favours the second class
-            d = d.reshape(-1, 1)
-            return np.column_stack([-d[:, 0], d[:, 0]])
-        z = np.full((len(d), k), np.inf)
-        pairs = [(i, j) for i in range(k) for j in range(i + 1, k)]  # libsvm's order
-        for column, (i, j) in enumerate(pairs):
+        d = self._pairwise(self._scaled(X))
+        z = np.full((len(d), len(self.classes_)), np.inf)
+        for column, (i, j) in enumerate(self.pairs_):
             z[:, i] = np.minimum(z[:, i], d[:, column])
             z[:, j] = np.minimum(z[:, j], -d[:, column])
         return z
@@ -228,6 +268,7 @@ class WindowRecognizer(ClassifierMixin, BaseEstimator):
         *,
         sample_rate: float = SAMPLE_RATE,
         chunk: int = PREDICTION_CHUNK,
+        splits: Sequence[int] = (),
     ) -> NDArray:
         """A label per sample: the prediction of the window ending at it (Algorithm 2).
 
@@ -243,7 +284,7 @@ class WindowRecognizer(ClassifierMixin, BaseEstimator):
         if len(arr) < width:  # the same message as window_features', before any slicing
             window_features(arr, window=width, sample_rate=sample_rate)
         parts = []
-        for ends in prediction_chunks(len(arr), width, chunk):
+        for ends in prediction_chunks(len(arr), width, chunk, splits):
             lo, hi = chunk_rows(ends, len(arr), width)
             parts.append(self.predict_ends(arr[lo:hi], lo, ends, sample_rate=sample_rate))
         predicted = np.concatenate(parts)
@@ -255,12 +296,40 @@ class WindowRecognizer(ClassifierMixin, BaseEstimator):
         return tags
 
 
-def prediction_chunks(n_samples: int, width: int, chunk: int = PREDICTION_CHUNK) -> list[range]:
-    """The window ends ``W − 1 …`` of ``n_samples`` samples in runs of ``chunk``."""
+def grid_stop(end: int, width: int, chunk: int = PREDICTION_CHUNK) -> int:
+    """The end (exclusive) of the regular chunk holding the window that ends at ``end``."""
+    return width - 1 + ((end - (width - 1)) // chunk + 1) * chunk
+
+
+def prediction_chunks(
+    n_samples: int, width: int, chunk: int = PREDICTION_CHUNK, splits: Sequence[int] = ()
+) -> list[range]:
+    """The window ends ``W − 1 …`` of ``n_samples`` samples in runs of ``chunk``, each
+    run also cut at the window ends in ``splits`` (see :func:`early_splits`)."""
     if chunk < 1:
         raise ValueError(f"chunk must be at least 1, got {chunk}")
+    points = sorted({p for p in splits if width - 1 < p < n_samples})
+    out = []
+    for start in range(width - 1, n_samples, chunk):
+        stop = min(start + chunk, n_samples)
+        bounds = [start, *(p for p in points if start < p < stop), stop]
+        out += [range(a, b) for a, b in pairwise(bounds)]
+    return out
+
+
+def early_splits(
+    gripper: Sequence[Segment], width: int, chunk: int = PREDICTION_CHUNK
+) -> list[int]:
+    """Where the online recognizer cuts a chunk short: at the start of each gripper skill
+    whose regular chunk would end after the skill does. Consolidating everything before
+    a gripper skill needs the predictions up to its start; waiting for the rest of the
+    chunk would delay the consolidation by up to a chunk (0.5 s) after the gripper
+    event, so the online path predicts up to the skill's start at once — and the batch
+    path cuts its chunks at the same points, so that both still agree to the bit."""
     return [
-        range(start, min(start + chunk, n_samples)) for start in range(width - 1, n_samples, chunk)
+        g.start
+        for g in gripper
+        if g.start > width - 1 and grid_stop(g.start - 1, width, chunk) > g.end
     ]
 
 
