@@ -210,6 +210,7 @@ def test_recognize_sequence_names_the_bad_sample(files, tmp_path) -> None:
 
 
 @pytest.mark.sim
+@pytest.mark.slow
 def test_teach_streams_the_growing_task_and_saves_it(tmp_path) -> None:
     kb = tmp_path / "stamping_task.ttl"
     result = run_fof("teach", "--task", "stamping", "--seed", "2", "--no-tty", "--save-kb", str(kb))

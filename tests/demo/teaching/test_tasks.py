@@ -135,7 +135,7 @@ EXPECTED = {
         "move",
     ],
     ("assembly", "two_slides"): lambda n: [*n[:6], "move", "slide", *n[6:]],
-    ("insertion", "press_holding_then_open"): lambda n: [*n[:6], "press", *n[6:]],
+    ("insertion", "press_holding_then_open"): lambda n: [*n[:6], "move", "press", *n[6:]],
     ("insertion", "close_before_press"): lambda n: [*n, "close_gripper", "move", "press", "move"],
 }
 

@@ -31,10 +31,10 @@ Variations (the users' strategies of Table 5.3 / 5.4.6; ``None`` draws one at ra
   close_gripper, move, press, move``); ``two_slides`` (the glue applied in two strokes,
   5.4.6: "multiple sliding interactions").
 * insertion ``nominal``; ``press_holding_then_open`` (after the insertion the teacher
-  presses on while still holding, then opens the gripper in contact: a ``press`` between
-  ``peg_in_hole`` and ``place``); ``close_before_press`` (release without force,
-  move over the motor, close the empty gripper, come down and press the motor home with
-  the closed fingers).
+  comes down onto the housing top while still holding, presses, then opens the gripper
+  in contact: ``move, press`` between ``peg_in_hole`` and ``place``);
+  ``close_before_press`` (release without force, move over the motor, close the empty
+  gripper, come down and press the motor home with the closed fingers).
 
 Labelling rule (per sample, from the move that produced it; the gripper is commanded at
 the first sample of a gripper phase):
