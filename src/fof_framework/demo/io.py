@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import csv
 import json
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from enum import Enum
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any, Literal
 
 import numpy as np
@@ -50,6 +51,31 @@ SEQUENCE_LABELS: tuple[str, ...] = (
     "user",
 )
 """Per-sample vocabulary of whole-task sequence files."""
+
+SEQUENCE_SKILLS: Mapping[str, str] = MappingProxyType(
+    {
+        "move": "move",
+        "pick": "pick",
+        "place": "place",
+        "open_gripper": "open_gripper",
+        "close_gripper": "close_gripper",
+        "press": "press",
+        "slide": "press_and_slide",
+        "contour": "contour",
+        "peg_in_hole": "insert",
+        "user": "hand_over",
+    }
+)
+"""Sequence label (:data:`SEQUENCE_LABELS`) → skill of the library
+(``fof skills``), whose class becomes the recognized step's ``fof:skillType``.
+
+Most labels are the skill's name. ``slide`` is the thesis' first name of *press and
+slide* (Sec. 4.1.6 renamed it), ``peg_in_hole`` its other name of *insert* (Sec. 4.1.3),
+and ``user`` the user interaction of a whole-task demonstration, a *hand-over* (an object
+passed between robot and person, Sec. 4.1.3). The table is one-to-one, so the label is
+read back from the skill type; ``fofsh:RecognizedSkillInstanceShape`` lists the same
+skill classes.
+"""
 
 
 class _Default(Enum):
@@ -755,6 +781,7 @@ def read_demonstrations(
 __all__ = [
     "KROCO_LABELS",
     "SEQUENCE_LABELS",
+    "SEQUENCE_SKILLS",
     "detect_format",
     "read_csv",
     "read_demonstrations",

@@ -37,6 +37,7 @@ __all__ = [
     "accepted_skill_change",
     "demonstration_triples",
     "recognition_results",
+    "score_triples",
     "segment_triples",
     "skill_types",
 ]
@@ -245,15 +246,21 @@ def segment_triples(
     if accepted_cls is not None:
         triples.append((segment, FOF.acceptedSkill, accepted_cls))
     for rank, (cls, number) in enumerate(ranked, start=1):
-        node = URIRef(f"{segment}_score_{rank}")
-        triples += [
-            (segment, FOF.hasScore, node),
-            (node, RDF.type, FOF.SkillScore),
-            (node, FOF.forSkill, cls),
-            (node, FOF.score, Literal(number)),
-            (node, FOF.rank, Literal(rank)),
-        ]
+        triples += score_triples(segment, rank, cls, number)
     return segment, triples
+
+
+def score_triples(segment: URIRef, rank: int, skill_class: Node, score: float) -> list[Triple]:
+    """The ``fof:SkillScore`` of rank ``rank`` (1 = best) of a segment:
+    ``<segment>_score_<rank>`` with its skill type and decision score."""
+    node = URIRef(f"{segment}_score_{rank}")
+    return [
+        (segment, FOF.hasScore, node),
+        (node, RDF.type, FOF.SkillScore),
+        (node, FOF.forSkill, skill_class),
+        (node, FOF.score, Literal(score)),
+        (node, FOF.rank, Literal(rank)),
+    ]
 
 
 def accepted_skill_change(

@@ -83,6 +83,7 @@ from rdflib import Literal as RDFLiteral
 from rdflib.term import Node
 
 from ..constants import SAMPLE_RATE
+from ..demo.io import SEQUENCE_SKILLS
 from .backend import Pattern, Triple
 from .core import KBCore
 from .errors import InvalidWorldError, KBError, SequenceError, UnknownEntityError
@@ -92,6 +93,7 @@ from .recognition import (
     RecognitionResults,
     _skill_name,
     demonstration_triples,
+    score_triples,
     skill_types,
 )
 from .recognition import _integer as _integer_property
@@ -106,31 +108,6 @@ __all__ = [
     "SequenceEdit",
     "canonical_label",
 ]
-
-SEQUENCE_SKILLS: Mapping[str, str] = MappingProxyType(
-    {
-        "move": "move",
-        "pick": "pick",
-        "place": "place",
-        "open_gripper": "open_gripper",
-        "close_gripper": "close_gripper",
-        "press": "press",
-        "slide": "press_and_slide",
-        "contour": "contour",
-        "peg_in_hole": "insert",
-        "user": "hand_over",
-    }
-)
-"""Sequence label (:data:`fof_framework.demo.io.SEQUENCE_LABELS`) → skill of the library
-(``fof skills``), whose class becomes the recognized step's ``fof:skillType``.
-
-Most labels are the skill's name. ``slide`` is the thesis' first name of *press and
-slide* (Sec. 4.1.6 renamed it), ``peg_in_hole`` its other name of *insert* (Sec. 4.1.3),
-and ``user`` the user interaction of a whole-task demonstration, a *hand-over* (an object
-passed between robot and person, Sec. 4.1.3). The table is one-to-one, so the label is
-read back from the skill type; ``fofsh:RecognizedSkillInstanceShape`` lists the same
-skill classes.
-"""
 
 _LABEL_OF_SKILL: Mapping[str, str] = MappingProxyType({v: k for k, v in SEQUENCE_SKILLS.items()})
 assert len(_LABEL_OF_SKILL) == len(SEQUENCE_SKILLS), "SEQUENCE_SKILLS must be one-to-one"
@@ -672,14 +649,7 @@ class RecognizedTasks(RecognitionResults):
                         f"the KB; expected a sequence label ({', '.join(SEQUENCE_SKILLS)}) or a "
                         "skill name"
                     )
-                node = URIRef(f"{segment}_score_{rank}")
-                triples += [
-                    (segment, FOF.hasScore, node),
-                    (node, RDF.type, FOF.SkillScore),
-                    (node, FOF.forSkill, scored),
-                    (node, FOF.score, RDFLiteral(value)),
-                    (node, FOF.rank, RDFLiteral(rank)),
-                ]
+                triples += score_triples(segment, rank, scored, value)
         return triples
 
     def _record_patterns(self, task: URIRef) -> list[Pattern]:

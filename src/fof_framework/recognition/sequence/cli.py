@@ -17,12 +17,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich.console import Console
 from rich.markup import escape
 
 from ...constants import KROCO_WRENCH_SIGN
 from ...demo.cli import Gripper, GripperOption, WrenchSignOption, output, read_file
 from ...vocabulary import RDF_FORMATS
+from ..cli import MODEL_SUFFIXES, Format, TrustOption, _fail, err, out
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -31,22 +31,8 @@ if TYPE_CHECKING:
     from .recognizer import SequenceRecognizer
     from .result import RecognizedSkill
 
-out = Console(soft_wrap=True, highlight=False)
-err = Console(stderr=True, soft_wrap=True, highlight=False)
-
-MODEL_SUFFIXES = (".joblib",)
 STATE_STYLE = {"preliminary": "yellow", "symbolic": "green", "consolidated": "cyan"}
 """The thesis' consolidation colours (Fig. 5.4: yellow, green, turquoise) in a terminal."""
-
-
-class Format(StrEnum):
-    text = "text"
-    json = "json"
-
-
-def _fail(message: str) -> typer.Exit:
-    err.print(f"[red]error:[/] {escape(message)}")
-    return typer.Exit(2)
 
 
 SequenceModelOption = Annotated[
@@ -56,14 +42,6 @@ SequenceModelOption = Annotated[
         help="Sequence model file (fof train-sequence); default: the shipped default. A "
         "model file is a pickle: only files this user trained (or trusted with "
         "--trust-model) are loaded.",
-    ),
-]
-TrustOption = Annotated[
-    bool,
-    typer.Option(
-        "--trust-model",
-        help="Trust the --model file although it was not trained here (loading it runs "
-        "code stored in it); it is added to the trust store.",
     ),
 ]
 

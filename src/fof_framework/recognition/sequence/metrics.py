@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ...demo.io import SEQUENCE_LABELS
+from ...demo.io import SEQUENCE_LABELS, SEQUENCE_SKILLS
 from ...demo.model import Segment
 from .result import RecognizedSkill, as_segments
 
@@ -74,21 +74,12 @@ SequenceItem = Segment | RecognizedSkill
 # -- label vocabularies ----------------------------------------------------------------
 
 EXECUTOR_TO_SEQUENCE: Mapping[str, str] = MappingProxyType(
-    {
-        "move": "move",
-        "pick": "pick",
-        "place": "place",
-        "open_gripper": "open_gripper",
-        "close_gripper": "close_gripper",
-        "press": "press",
-        "press_and_slide": "slide",
-        "contour": "contour",
-        "insert": "peg_in_hole",
-        # Fig. 5.2b's *user* skill is the person taking over the held object.
-        "hand_over": "user",
-    }
+    {skill: label for label, skill in SEQUENCE_SKILLS.items()}
 )
-"""Executor skill names (the skill library, ``skills/``) to the sequence vocabulary.
+"""Executor skill names (the skill library, ``skills/``) to the sequence vocabulary: the
+inverse of :data:`~fof_framework.demo.io.SEQUENCE_SKILLS` (move, pick, place, the gripper
+skills, press, contour as themselves; press_and_slide → slide, insert → peg_in_hole,
+hand_over → user — Fig. 5.2b's *user* skill is the person taking over the held object).
 
 ``fof run --record`` labels each sample with the skill of the step that is running, so
 these are the labels of recorded runs. Left out, so that :func:`map_labels` rejects them,
