@@ -150,6 +150,10 @@ def test_kroco_files_give_their_contacts_and_leave_out_classes_without_a_counter
     assert len(data.demonstrations) == 4
     assert data.files[str(path)]["left_out"] == {"touch": 1}
     assert {x for d in data.demonstrations for x in d.labels} == {"move", "press", "slide"}
+    fewer = read_training_demonstrations([path], kroco_left_out=["press_and_slide"])
+    assert fewer.files[str(path)]["left_out"] == {"press_and_slide": 1, "touch": 1}
+    with pytest.raises(ValueError, match="not KROCO classes"):
+        read_training_demonstrations([path], kroco_left_out=["slide"])
 
 
 def test_a_contact_classifier_file_is_no_sequence_model(tmp_path) -> None:

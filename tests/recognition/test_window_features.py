@@ -211,13 +211,12 @@ def test_the_window_classifier_segments_a_new_task():
     predicted = model.predict_samples(demo.data)
     assert predicted.shape == (len(demo),)
     truth = np.array(demo.labels, dtype=object)
-    # a window ending at t still holds up to W − 1 samples of the skill before: each
-    # boundary is found up to 0.4 s late (measured 0.72 overall), the rest is right
-    # (measured 0.97); over-segmentation like this is what the combined recognition of
-    # Sec. 5.2.4 is for
+    # the window centred on t still holds up to W / 2 samples of a neighbouring skill
+    # near each boundary; away from them the labels are right; over-segmentation like
+    # this is what the combined recognition of Sec. 5.2.4 is for
     settled = np.zeros(len(demo), dtype=bool)
     for seg in demo.segments:
-        settled[seg.start + 20 : seg.end] = True
+        settled[seg.start + 10 : seg.end - 10] = True
     assert np.mean(predicted[settled] == truth[settled]) > 0.9
     runs = label_runs(predicted)
     assert [r.label for r in runs][:1] == ["move"] and runs[-1].end == len(demo)

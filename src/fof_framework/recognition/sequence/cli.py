@@ -103,6 +103,14 @@ def train_sequence(
     stride: Annotated[
         int, typer.Option("--stride", min=1, help="Every k-th window of a skill is trained on.")
     ] = 10,
+    kroco_leave_out: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--kroco-leave-out",
+            help="Leave the KROCO demonstrations of this class out (repeatable; touch, turn "
+            "and push always are).",
+        ),
+    ] = None,
 ) -> None:
     """Train the sequence recognizer's two SVMs (thesis 5.2.3, 5.2.4) on labelled files.
 
@@ -116,6 +124,8 @@ def train_sequence(
       fof train-sequence --data stamping.h5 --data assembly.h5 --out seq_model.joblib
 
       fof train-sequence --data tasks.h5 --data kroco.h5 --features-out seq_features.npz
+
+      fof train-sequence --data tasks.h5 --data kroco.h5 --kroco-leave-out insert --out m.joblib
     """
     from ... import __version__
     from ...demo.model import DemonstrationError
@@ -129,7 +139,7 @@ def train_sequence(
     if features_out is not None:
         output(features_out, (".npz",), "--features-out")
     try:
-        training = read_training_demonstrations(data)
+        training = read_training_demonstrations(data, kroco_left_out=kroco_leave_out or ())
     except (DemonstrationError, ValueError) as error:
         raise _fail(str(error)) from None
     provenance: dict[str, Any] = {
@@ -141,6 +151,7 @@ def train_sequence(
         "fof_framework": __version__,
         "created": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "stride": stride,
+        "kroco_left_out": sorted(kroco_leave_out or ()),
     }
     started = time.perf_counter()
     with out.status("computing the training features"):

@@ -8,8 +8,14 @@ release. Regenerate it after a change of the features or of the simulator with::
     fof demo synth-task --task stamping --n 10 --seed 0 --out st0.h5
     fof demo synth-task --task assembly --n 10 --seed 0 --out as0.h5
     fof demo synth-task --task insertion --n 6 --seed 0 --out in0.h5
-    fof train-sequence --data st0.h5 --data as0.h5 --data in0.h5 \\
+    fof dataset build --per-class 50 --seed 0 --teacher mixed --out kroco_sim.h5
+    fof train-sequence --data st0.h5 --data as0.h5 --data in0.h5 --data kroco_sim.h5 \\
+        --kroco-leave-out insert \\
         --features-out src/fof_framework/recognition/sequence/default_sequence_features.npz
+
+(``kroco_sim.h5`` is the contact classifier's training set. Its single-skill inserts —
+pegs into blocks, searched for in many ways — are left out: with them, held-out brisk
+presses were recognized as ``peg_in_hole``, stamping accuracy 0.90 instead of 0.97.)
 
 A trained recognizer is saved as a model file (:func:`save_sequence_model`, format
 ``fof-sequence-recognizer``) with the checks and the trust store of

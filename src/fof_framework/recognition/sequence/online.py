@@ -36,7 +36,7 @@ from .recognizer import SequenceRecognizer
 from .result import RecognizedSkill
 from .sequence_features import segments_features
 from .symbolic import GRIPPER_SKILLS, SymbolicRecognizer
-from .windowed import chunk_rows, grid_stop, label_runs
+from .windowed import chunk_rows, grid_stop, label_lead, label_runs
 
 __all__ = ["OnlineSequenceRecognizer", "SequenceUpdate"]
 
@@ -64,6 +64,7 @@ class OnlineSequenceRecognizer:
         self.sample_rate = float(sample_rate)
         self._width = recognizer.window_svm.window_length(self.sample_rate)
         self._min_skill = max(1, round(recognizer.min_skill * self.sample_rate))
+        self._lead = label_lead(self._width)
         self._symbolic = SymbolicRecognizer(
             force_threshold=recognizer.force_threshold,
             torque_threshold=recognizer.torque_threshold,
@@ -74,9 +75,10 @@ class OnlineSequenceRecognizer:
         self._n = 0
         self._rows: list[NDArray] = []  # samples from index _row0 on
         self._row0 = 0
-        self._labels: list[str] = []  # window predictions from sample _label0 on
+        self._labels: list[str] = []  # sample labels (windows' centres) from _label0 on
         self._label0 = 0
         self._next_end = self._width - 1  # first window end of the next chunk
+        self._last_label = ""  # the latest window's prediction
         self._fixed = 0  # samples before this are consolidated
         self._consolidated: list[RecognizedSkill] = []
         self._pending: list[Segment] = []  # symbolic segments since _fixed
@@ -138,6 +140,7 @@ class OnlineSequenceRecognizer:
         self.recognizer._check_length(self._n, self.sample_rate)
         self._finished = True
         self._predict_ready(final=True)
+        self._labels += [self._last_label] * self._lead  # the last samples: the last window's
         self._pending += self._symbolic.finish()
         self._consolidate_ready()
         self._consolidate(self._n)
@@ -188,9 +191,10 @@ class OnlineSequenceRecognizer:
         lo, hi = chunk_rows(ends, self._n, width)
         svm = self.recognizer.window_svm
         labels = [str(y) for y in svm.predict_ends(self._block(lo, hi), lo, ends)]
-        if not self._labels and self._label0 == 0:  # before the first window
-            labels = [labels[0]] * (width - 1) + labels
-        self._labels += labels
+        if not self._labels and self._label0 == 0:  # before the first window's centre
+            labels = [labels[0]] * (width - 1 - self._lead) + labels
+        self._labels += labels  # sample labels: window end e labels sample e − lead
+        self._last_label = labels[-1]
         self._next_end = ends.stop
         self._changed = True
 
@@ -214,9 +218,10 @@ class OnlineSequenceRecognizer:
         while self._waiting:
             gripper = absorb_short_region(self._fixed, self._waiting[0], self._min_skill)
             if gripper.start > self._fixed and gripper.start > self._predicted_until():
-                if gripper.start <= self._width - 1:  # pragma: no cover - min skill < W
-                    return  # before the first window: wait for it
-                self._predict_ready(final=False, until=gripper.start)
+                needed = gripper.start + self._lead  # windows ending before this
+                if needed <= self._width - 1 or needed > self._waiting[0].end:
+                    return  # its windows need samples still to come: the regular chunk
+                self._predict_ready(final=False, until=needed)
             self._waiting.pop(0)
             self._consolidate(gripper.start)
             self._consolidated.append(RecognizedSkill(gripper.start, gripper.end, gripper.label))

@@ -23,7 +23,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ...demo.io import detect_format, read_demonstrations
+from ...demo.io import KROCO_LABELS, detect_format, read_demonstrations
 from ...demo.model import Demonstration
 from .metrics import EXECUTOR_TO_SEQUENCE, KROCO_TO_SEQUENCE, map_labels
 
@@ -46,9 +46,12 @@ def _relabelled(demo: Demonstration, labels: list[str | None]) -> Demonstration:
     return demo.replace(labels=labels)
 
 
-def read_training_demonstrations(paths: Iterable[str | Path]) -> TrainingData:
+def read_training_demonstrations(
+    paths: Iterable[str | Path], *, kroco_left_out: Iterable[str] = ()
+) -> TrainingData:
     """The demonstrations of whole-task and KROCO files, labelled in the sequence
-    vocabulary (see the module docstring).
+    vocabulary (see the module docstring); KROCO demonstrations of the classes in
+    ``kroco_left_out`` are left out too (and counted).
 
     Raises:
         DemonstrationError: a missing or malformed file.
@@ -56,6 +59,12 @@ def read_training_demonstrations(paths: Iterable[str | Path]) -> TrainingData:
             message names the file, the demonstration and the sample); a CSV file.
     """
     out = TrainingData()
+    skipped = set(kroco_left_out)
+    unknown = skipped - set(KROCO_LABELS)
+    if unknown:
+        raise ValueError(
+            f"cannot leave out {sorted(unknown)}: not KROCO classes ({', '.join(KROCO_LABELS)})"
+        )
     for path in map(Path, paths):
         kind = detect_format(path)
         if kind == "csv":
@@ -71,7 +80,7 @@ def read_training_demonstrations(paths: Iterable[str | Path]) -> TrainingData:
                 raise ValueError(f"{where}: no per-sample labels to train on")
             if kind == "kroco":
                 cls = demo.label or ""
-                if cls not in KROCO_TO_SEQUENCE:
+                if cls not in KROCO_TO_SEQUENCE or cls in skipped:
                     left_out[cls] += 1
                     continue
                 table = {**KROCO_PHASES, cls: KROCO_TO_SEQUENCE[cls]}

@@ -51,6 +51,7 @@ __all__ = [
     "chunk_rows",
     "early_splits",
     "grid_stop",
+    "label_lead",
     "label_runs",
     "prediction_chunks",
     "training_windows",
@@ -270,9 +271,12 @@ class WindowRecognizer(ClassifierMixin, BaseEstimator):
         chunk: int = PREDICTION_CHUNK,
         splits: Sequence[int] = (),
     ) -> NDArray:
-        """A label per sample: the prediction of the window ending at it (Algorithm 2).
+        """A label per sample: the prediction of the window centred on it (the window
+        ending :func:`label_lead` samples after it; Algorithm 2 takes the window ending
+        at the sample — see :func:`label_lead` for why not).
 
-        The first W − 1 samples, before a window is complete, take the first window's.
+        The first samples, before a window is centred on them, take the first window's,
+        the last ones the last window's.
 
         Raises:
             ValueError: bad samples (see :func:`~.sequence_features.window_features`), or
@@ -288,12 +292,30 @@ class WindowRecognizer(ClassifierMixin, BaseEstimator):
             lo, hi = chunk_rows(ends, len(arr), width)
             parts.append(self.predict_ends(arr[lo:hi], lo, ends, sample_rate=sample_rate))
         predicted = np.concatenate(parts)
-        return np.concatenate([np.repeat(predicted[:1], width - 1), predicted])
+        lead = label_lead(width)
+        return np.concatenate(
+            [np.repeat(predicted[:1], width - 1 - lead), predicted, np.repeat(predicted[-1:], lead)]
+        )
 
     def __sklearn_tags__(self) -> Any:
         tags = super().__sklearn_tags__()
         tags.input_tags.allow_nan = False
         return tags
+
+
+def label_lead(width: int) -> int:
+    """How many samples after a sample the window that labels it ends: W // 2, so that a
+    window's prediction labels its centre.
+
+    Algorithm 2 labels the sample a window ends at; a window then still holds up to
+    W − 1 samples of the skill before, and every data-driven boundary is found about
+    W / 2 late. The SVM is trained on windows that lie inside one skill, so its label
+    describes the window as a whole, best its centre. Labelled at the centre, the
+    held-out careful teacher's presses and slides gain F1 0.88–0.91 → 0.98 (their force
+    rises slowly, and the 5 N points of the symbolic source lie late too); online it
+    costs W / 2 = 0.2 s before a sample's label is known.
+    """
+    return width // 2
 
 
 def grid_stop(end: int, width: int, chunk: int = PREDICTION_CHUNK) -> int:
@@ -320,16 +342,21 @@ def prediction_chunks(
 def early_splits(
     gripper: Sequence[Segment], width: int, chunk: int = PREDICTION_CHUNK
 ) -> list[int]:
-    """Where the online recognizer cuts a chunk short: at the start of each gripper skill
-    whose regular chunk would end after the skill does. Consolidating everything before
-    a gripper skill needs the predictions up to its start; waiting for the rest of the
-    chunk would delay the consolidation by up to a chunk (0.5 s) after the gripper
-    event, so the online path predicts up to the skill's start at once — and the batch
-    path cuts its chunks at the same points, so that both still agree to the bit."""
+    """Where the online recognizer cuts a chunk short: after the window that labels the
+    sample before a gripper skill (:func:`label_lead`), when the regular chunk would end
+    after the skill does. Consolidating everything before a gripper skill needs the
+    labels up to its start; waiting for the rest of the chunk would delay the
+    consolidation by up to a chunk after the gripper event, so the online path predicts
+    those windows at once — and the batch path cuts its chunks at the same points, so
+    that both still agree to the bit. (A gripper skill shorter than the lead cannot be
+    consolidated at once; the online path then waits for the regular chunk.)"""
+    lead = label_lead(width)
     return [
-        g.start
+        g.start + lead
         for g in gripper
-        if g.start > width - 1 and grid_stop(g.start - 1, width, chunk) > g.end
+        if g.start + lead > width - 1
+        and g.start + lead <= g.end
+        and grid_stop(g.start + lead - 1, width, chunk) > g.end
     ]
 
 
