@@ -4,9 +4,9 @@
 (:mod:`.sequence_features`) z-scored dimension-wise, an RBF SVM with C = 100 and γ = 0.01
 (Table 5.2), predicting the *Classified Skills* of Fig. 5.2b (:data:`CLASSIFIED_SKILLS`).
 :meth:`WindowRecognizer.predict_samples` labels every sample of a demonstration with the
-prediction of the window ending there (the first W − 1 samples, before a window is
-complete, take the first window's), and :func:`label_runs` turns the per-sample labels into
-Algorithm 2's segments (a new segment wherever the prediction changes).
+prediction of the window centred on it (Algorithm 2 takes the window ending there; see
+:func:`label_lead`), and :func:`label_runs` turns the per-sample labels into Algorithm
+2's segments (a new segment wherever the prediction changes).
 
 :func:`training_windows` builds the training data as the thesis does, "both consisting of
 the whole skill as well as sub-segments of the skills that lie within the sliding
