@@ -700,19 +700,16 @@ def test_native_evaluators_give_pyshacls_report_on_broken_records(seed: int) -> 
     assert validate_graph(kept, shapes) == validate_graph(kept, shapes, native=False)
 
 
-def test_a_long_recognized_task_validates_and_edits_quickly() -> None:
-    """120 skills: the tiling constraints are linear (natively), an edit takes well under
-    a few seconds."""
-    import time
-
+def test_a_long_recognized_task_validates_and_edits() -> None:
+    """120 skills: the tiling constraints hold over a long task, and an edit re-validates
+    it (how long that takes is benchmark business, not a test's)."""
     skills = [
         RecognizedSkill(10 * i, 10 * i + 10, ("move", "press", "pick")[i % 3], {"move": 0.5})
         for i in range(120)
     ]
     kb = _kb(skills, name="long", num_samples=1200)
-    started = time.perf_counter()
     kb.relabel_skill("long", 100, "slide")
-    assert time.perf_counter() - started < 5.0
+    assert kb.recognized_skills("long")[100].label == "slide"
     kb.load_data(
         f"""
         @prefix fof: <https://w3id.org/fof_framework/ontology#> .

@@ -42,10 +42,6 @@ class TrainingData:
     """Per file: ``format``, ``demonstrations`` used, ``left_out`` (class → count)."""
 
 
-def _relabelled(demo: Demonstration, labels: list[str | None]) -> Demonstration:
-    return demo.replace(labels=labels)
-
-
 def read_training_demonstrations(
     paths: Iterable[str | Path], *, kroco_left_out: Iterable[str] = ()
 ) -> TrainingData:
@@ -87,7 +83,7 @@ def read_training_demonstrations(
             else:
                 table = dict(EXECUTOR_TO_SEQUENCE)
             out.demonstrations.append(
-                _relabelled(demo, map_labels(demo.labels, table=table, where=where))
+                demo.replace(labels=map_labels(demo.labels, table=table, where=where))
             )
             used += 1
         out.files[str(path)] = {
