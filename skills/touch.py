@@ -1,8 +1,10 @@
 """touch: locate the next artifact of a storage by a linear exploration motion (thesis 8.2.1).
 
 The exploration line is the best fit (SVD) through the positions of all places of the
-storage, oriented from the first place (lowest place index) to the last, raised to the
-height of the object's centre (design placement) plus ``approach_height``. The TCP, with
+storage, oriented from the first place (lowest place index) to the last (``reverse``: from
+the last to the first), raised to the height of the object's centre (design placement)
+plus ``approach_height`` and shifted ``lateral_offset`` to the left of its direction. The
+TCP, with
 the fingers closed and pointing down, explores along it from before the first place to
 past the last one and stops at the first contact:
 
@@ -21,11 +23,22 @@ is confirmed; otherwise the artifact the KB believed on the first occupied place
 there (kb.place_on). Artifacts the KB believed on places the fingers swept through
 without contact are not there: they are removed from the KB (their location is unknown).
 Outputs: ``touched_artifact``, ``contact_point`` ("x y z" of the TCP at contact, m).
+
+Parameterization from one demonstration (θ = f(X), 8.2.1): the first contact (threshold
+rule) gives the contact point; the storage is the one whose place line passes nearest to
+it (within :data:`MAX_LINE_DISTANCE`, the contact no further than a place pitch beyond the
+row's ends); the line is translated to pass through the contact point (``approach_height``
+above the object centre, ``lateral_offset`` beside the line: both relative to the storage's
+places, not world coordinates) and oriented like the demonstrated motion before the
+contact (the SVD direction may be anti-parallel to it: ``reverse``). The object is the
+design of the artifact the KB has nearest to the contact in that storage.
 """
+
+from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,13 +48,22 @@ from fof_framework.kb import IRI, KnowledgeBase, SkillError
 from fof_framework.primitive import PrimitiveCall
 from fof_framework.skill import (
     OutputSpec,
+    ParameterizationError,
     ParameterSpec,
     PrimitiveOutputs,
     Skill,
     SkillDeclaration,
     SkillPlan,
 )
-from fof_framework.skill_support import FINGER_HALF_THICKNESS, half_extent
+from fof_framework.skill_support import (
+    FINGER_HALF_THICKNESS,
+    first_contact,
+    half_extent,
+    motion_before,
+)
+
+if TYPE_CHECKING:
+    from fof_framework.demo.model import Demonstration
 
 APPROACH_CLEARANCE = 0.06
 """Height above the start of the line the planned motion goes to, m."""
@@ -51,6 +73,12 @@ RETREAT_HEIGHT = 0.05
 
 START_CLEARANCE = 0.03
 """Minimum gap between the first object's face and the TCP at the start of the line, m."""
+
+MAX_LINE_DISTANCE = 0.05
+"""How far a demonstrated contact may lie from a storage's place line to be a touch of that
+storage, m (a housing is 5 cm wide: the fingers touch its side within half of that)."""
+
+UP = np.array([0.0, 0.0, 1.0])
 
 
 @dataclass(frozen=True)
@@ -73,6 +101,18 @@ class ExplorationLine:
     def coordinates(self) -> NDArray:
         """Each place's coordinate along the line (N,), m from the centroid."""
         return np.asarray((self.positions - self.centroid) @ self.direction)
+
+    @property
+    def lateral(self) -> NDArray:
+        """Unit horizontal vector to the left of the direction (z × direction)."""
+        left = np.cross(UP, self.direction)
+        return np.asarray(left / np.linalg.norm(left))
+
+    def reversed(self) -> ExplorationLine:
+        """The same line explored from the last place to the first."""
+        return ExplorationLine(
+            self.centroid, -self.direction, self.places[::-1], self.positions[::-1]
+        )
 
 
 def exploration_line(kb: KnowledgeBase, storage: IRI) -> ExplorationLine:
@@ -139,6 +179,23 @@ class Touch(Skill[TouchPlan]):
                 default=0.0,
             ),
             ParameterSpec(
+                "lateral_offset",
+                "float",
+                "Lateral offset",
+                "Shift of the exploration line to the left of its direction (horizontal).",
+                "m",
+                required=False,
+                default=0.0,
+            ),
+            ParameterSpec(
+                "reverse",
+                "bool",
+                "Reverse",
+                "Explore from the storage's last place towards its first.",
+                required=False,
+                default=False,
+            ),
+            ParameterSpec(
                 "speed",
                 "float",
                 "Speed",
@@ -171,6 +228,8 @@ class Touch(Skill[TouchPlan]):
     def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> TouchPlan:
         storage, design = params["storage"], params["object"]
         line = exploration_line(kb, storage)
+        if params.get("reverse", False):
+            line = line.reversed()
         first = line.places[0]
         centre = kb.world_pose(first) @ kb.placement(design, first)
         height = float(centre.position[2]) + params["approach_height"]
@@ -179,8 +238,10 @@ class Touch(Skill[TouchPlan]):
         half = half_extent(kb.design(design).geometry, centre.rotation_matrix, line.direction)
         lead = max(pitch / 2, half + FINGER_HALF_THICKNESS + START_CLEARANCE)
 
+        shift = float(params.get("lateral_offset", 0.0)) * line.lateral
+
         def point(at: float) -> NDArray:
-            p = line.centroid + at * line.direction
+            p = line.centroid + at * line.direction + shift
             return np.asarray(p + np.array([0.0, 0.0, height - float(p[2])]))
 
         start, end = point(s[0] - lead), point(s[-1] + pitch / 2)
@@ -232,8 +293,8 @@ class Touch(Skill[TouchPlan]):
         passed = [a.artifact for a in stored if a.place in order and order[a.place] < index]
         if occupant is not None:
             touched = occupant
-        elif stored:
-            touched = stored[0].artifact
+        elif stored:  # the one believed first along the exploration
+            touched = min(stored, key=lambda a: order.get(a.place, len(order))).artifact
             kb.place_on(touched, place)
         else:
             raise SkillError(
@@ -245,3 +306,79 @@ class Touch(Skill[TouchPlan]):
                 kb.remove_artifact(artifact)
         x, y, z = (float(v) for v in contact)
         return {"touched_artifact": touched, "contact_point": f"{x:.4f} {y:.4f} {z:.4f}"}
+
+    def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
+        contact_index = first_contact(segment)
+        if contact_index is None:
+            raise ParameterizationError(
+                "touch: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, thesis "
+                "4.2.2); a touch is parameterized from the point where the fingers met "
+                "the object"
+            )
+        contact = np.asarray(segment.position[contact_index], dtype=float)
+        storage, line, distance = nearest_storage_line(kb, contact)
+        if storage is None or line is None:
+            raise ParameterizationError(
+                "touch: the KB has no storage with at least two places to explore"
+            )
+        if distance > MAX_LINE_DISTANCE:
+            x, y, z = contact
+            raise ParameterizationError(
+                f"touch: the demonstrated contact at ({x:.3f}, {y:.3f}, {z:.3f}) m is "
+                f"{distance:.3f} m from the place line of the nearest storage "
+                f"{kb.qname(storage)} (at most {MAX_LINE_DISTANCE} m): touch an object "
+                "of a storage"
+            )
+        reverse = bool(float(motion_before(segment, contact_index) @ line.direction) < 0.0)
+        design = _nearest_design(kb, storage, contact)
+        if design is None:
+            raise ParameterizationError(
+                f"touch: the KB has no artifact in {kb.qname(storage)}, so the design to "
+                "locate is unknown; add the pick's design to the storage or give 'object'"
+            )
+        centre = kb.world_pose(line.places[0]) @ kb.placement(design, line.places[0])
+        offset = contact - line.centroid
+        return {
+            "storage": storage,
+            "object": design,
+            "approach_height": round(float(contact[2] - centre.position[2]), 4),
+            "lateral_offset": round(float(offset @ line.lateral) * (-1 if reverse else 1), 4),
+            "reverse": reverse,
+        }
+
+
+def nearest_storage_line(
+    kb: KnowledgeBase, point: NDArray
+) -> tuple[IRI | None, ExplorationLine | None, float]:
+    """The storage whose place line passes nearest to ``point``, its line and the distance.
+
+    Only points beside the row count: at most one place pitch beyond its first or last
+    place along the line (a touch beyond that is not on the row). Storages with fewer than
+    two places have no line.
+    """
+    best: tuple[IRI | None, ExplorationLine | None, float] = (None, None, float("inf"))
+    for storage in kb.instances_of("fof:StorageDevice"):
+        if len(kb.places(storage)) < 2:
+            continue
+        line = exploration_line(kb, storage)
+        s = line.coordinates
+        pitch = float(s[-1] - s[0]) / (len(s) - 1)
+        offset = np.asarray(point, dtype=float) - line.centroid
+        along = float(offset @ line.direction)
+        if not s[0] - pitch <= along <= s[-1] + pitch:
+            continue
+        across = offset - along * line.direction
+        horizontal = float(np.linalg.norm(across - float(across @ UP) * UP))
+        if horizontal < best[2]:
+            best = (storage, line, horizontal)
+    return best
+
+
+def _nearest_design(kb: KnowledgeBase, storage: IRI, point: NDArray) -> IRI | None:
+    """Design of the artifact the KB believes in ``storage`` nearest to ``point``."""
+    nearest: tuple[float, IRI | None] = (float("inf"), None)
+    for design in kb.instances_of("fof:Design"):
+        for stored in kb.artifacts_of_design(design, storage):
+            d = float(np.linalg.norm(kb.world_pose(stored.artifact).position - point))
+            nearest = min(nearest, (d, design), key=lambda x: x[0])
+    return nearest[1]

@@ -299,3 +299,57 @@ def test_output_type_must_fit_the_parameter(kb) -> None:
         SkillError, match="expects a fof:StorageDevice, but output 'picked_artifact'"
     ):
         kb.add_task(spec)
+
+
+DEMONSTRATED = """
+task: demonstrated
+steps:
+  - skill: touch
+    params: {storage: vw:housing_storage, object: vw:HousingDesign, reverse: true}
+    demonstration:
+      file: demos/touch.h5
+      index: 3
+      start: 120
+      end: 161
+      label: touch
+      alternatives:
+        - {skill: touch, score: 1.7}
+        - {skill: press, score: 0.4}
+  - skill: pick
+    params:
+      artifact: {from_step: 0, output: touched_artifact}
+"""
+
+
+def test_demonstration_origin_round_trips_through_yaml_ttl_and_kb(tmp_path: Path, kb) -> None:
+    registry = SkillRegistry.default()
+    spec = parse_task_yaml(DEMONSTRATED, registry)
+    origin = spec.steps[0].origin
+    assert origin is not None
+    assert (origin.file, origin.index, origin.start, origin.end) == ("demos/touch.h5", 3, 120, 161)
+    assert origin.ranked() == ["touch", "press"]
+    assert spec.steps[1].origin is None
+    assert parse_task_yaml(task_to_yaml(spec), registry) == spec
+    ttl = tmp_path / "demonstrated.ttl"
+    save_task(spec, ttl)
+    assert load_task(ttl) == spec
+    task = kb.add_task(spec)
+    assert kb.read_task(task) == spec
+    assert kb.validate().conforms
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("end: 161", "end: 120", r"end \(120, exclusive\) must be after start \(120\)"),
+        ("{skill: press, score: 0.4}", "{skill: knead, score: 0.4}", "alternative 2.*knead"),
+        ("{skill: press, score: 0.4}", "{skill: touch, score: 0.4}", "more than once"),
+        ("index: 3", "index: -1", "'index' must be an integer >= 0"),
+        ("      label: touch\n", "", "missing required key\\(s\\) label"),
+        ("score: 1.7", "score: .nan", "score must be finite"),
+    ],
+)
+def test_bad_demonstration_origins_are_rejected(old: str, new: str, message: str) -> None:
+    assert old in DEMONSTRATED
+    with pytest.raises(TaskFileError, match=message):
+        parse_task_yaml(DEMONSTRATED.replace(old, new, 1), SkillRegistry.default())

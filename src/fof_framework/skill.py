@@ -262,6 +262,14 @@ class NotParameterizableError(Exception):
     """A skill has no parameterization from a demonstration (θ = f(X), thesis 8.1.1)."""
 
 
+class ParameterizationError(ValueError):
+    """A skill's parameters cannot be derived from this demonstration segment and KB.
+
+    The message names the skill and what is missing (no contact in the segment, no
+    storage or target near the demonstrated contact, …).
+    """
+
+
 class Skill(ABC, Generic[PlanT]):
     """Base class of every skill of a skill library: see the module docstring.
 
@@ -305,7 +313,15 @@ class Skill(ABC, Generic[PlanT]):
     def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
         """θ = f(X) (thesis 8.1.1): parameters from a demonstration segment and the KB.
 
+        Returns the skill's declared parameters (IRI values as
+        :data:`~fof_framework.kb.IRI`), expressed relative to KB frames (the touched
+        storage, the target artifact, the place) wherever a KB frame exists. The result
+        must expand in the KB it was derived from; the executor's θ_p = f_p(θ) is then
+        :meth:`expand` as for a hand-written instance.
+
         Raises:
+            ParameterizationError: this segment does not determine the parameters (no
+                contact where one is needed, nothing in the KB near the demonstration).
             NotParameterizableError: always, in the base class: the skill declares no
                 mapping from a demonstration to its parameters.
         """

@@ -14,11 +14,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .constants import FORCE_THRESHOLD
+from .constants import FORCE_THRESHOLD, TORQUE_THRESHOLD
 from .geometry import TOOL_DOWN, Pose, quaternion_multiply
 from .primitive import PrimitiveCall
 
 if TYPE_CHECKING:
+    from .demo.model import Demonstration
     from .kb import IRI, Geometry, KnowledgeBase
 
 PROFILE_RATE = 100.0
@@ -181,3 +182,28 @@ def approach_and_touch_down(
 def shifted(pose: Pose, offset: ArrayLike) -> Pose:
     """``pose`` translated by ``offset`` (world axes), orientation unchanged."""
     return Pose(pose.position + np.asarray(offset, dtype=float), pose.quaternion)
+
+
+# ---------------------------------------------------------------------------- θ = f(X)
+
+
+def contact_mask(segment: Demonstration) -> NDArray:
+    """Samples in contact by the threshold rule of thesis 4.2.2: ‖f‖ > 5 N or ‖τ‖ > 2 Nm."""
+    force = np.linalg.norm(segment.force, axis=1)
+    torque = np.linalg.norm(segment.torque, axis=1)
+    return np.asarray((force > FORCE_THRESHOLD) | (torque > TORQUE_THRESHOLD))
+
+
+def first_contact(segment: Demonstration) -> int | None:
+    """Index of the first sample in contact (:func:`contact_mask`); ``None`` without one.
+
+    This is the "first physical contact point" of thesis 8.1.3 / 8.2.2.
+    """
+    mask = contact_mask(segment)
+    return int(np.argmax(mask)) if mask.any() else None
+
+
+def motion_before(segment: Demonstration, index: int, window: float = 0.4) -> NDArray:
+    """TCP displacement over the ``window`` seconds before sample ``index`` (3,), m."""
+    back = max(0, index - round(window * segment.sample_rate))
+    return np.asarray(segment.position[index] - segment.position[back])

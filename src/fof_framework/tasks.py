@@ -14,14 +14,31 @@ skill-based programming). The YAML form::
         params:
           object: vw:HousingDesign        # IRI values as prefixed names or <full IRIs>
           velocity_scale: 0.3             # literal values as YAML scalars
+        demonstration:                    # optional: the step was programmed by demonstration
+          file: demos/touch.h5            #   data file, as given when the step was added
+          index: 3                        #   demonstration index in that file
+          start: 120                      #   first sample of the segment (inclusive)
+          end: 480                        #   end sample (exclusive), > start
+          label: touch                    #   the label the recognizer gave the segment
+          alternatives:                   #   optional: ranked skills of the library, best first
+            - {skill: touch, score: 1.25}
+            - {skill: press, score: -0.5}
+          edited: false                   #   optional: a person changed the step since
 
-is converted losslessly to and from the TTL form by :func:`fof_framework.kb.KnowledgeBase.add_task`
-and :meth:`~fof_framework.kb.KnowledgeBase.read_task`. Parsing uses ``yaml.safe_load``
-semantics only; errors name the file, the line and the expected form.
+A ``demonstration:`` entry is the step's :class:`DemonstrationOrigin` (its provenance, thesis
+8.1: PbD gives (s, X), the parameterization θ = f(X)); steps added by hand (OSP, 8.1.2) have
+none. It is kept through every conversion and edit, and lets an editor replace the step's
+skill by one of the ranked alternatives (:meth:`fof_framework.editor.TaskEditor.relabel`).
+
+The YAML form is converted losslessly to and from the TTL form by
+:func:`fof_framework.kb.KnowledgeBase.add_task` and
+:meth:`~fof_framework.kb.KnowledgeBase.read_task`. Parsing uses ``yaml.safe_load`` semantics
+only; errors name the file, the line and the expected form.
 """
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -34,7 +51,9 @@ from .skill import LITERAL_TYPES, ParameterSpec, SkillRegistry, check_literal, s
 from .vocabulary import PREFIXES
 
 TASK_KEYS = {"task", "label", "comment", "workcell", "prefixes", "steps"}
-STEP_KEYS = {"skill", "label", "params"}
+STEP_KEYS = {"skill", "label", "params", "demonstration"}
+ORIGIN_KEYS = {"file", "index", "start", "end", "label", "alternatives", "edited"}
+ALTERNATIVE_KEYS = {"skill", "score"}
 _TASK_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
 
 
@@ -73,12 +92,86 @@ class OutputRef:
 
 
 @dataclass(frozen=True)
+class RankedSkill:
+    """A skill of the library the recognizer scored for a demonstrated segment."""
+
+    skill: str
+    score: float
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.skill, str) or not self.skill:
+            raise ValueError(f"a ranked skill needs a skill name, got {short_repr(self.skill)}")
+        if isinstance(self.score, bool) or not isinstance(self.score, int | float):
+            raise ValueError(
+                f"ranked skill {self.skill!r}: score must be a number, got {short_repr(self.score)}"
+            )
+        if not math.isfinite(self.score):
+            raise ValueError(f"ranked skill {self.skill!r}: score must be finite, got {self.score}")
+        object.__setattr__(self, "score", float(self.score))
+
+
+@dataclass(frozen=True)
+class DemonstrationOrigin:
+    """Where a step came from when it was programmed by demonstration (thesis 8.1).
+
+    Attributes:
+        file: the demonstration's data file, as given when the step was added.
+        index: index of the demonstration in that file (>= 0).
+        start: first sample of the segment (inclusive, >= 0).
+        end: end of the segment (exclusive, > start).
+        label: the label the recognizer gave the segment (e.g. ``touch``, ``slide``).
+        alternatives: skills of the library with their decision scores, best first (rank
+            1 first); the step's skill may be replaced by one of them.
+        edited: whether a person changed the step (skill or parameters) since.
+    """
+
+    file: str
+    index: int
+    start: int
+    end: int
+    label: str
+    alternatives: tuple[RankedSkill, ...] = ()
+    edited: bool = False
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "alternatives", tuple(self.alternatives))
+        for name in ("file", "label"):
+            value = getattr(self, name)
+            if not isinstance(value, str) or not value:
+                raise ValueError(
+                    f"demonstration: {name} must be a non-empty string, got {short_repr(value)}"
+                )
+        for name in ("index", "start", "end"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(
+                    f"demonstration: {name} must be an integer >= 0, got {short_repr(value)}"
+                )
+        if self.end <= self.start:
+            raise ValueError(
+                f"demonstration: end ({self.end}, exclusive) must be after start ({self.start})"
+            )
+        if not isinstance(self.edited, bool):
+            raise ValueError(f"demonstration: edited must be a boolean, got {self.edited!r}")
+        skills = [a.skill for a in self.alternatives]
+        twice = sorted({s for s in skills if skills.count(s) > 1})
+        if twice:
+            raise ValueError(f"demonstration: alternatives name {twice} more than once")
+
+    def ranked(self) -> list[str]:
+        """The alternative skills' names, best first."""
+        return [a.skill for a in self.alternatives]
+
+
+@dataclass(frozen=True)
 class StepSpec:
-    """One skill instance: skill name, explicit parameter values, optional label."""
+    """One skill instance: skill name, explicit parameter values, optional label, and,
+    for a step programmed by demonstration, its :class:`DemonstrationOrigin`."""
 
     skill: str
     params: Mapping[str, Any] = field(default_factory=dict)
     label: str | None = None
+    origin: DemonstrationOrigin | None = None
 
 
 @dataclass(frozen=True)
@@ -437,7 +530,79 @@ def _parse_step(
     label = (
         _scalar_str(entries["label"][1], path, f"{what}: 'label'") if "label" in entries else None
     )
-    return StepSpec(skill=skill, params=params, label=label)
+    origin = (
+        _parse_origin(entries["demonstration"][1], registry, path, f"{what} ({skill})")
+        if "demonstration" in entries
+        else None
+    )
+    return StepSpec(skill=skill, params=params, label=label, origin=origin)
+
+
+def _parse_origin(
+    node: yaml.Node, registry: SkillRegistry, path: str, what: str
+) -> DemonstrationOrigin:
+    """The ``demonstration:`` mapping of a step."""
+    where = f"{what}: 'demonstration'"
+    entries = _mapping(node, path, where)
+    _check_keys(entries, ORIGIN_KEYS, path, where)
+    missing = sorted({"file", "index", "start", "end", "label"} - set(entries))
+    if missing:
+        raise TaskFileError(
+            path, f"{where}: missing required key(s) {', '.join(missing)}", _line_of(node)
+        )
+    values: dict[str, Any] = {}
+    for key in ("file", "label"):
+        values[key] = _scalar_str(entries[key][1], path, f"{where}: {key!r}")
+    for key in ("index", "start", "end"):
+        value = _construct(entries[key][1])
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise TaskFileError(
+                path,
+                f"{where}: {key!r} must be an integer >= 0, got {short_repr(value)}",
+                _line_of(entries[key][1]),
+            )
+        values[key] = value
+    if "edited" in entries:
+        edited = _construct(entries["edited"][1])
+        if not isinstance(edited, bool):
+            raise TaskFileError(
+                path,
+                f"{where}: 'edited' must be true or false, got {short_repr(edited)}",
+                _line_of(entries["edited"][1]),
+            )
+        values["edited"] = edited
+    alternatives: list[RankedSkill] = []
+    if "alternatives" in entries:
+        list_node = entries["alternatives"][1]
+        if not isinstance(list_node, yaml.SequenceNode):
+            raise TaskFileError(
+                path,
+                f"{where}: 'alternatives' must be a list of {{skill: <name>, score: <number>}}",
+                _line_of(list_node),
+            )
+        for rank, item in enumerate(list_node.value, start=1):
+            alt_what = f"{where}: alternative {rank}"
+            alt = _mapping(item, path, alt_what)
+            _check_keys(alt, ALTERNATIVE_KEYS, path, alt_what)
+            if set(alt) != ALTERNATIVE_KEYS:
+                raise TaskFileError(
+                    path, f"{alt_what}: expected {{skill: <name>, score: <number>}}", _line_of(item)
+                )
+            name = _scalar_str(alt["skill"][1], path, f"{alt_what}: 'skill'")
+            try:
+                registry.get(name)
+            except KeyError as exc:
+                raise TaskFileError(
+                    path, f"{alt_what}: {exc.args[0]}", _line_of(alt["skill"][1])
+                ) from None
+            try:
+                alternatives.append(RankedSkill(name, _construct(alt["score"][1])))
+            except ValueError as exc:
+                raise TaskFileError(path, f"{alt_what}: {exc}", _line_of(alt["score"][1])) from None
+    try:
+        return DemonstrationOrigin(alternatives=tuple(alternatives), **values)
+    except ValueError as exc:
+        raise TaskFileError(path, f"{what}: {exc}", _line_of(node)) from None
 
 
 def load_task_yaml(path: str | Path, registry: SkillRegistry | None = None) -> TaskSpec:
@@ -477,9 +642,26 @@ def task_to_yaml(spec: TaskSpec) -> str:
             entry["label"] = step.label
         if step.params:
             entry["params"] = {k: _yaml_value(v, prefixes) for k, v in sorted(step.params.items())}
+        if step.origin is not None:
+            entry["demonstration"] = origin_to_dict(step.origin)
         steps.append(entry)
     data["steps"] = steps
     return yaml.dump(data, Dumper=_TaskDumper, sort_keys=False, allow_unicode=True, width=100)
+
+
+def origin_to_dict(origin: DemonstrationOrigin) -> dict[str, Any]:
+    """The ``demonstration:`` mapping of a step (also the JSON form of the CLI)."""
+    data: dict[str, Any] = {
+        "file": origin.file,
+        "index": origin.index,
+        "start": origin.start,
+        "end": origin.end,
+        "label": origin.label,
+    }
+    if origin.alternatives:
+        data["alternatives"] = [{"skill": a.skill, "score": a.score} for a in origin.alternatives]
+    data["edited"] = origin.edited
+    return data
 
 
 class _TaskDumper(yaml.SafeDumper):

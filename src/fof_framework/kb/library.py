@@ -15,7 +15,7 @@ from rdflib import Graph, Literal, URIRef
 from rdflib.term import Node
 
 from ..skill import LITERAL_TYPES, SkillDeclaration, check_literal
-from ..tasks import OutputRef, Ref, StepSpec, TaskSpec
+from ..tasks import DemonstrationOrigin, OutputRef, RankedSkill, Ref, StepSpec, TaskSpec
 from .backend import Pattern, Triple
 from .core import KBCore, _python, _uri
 from .errors import SkillError, UnknownEntityError, UnknownPrefixError
@@ -179,10 +179,12 @@ def skill_instance_triples(
     *,
     check_world: bool = True,
     earlier: Sequence[str] = (),
+    origin: DemonstrationOrigin | None = None,
 ) -> tuple[URIRef, list[Triple]]:
     """Triples of one skill instance (step ``index`` of ``task``), validated.
 
-    ``earlier`` names the skills of steps 0..index-1 (for output references).
+    ``earlier`` names the skills of steps 0..index-1 (for output references); ``origin``
+    is the demonstration the step came from (:func:`origin_triples`).
     """
     try:
         declaration = kb.skill_registry.get(skill)
@@ -222,7 +224,94 @@ def skill_instance_triples(
         else:
             node = _value_node(kb, declaration, name, value, check_world)
             triples.append((parameter, FOF.value, node))
+    if origin is not None:
+        triples += origin_triples(kb, step, origin)
     return step, triples
+
+
+def origin_triples(kb: SkillLibrary, step: URIRef, origin: DemonstrationOrigin) -> list[Triple]:
+    """Triples of a step's demonstration origin (thesis 8.1)::
+
+        :step0 fof:hasOrigin :step0_origin .
+        :step0_origin a fof:DemonstrationOrigin ; fof:originFile "demo.h5" ;
+            fof:originIndex 3 ; fof:originStart 120 ; fof:originEnd 480 ;
+            fof:originLabel "touch" ; fof:originEdited false ;
+            fof:hasAlternative :step0_origin_alternative_1 .
+        :step0_origin_alternative_1 a fof:SkillScore ; fof:forSkill fof:TouchSkill ;
+            fof:score 1.25 ; fof:rank 1 .
+
+    Alternatives are skill scores like those of the recognition (:mod:`.recognition`):
+    the skill class of each, its decision score and its 1-based rank.
+    """
+    node = URIRef(f"{step}_origin")
+    triples: list[Triple] = [
+        (step, FOF.hasOrigin, node),
+        (node, RDF.type, FOF.DemonstrationOrigin),
+        (node, FOF.originFile, Literal(origin.file)),
+        (node, FOF.originIndex, Literal(origin.index)),
+        (node, FOF.originStart, Literal(origin.start)),
+        (node, FOF.originEnd, Literal(origin.end)),
+        (node, FOF.originLabel, Literal(origin.label)),
+        (node, FOF.originEdited, Literal(origin.edited)),
+    ]
+    for rank, alternative in enumerate(origin.alternatives, start=1):
+        try:
+            skill_class = kb.iri(kb.skill_registry.get(alternative.skill).kb_class)
+        except KeyError as exc:
+            raise SkillError(f"demonstration alternative {rank}: {exc.args[0]}") from None
+        score = URIRef(f"{node}_alternative_{rank}")
+        triples += [
+            (node, FOF.hasAlternative, score),
+            (score, RDF.type, FOF.SkillScore),
+            (score, FOF.forSkill, skill_class),
+            (score, FOF.score, Literal(alternative.score)),
+            (score, FOF.rank, Literal(rank)),
+        ]
+    return triples
+
+
+def read_origin(kb: SkillLibrary, step: Node) -> DemonstrationOrigin | None:
+    """The demonstration origin of a step (inverse of :func:`origin_triples`), if any."""
+    node = kb.backend.value(step, FOF.hasOrigin)
+    if node is None:
+        return None
+    where = f"step {kb.qname(step)}: origin {kb.qname(node)}"
+
+    def value(predicate: URIRef) -> Any:
+        found = kb.backend.value(node, predicate)
+        if found is None:
+            raise SkillError(f"{where} lacks {kb.qname(predicate)}")
+        return _python(found)
+
+    ranked: list[tuple[int, RankedSkill]] = []
+    for _, _, score in kb.backend.triples((node, FOF.hasAlternative, None)):
+        skill_class = kb.backend.value(score, FOF.forSkill)
+        name = None if skill_class is None else kb.backend.value(skill_class, FOF.skillName)
+        rank, number = (_python(kb.backend.value(score, p)) for p in (FOF.rank, FOF.score))
+        if name is None or not isinstance(rank, int) or number is None:
+            raise SkillError(
+                f"{where}: alternative {kb.qname(score)} needs a fof:forSkill of a known skill "
+                "type, an integer fof:rank and a fof:score"
+            )
+        try:
+            ranked.append((rank, RankedSkill(str(name), number)))
+        except ValueError as exc:
+            raise SkillError(f"{where}: {exc}") from None
+    ranked.sort(key=lambda item: item[0])
+    if [rank for rank, _ in ranked] != list(range(1, len(ranked) + 1)):
+        raise SkillError(f"{where}: alternative ranks must be 1..{len(ranked)} without gaps")
+    try:
+        return DemonstrationOrigin(
+            file=str(value(FOF.originFile)),
+            index=value(FOF.originIndex),
+            start=value(FOF.originStart),
+            end=value(FOF.originEnd),
+            label=str(value(FOF.originLabel)),
+            alternatives=tuple(a for _, a in ranked),
+            edited=bool(value(FOF.originEdited)),
+        )
+    except ValueError as exc:
+        raise SkillError(f"{where}: {exc}") from None
 
 
 def _check_output_ref(
@@ -300,6 +389,7 @@ def task_triples(
                 step.label,
                 check_world=check_world,
                 earlier=skill_names,
+                origin=step.origin,
             )
         except SkillError as exc:
             raise SkillError(f"task {spec.name!r}, step {index}: {exc}") from None
@@ -321,7 +411,15 @@ def read_task(kb: SkillLibrary, iri: URIRef) -> TaskSpec:
         for param in kb.named_query("step_parameters", step=row["step"]):
             params[str(param["name"])] = parameter_value(param)
         label = row["label"]
-        steps.append(StepSpec(str(row["name"]), params, None if label is None else str(label)))
+        assert row["step"] is not None  # step_list binds ?step on every row
+        steps.append(
+            StepSpec(
+                str(row["name"]),
+                params,
+                None if label is None else str(label),
+                read_origin(kb, row["step"]),
+            )
+        )
 
     def text(predicate: URIRef) -> str | None:
         value = kb.backend.value(iri, predicate)
@@ -488,8 +586,10 @@ class SkillLibrary(KBCore):
         params: Mapping[str, Any],
         *,
         label: str | None = None,
+        origin: Any = None,
     ) -> URIRef:
-        """Append a skill instance to an existing task.
+        """Append a skill instance to an existing task (``origin``: its
+        :class:`~fof_framework.tasks.DemonstrationOrigin`, if it was demonstrated).
 
         Raises:
             SkillError: unknown skill, unknown/missing parameters, wrong types, or IRI
@@ -500,7 +600,7 @@ class SkillLibrary(KBCore):
         task_iri = self._require(task, FOF.Task)
         earlier = [s.skill for s in self.read_task(task_iri).steps]
         step, triples = skill_instance_triples(
-            self, task_iri, len(earlier), skill, params, label, earlier=earlier
+            self, task_iri, len(earlier), skill, params, label, earlier=earlier, origin=origin
         )
         self.backend.apply(add=triples)
         self._invalidate()
