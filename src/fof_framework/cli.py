@@ -819,6 +819,112 @@ def run(
 
 
 @app.command()
+def scenario(
+    name: Annotated[str, typer.Argument(help="The scenario: touch_pick (thesis 8.2.1).")],
+    pattern: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--pattern", "-p", help="Fill pattern to run, e.g. 10110 (repeatable; default: all)."
+        ),
+    ] = None,
+    seed: Annotated[int, typer.Option(help="Seed of the simulated demonstration.")] = 0,
+    from_end: Annotated[
+        bool, typer.Option("--from-end", help="Demonstrate the touch from the row's far end.")
+    ] = False,
+    demo: Annotated[
+        Path | None,
+        typer.Option("--demo", help="Use this touch demonstration (HDF5/CSV) instead."),
+    ] = None,
+    index: Annotated[int, typer.Option(help="Demonstration index in --demo.")] = 0,
+    save_task: Annotated[
+        Path | None, typer.Option("--save-task", help="Write the task built (YAML or TTL).")
+    ] = None,
+    fmt: Annotated[str, typer.Option("--format", "-f", help="table or json")] = "table",
+) -> None:
+    """Run an experiment of thesis 8.2 headless: demonstrate, parameterize, run, report.
+
+    touch_pick: equip_device and pick by hand, one touch demonstrated on the housing
+    storage (teaching simulator, or --demo), recognized and parameterized; run on every
+    fill pattern of the storage while the KB believes it full. Exit 1 if a run fails.
+
+    Example:
+
+      fof scenario touch_pick
+
+      fof scenario touch_pick --from-end --pattern 01011 --pattern 00001
+
+      fof scenario touch_pick --format json --save-task /tmp/touch_pick.yaml
+    """
+    from . import scenarios
+    from .skill import ParameterizationError
+
+    if name not in scenarios.SCENARIOS:
+        raise _fail(
+            f"unknown scenario {name!r}; expected one of {', '.join(scenarios.SCENARIOS)}",
+            EXIT_MALFORMED,
+        )
+    if fmt not in ("table", "json"):
+        raise _fail(f"--format must be table or json, got {fmt!r}", EXIT_MALFORMED)
+    try:
+        patterns = [scenarios.check_pattern(p) for p in pattern or scenarios.fill_patterns()]
+    except scenarios.ScenarioError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED) from None
+    source = str(demo) if demo is not None else f"teaching simulator, seed {seed}"
+    with _status_after_delay("demonstrating and parameterizing the touch …"):
+        try:
+            if demo is not None:
+                from .demo.io import read_demonstrations
+                from .demo.model import DemonstrationError
+
+                try:
+                    (demonstration,) = read_demonstrations(demo, index=index)
+                except DemonstrationError as exc:
+                    raise _fail(str(exc), EXIT_MALFORMED) from None
+            else:
+                demonstration = scenarios.touch_demonstration(seed, from_end=from_end)
+            task = scenarios.touch_pick_task(demonstration, source=source)
+        except ParameterizationError as exc:
+            raise _fail(str(exc), EXIT_INVALID) from None
+    if save_task is not None:
+        from .kb.taskfiles import save_task as write_task
+
+        write_task(task, save_task)
+    from rich.progress import Progress
+
+    with Progress(console=err, transient=True, disable=fmt == "json") as bar:
+        job = bar.add_task("running fill patterns", total=len(patterns))
+        result = scenarios.run_touch_pick(
+            task, patterns, seed=seed, progress=lambda _: bar.advance(job)
+        )
+    if fmt == "json":
+        out.print_json(data=result.to_dict())
+    else:
+        from .tasks import Ref, compact_iri, default_prefixes
+
+        def short(value: object) -> str:
+            return compact_iri(value, default_prefixes()) if isinstance(value, Ref) else str(value)
+
+        touch = task.steps[1]
+        out.print(
+            f"touch parameterized from {escape(source)}: "
+            + ", ".join(f"{k}={short(v)}" for k, v in sorted(touch.params.items()))
+        )
+        table = Table("pattern", "expected", "touched", "picked", "result")
+        for r in result.results:
+            table.add_row(
+                r.pattern,
+                r.expected,
+                r.touched or "—",
+                r.picked or "—",
+                "[green]✔[/]" if r.success else f"[red]✘[/] {escape(r.reason)}",
+            )
+        out.print(table)
+        out.print(f"{result.successes}/{len(result.results)} fill patterns succeeded")
+    if result.successes < len(result.results):
+        raise typer.Exit(EXIT_INVALID)
+
+
+@app.command()
 def example(
     workcell: Annotated[
         Path | None, typer.Option("--workcell", "-w", help="Workcell TTL (default: shipped).")

@@ -612,6 +612,46 @@ class SkillLibrary(KBCore):
 
         return read_task(self, self._require(task, FOF.Task))
 
+    def validate_steps(self, steps: Sequence[StepSpec], *, name: str = "unsaved") -> Any:
+        """SHACL validation of skill instances before they are stored (issue 13).
+
+        The steps become a task ``name`` in a scratch graph (the KB is not changed) with
+        the schema they are checked with: the class hierarchy, the skill names, the
+        parameter and output declarations of their skills and the types of their IRI
+        values; validated against the skill and task shapes. World checks (IRI values
+        naming individuals of the declared class) come first, as in :meth:`add_task`.
+
+        Returns:
+            A :class:`~fof_framework.kb.validation.ValidationReport`.
+
+        Raises:
+            SkillError: a step does not fit its declaration or the world.
+        """
+        from .sequence import _superclasses, _task_shapes
+        from .validation import validate_graph
+
+        spec = TaskSpec(name, tuple(steps))
+        _, triples = task_triples(self, spec, check_world=True)
+        data = Graph()
+        for triple in triples:
+            data.add(triple)
+        for triple in self.backend.triples((None, RDFS.subClassOf, None)):
+            data.add(triple)
+        for triple in self.backend.triples((None, FOF.skillName, None)):
+            data.add(triple)
+        typed = {o for s, p, o in triples if p == RDF.type}
+        for cls in _superclasses(self, typed):
+            for kind in (FOF.declaresParameter, FOF.declaresOutput):
+                for _, _, declared in self.backend.triples((cls, kind, None)):
+                    data.add((cls, kind, declared))
+                    for triple in self.backend.triples((declared, None, None)):
+                        data.add(triple)
+        for _, predicate, value in triples:
+            if predicate == FOF.value and isinstance(value, URIRef):
+                for triple in self.backend.triples((value, RDF.type, None)):
+                    data.add(triple)
+        return validate_graph(data, _task_shapes())
+
     def task_steps(self, task: str | URIRef) -> list[TaskStep]:
         """The skill instances of a task in step order."""
         rows = self.named_query("task_steps", task=self._require(task, FOF.Task))

@@ -1,0 +1,236 @@
+"""From a demonstration to executable skill instances: (s, X) → (s, θ) (thesis 8.1, Fig. 8.1).
+
+Programming by demonstration gives a skill ``s`` and the demonstration ``X`` of it; the
+parameterization stage derives the parameters θ = f(X) with the knowledge base, and the
+executor expands (s, θ) into primitives (θ_p = f_p(θ), 8.1.3) as it does for a step
+written by hand. Each skill's mapping f lives with the skill, in its
+:meth:`~fof_framework.skill.Skill.parameterize`; this module is the driver around them:
+
+1. contact segmentation and skill recognition rank the skills of the demonstration's
+   main contact (thesis 4.2; :class:`~fof_framework.recognition.pipeline.SkillRecognizer`);
+2. the candidates are tried best first. A candidate is rejected, and the next-ranked one
+   tried, when the world state rules it out (thesis 8.1.1: a place only while something
+   is held, a pick only while nothing is, an insert only with an insertion target — the
+   last one is the skill's own check), when the skill declares no mapping, or when its
+   mapping cannot derive the parameters from this segment and KB;
+3. the first candidate that parameterizes becomes a :class:`~fof_framework.tasks.StepSpec`
+   with its :class:`~fof_framework.tasks.DemonstrationOrigin` (file, index, samples,
+   the recognizer's label and every ranked skill, so that the person can choose another
+   one later), validated against the SHACL shapes before it is returned.
+
+The samples a skill's mapping sees are the *context* of the contact: from the end of the
+previous contact segment (or the start) to the start of the next one (or the end), so
+that the approach motion before the contact (touch: the exploration direction) and the
+departure after it belong to the segment.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .demo.io import SEQUENCE_SKILLS
+from .demo.model import GRASP, Demonstration
+from .skill import NotParameterizableError, ParameterizationError, SkillRegistry
+from .tasks import DemonstrationOrigin, RankedSkill, Ref, StepSpec
+
+if TYPE_CHECKING:
+    from .kb import KnowledgeBase
+    from .recognition.pipeline import SkillRecognizer
+
+HOLDING = 1.0
+"""Grasp status h of a sample while the gripper holds an object (thesis Eq. 3.3)."""
+
+NEEDS_HELD_OBJECT = frozenset({"place", "insert", "hand_over"})
+"""Skills that are only valid candidates while something is held (thesis 8.1.1)."""
+
+NEEDS_EMPTY_GRIPPER = frozenset({"pick"})
+"""Skills that are only valid candidates while nothing is held (thesis 8.1.1)."""
+
+
+@dataclass(frozen=True)
+class Rejection:
+    """A ranked skill that did not become the step, and why."""
+
+    skill: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class ParameterizedStep:
+    """A skill instance derived from a demonstration.
+
+    Attributes:
+        step: the step, its parameters relative to KB frames and its origin.
+        context: the samples the parameters were derived from (origin start … end).
+        rejected: the better-ranked skills that were tried first, with the reasons.
+    """
+
+    step: StepSpec
+    context: Demonstration
+    rejected: tuple[Rejection, ...] = ()
+
+
+def skill_of_label(label: str) -> str:
+    """The library skill a recognizer label stands for (``slide`` → ``press_and_slide``)."""
+    return SEQUENCE_SKILLS.get(label, label)
+
+
+def steps_from_demonstration(
+    demo: Demonstration,
+    kb: KnowledgeBase,
+    *,
+    file: str | None = None,
+    index: int | None = None,
+    recognizer: SkillRecognizer | None = None,
+    skill: str | None = None,
+    registry: SkillRegistry | None = None,
+) -> list[ParameterizedStep]:
+    """Recognize the demonstration's main contact and parameterize it (thesis 8.1.1).
+
+    Args:
+        demo: a single-skill demonstration (50 Hz samples, thesis Eq. 3.3).
+        kb: the world the step will run in, as it is at that step; not changed.
+        file, index: where the demonstration is stored, kept in the step's origin.
+        recognizer: the skill recognizer; default: the shipped classifier (C = 100).
+        skill: the person's choice of skill; the ranking is kept but not followed.
+        registry: the skill library; default: the KB's.
+
+    Returns:
+        One step (a list, so that callers are ready for multi-segment demonstrations).
+
+    Raises:
+        ParameterizationError: no contact in the demonstration, an unknown ``skill``,
+            or no ranked skill could be parameterized (every reason is listed).
+    """
+    registry = registry or kb.skill_registry
+    where = demo.name or file or "demonstration"
+    if skill is not None:
+        try:
+            registry.get(skill)
+        except KeyError as exc:
+            raise ParameterizationError(f"{where}: {exc.args[0]}") from None
+    recognizer = recognizer or _default_recognizer()
+    recognized = recognizer.recognize(demo)
+    if not recognized:
+        raise ParameterizationError(
+            f"{where}: no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm for long enough, thesis 4.2.2) "
+            "in the demonstration, so no contact skill to parameterize; add motion and "
+            "gripper steps by hand"
+        )
+    from .recognition.pipeline import main_contact
+
+    main = main_contact(demo, [r.segment for r in recognized])
+    position = next(i for i, r in enumerate(recognized) if r.segment == main)
+    chosen = recognized[position]
+    start = recognized[position - 1].segment.end if position > 0 else 0
+    end = recognized[position + 1].segment.start if position + 1 < len(recognized) else len(demo)
+    context = demo.slice(start, end)
+    ranked = tuple(
+        RankedSkill(name, float(score))
+        for name, score in _ranked_skills(chosen.ranking)
+        if _known(registry, name)
+    )
+    candidates = [skill] if skill is not None else [r.skill for r in ranked]
+    held = bool(float(demo.data[main.start, GRASP]) == HOLDING)
+    rejected: list[Rejection] = []
+    for candidate in candidates:
+        reason = _world_rules_out(candidate, held)
+        if reason is None:
+            try:
+                params = registry.skill_class(candidate)().parameterize(context, kb)
+            except (ParameterizationError, NotParameterizableError) as exc:
+                reason = str(exc)
+            else:
+                origin = DemonstrationOrigin(
+                    file=file or demo.name or "<memory>",
+                    index=index or 0,
+                    start=start,
+                    end=end,
+                    label=chosen.skill,
+                    alternatives=ranked,
+                )
+                step = StepSpec(candidate, _as_step_values(params), origin=origin)
+                _check_shapes(kb, step, where)
+                return [ParameterizedStep(step, context, tuple(rejected))]
+        rejected.append(Rejection(candidate, reason))
+    raise ParameterizationError(
+        f"{where}: samples {start}–{end} (recognized as {chosen.skill}) could not be "
+        "parameterized as any ranked skill:\n"
+        + "\n".join(f"  {r.skill}: {r.reason}" for r in rejected)
+    )
+
+
+def _default_recognizer() -> SkillRecognizer:
+    from .recognition.defaults import default_classifier
+    from .recognition.pipeline import SkillRecognizer
+
+    return SkillRecognizer(default_classifier())
+
+
+def _ranked_skills(ranking: Sequence[tuple[str, float]]) -> list[tuple[str, float]]:
+    """The ranking in skill names, each skill once (its best score)."""
+    seen: dict[str, float] = {}
+    for label, score in ranking:
+        seen.setdefault(skill_of_label(label), float(score))
+    return list(seen.items())
+
+
+def _known(registry: SkillRegistry, name: str) -> bool:
+    try:
+        registry.get(name)
+    except KeyError:
+        return False
+    return True
+
+
+def _world_rules_out(skill: str, held: bool) -> str | None:
+    """Why the world state at the contact rules ``skill`` out, if it does (8.1.1)."""
+    if skill in NEEDS_HELD_OBJECT and not held:
+        return "nothing is held at the contact, and it needs a held object"
+    if skill in NEEDS_EMPTY_GRIPPER and held:
+        return "an object is held at the contact, and it needs an empty gripper"
+    return None
+
+
+def _as_step_values(params: dict[str, Any]) -> dict[str, Any]:
+    """Parameter values as a step stores them: IRIs as :class:`~fof_framework.tasks.Ref`."""
+    from rdflib import URIRef
+
+    return {
+        name: Ref(str(value)) if isinstance(value, URIRef) else _plain(value)
+        for name, value in params.items()
+    }
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _check_shapes(kb: KnowledgeBase, step: StepSpec, where: str) -> None:
+    """SHACL validation of the instance before it is stored (issue 13)."""
+    from .kb.errors import SkillError
+
+    try:
+        report = kb.validate_steps([step])
+    except SkillError as exc:
+        raise ParameterizationError(f"{where}: {step.skill}: {exc}") from None
+    if not report.conforms:
+        raise ParameterizationError(
+            f"{where}: the parameterized {step.skill} violates the shapes:\n{report}"
+        )
+
+
+__all__ = [
+    "NEEDS_EMPTY_GRIPPER",
+    "NEEDS_HELD_OBJECT",
+    "ParameterizedStep",
+    "Rejection",
+    "skill_of_label",
+    "steps_from_demonstration",
+]

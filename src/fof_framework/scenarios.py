@@ -1,0 +1,214 @@
+"""The experiments of thesis 8.2 as seeded headless scenarios (``fof scenario NAME``).
+
+**touch_pick** (8.2.1, Fig. 8.3): a new task gets ``equip_device`` by hand, one touch
+demonstrated in the teaching simulator on the housing storage, recognized and
+parameterized (:mod:`fof_framework.parameterization`: the storage, the design and the
+exploration line come from the demonstration and the KB), and a pick of what the touch
+found, by hand. The task then runs on every *fill pattern* of the storage (each of its five
+places empty or occupied, at least one housing: 31 patterns) while the KB believes the
+storage full (``ontology/workcells/scenarios/full_housing_storage.ttl``): the housings of
+the empty places exist in the KB only. A pattern succeeds when the touch reports the
+first real housing along the demonstrated direction, the pick takes that housing and
+the housing is in the gripper, lifted off its place, at the end.
+"""
+
+from __future__ import annotations
+
+import itertools
+import tempfile
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .resources import example_workcell, ontology_dir
+from .tasks import OutputRef, Ref, StepSpec, TaskSpec, task_to_yaml
+
+FULL_HOUSING_STORAGE = ("workcells", "scenarios", "full_housing_storage.ttl")
+"""The scenario belief file, relative to the ontology directory."""
+
+STORAGE = "vw:housing_storage"
+BELIEVED = ("vw:housing_1", "vw:housing_2", "vw:housing_4", "vw:housing_3", "vw:housing_5")
+"""The housing the KB believes on places 1 … 5 in the touch_pick scenario."""
+
+LIFTED = 0.02
+"""How far above its place a picked housing must be at the end, m."""
+
+
+class ScenarioError(ValueError):
+    """A scenario cannot be set up (unknown name, bad fill pattern)."""
+
+
+@dataclass(frozen=True)
+class PatternResult:
+    """One run of the touch_pick task on one fill pattern.
+
+    Attributes:
+        pattern: ``"11010"``: place i holds a housing in the world when character i is 1.
+        expected: the first real housing along the exploration (prefixed name).
+        touched, picked: what the touch reported and the pick took (``None``: not reached).
+        success: touched == picked == expected and the housing is in the gripper, lifted.
+        reason: why not, when it failed.
+    """
+
+    pattern: str
+    expected: str
+    touched: str | None
+    picked: str | None
+    success: bool
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class TouchPickResult:
+    """The task built from the demonstration and the result per fill pattern."""
+
+    task: TaskSpec
+    results: tuple[PatternResult, ...]
+
+    @property
+    def successes(self) -> int:
+        return sum(r.success for r in self.results)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "scenario": "touch_pick",
+            "successes": self.successes,
+            "runs": len(self.results),
+            "task": task_to_yaml(self.task),
+            "results": [asdict(r) for r in self.results],
+        }
+
+
+def fill_patterns(places: int = 5) -> list[str]:
+    """Every fill pattern with at least one occupied place (``2**places - 1``)."""
+    return ["".join(bits) for bits in itertools.product("01", repeat=places) if "1" in bits]
+
+
+def check_pattern(pattern: str, places: int = 5) -> str:
+    """``pattern`` if it is a fill pattern of ``places`` places.
+
+    Raises:
+        ScenarioError: another length, other characters or no occupied place.
+    """
+    if len(pattern) != places or set(pattern) - {"0", "1"} or "1" not in pattern:
+        raise ScenarioError(
+            f"fill pattern {pattern!r}: expected {places} characters 0 (empty) or 1 "
+            "(a housing), at least one 1, e.g. 10110"
+        )
+    return pattern
+
+
+def touch_demonstration(seed: int = 0, *, from_end: bool = False) -> Any:
+    """One touch on the housing storage from the teaching simulator (thesis 8.2.1)."""
+    from .demo.teaching.scene import make_scene
+    from .demo.teaching.storage_touch import storage_touch
+
+    with make_scene() as scene:
+        return storage_touch(scene, np.random.default_rng(seed), storage=STORAGE, from_end=from_end)
+
+
+def touch_pick_task(demo: Any, *, source: str = "teaching simulator") -> TaskSpec:
+    """equip_device and pick by hand around the touch parameterized from ``demo``.
+
+    Raises:
+        ParameterizationError: the demonstration does not parameterize as a touch.
+    """
+    from .kb import KnowledgeBase
+    from .parameterization import steps_from_demonstration
+
+    kb = KnowledgeBase()
+    kb.load(example_workcell())
+    kb.load(ontology_dir().joinpath(*FULL_HOUSING_STORAGE))
+    (touch,) = steps_from_demonstration(demo, kb, file=source, index=0)
+    gripper = Ref(str(kb.iri("vw:gripper")))
+    return TaskSpec(
+        name="touch_pick",
+        label="Touch and pick (thesis 8.2.1)",
+        comment="equip_device and pick added by hand, the touch from one demonstration.",
+        workcell=str(example_workcell()),
+        steps=(
+            StepSpec("equip_device", {"tool": gripper}, "Use the gripper"),
+            StepSpec(
+                touch.step.skill, touch.step.params, "Find the next housing", touch.step.origin
+            ),
+            StepSpec("pick", {"artifact": OutputRef(1, "touched_artifact")}, "Take it"),
+        ),
+    )
+
+
+def run_touch_pick(
+    task: TaskSpec,
+    patterns: Sequence[str] | None = None,
+    *,
+    seed: int = 0,
+    progress: Callable[[PatternResult], None] | None = None,
+) -> TouchPickResult:
+    """Run ``task`` once per fill pattern (default: all 31) with the KB believing all full."""
+    patterns = [check_pattern(p) for p in (patterns or fill_patterns())]
+    reverse = bool(task.steps[1].params.get("reverse", False))
+    results = []
+    with tempfile.TemporaryDirectory(prefix="fof-scenario-") as tmp:
+        path = Path(tmp) / "touch_pick.yaml"
+        path.write_text(task_to_yaml(task), encoding="utf-8")
+        for pattern in patterns:
+            result = _run_pattern(path, pattern, reverse, seed)
+            results.append(result)
+            if progress is not None:
+                progress(result)
+    return TouchPickResult(task, tuple(results))
+
+
+def _run_pattern(path: Path, pattern: str, reverse: bool, seed: int) -> PatternResult:
+    from .execution.session import open_session
+    from .geometry import Pose
+
+    order = range(len(pattern) - 1, -1, -1) if reverse else range(len(pattern))
+    expected = BELIEVED[next(i for i in order if pattern[i] == "1")]
+    with open_session(
+        path, kb_files=[ontology_dir().joinpath(*FULL_HOUSING_STORAGE)], seed=seed
+    ) as session:
+        world = session.world
+        for i, artifact in enumerate(BELIEVED):
+            if pattern[i] == "0":  # taken away in the world; the KB still believes it there
+                far = Pose.from_xyz_quat([3.0 + 0.3 * i, 3.0, 0.02])
+                world.set_pose(world.body_of(artifact), far)
+        start_z = float(world.pose_of(expected).position[2])
+        report = session.run()
+        outputs = {s.skill: s.outputs for s in report.steps}
+        touched = outputs.get("touch", {}).get("touched_artifact")
+        picked = outputs.get("pick", {}).get("picked_artifact")
+        lifted = float(world.pose_of(expected).position[2]) - start_z
+        held = _held(session, expected)
+    reason = ""
+    if not report.success:
+        reason = str(report.reason)
+    elif touched != expected or picked != expected:
+        reason = f"expected {expected}, touched {touched}, picked {picked}"
+    elif not held or lifted < LIFTED:
+        reason = f"{expected} is not in the gripper (lifted {lifted:.3f} m)"
+    return PatternResult(pattern, expected, touched, picked, not reason, reason)
+
+
+def _held(session: Any, artifact: str) -> bool:
+    """Whether the KB has ``artifact`` in the equipped tool."""
+    kb = session.kb
+    return bool(kb.held_artifact(kb.equipped_tool()) == kb.iri(artifact))
+
+
+SCENARIOS = ("touch_pick",)
+"""The scenarios ``fof scenario`` runs."""
+
+__all__ = [
+    "SCENARIOS",
+    "PatternResult",
+    "ScenarioError",
+    "TouchPickResult",
+    "check_pattern",
+    "fill_patterns",
+    "run_touch_pick",
+    "touch_demonstration",
+    "touch_pick_task",
+]
