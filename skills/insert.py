@@ -20,27 +20,63 @@ cartesian_move     depart 8 cm along +axis (opposite to the insertion direction)
 
 Effect: the artifact is placed on P (``kb.place_on``). Outputs: ``inserted_at`` (the
 place) and ``max_force`` (largest measured ‖f‖ while inserting, N).
+
+Learnt from one demonstration (θ = f(X), 8.2.2, Fig. 8.5b): ``demonstrated_path`` holds
+the TCP poses and the wrenches of the demonstration from its first contact (threshold
+rule, 4.2.2) to the end of the insertion (the gripper opening), relative to the frame of
+P, so that the strategy is replayed at any other pose of the target. The primitives are
+then:
+
+=================  ===========================================================
+planned_motion     collision-free to the first-contact pose, lifted 3 cm along the
+                   place axis (a planner cannot plan *into* contact)
+motion_force_path  down to the first-contact pose at ``speed``, then the demonstrated
+                   poses with the demonstrated wrench overlay (Eq. 7.1), mapped through
+                   the place's current world pose; the wrench ramped to 0 at the end
+open_gripper       release
+cartesian_move     depart 8 cm along +axis from the last demonstrated pose
+=================  ===========================================================
+
+``force`` and ``depth`` do not apply then (the demonstration gives both). The place is the
+free place nearest to the demonstrated end pose (the TCP within
+:data:`TARGET_RADIUS` of its axis, at most :data:`TARGET_HEIGHT` above it); the grasp is
+assumed to be the design's, as in the demonstration.
 """
+
+from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from fof_framework.constants import FORCE_THRESHOLD
+from fof_framework.geometry import Pose
 from fof_framework.kb import IRI, KnowledgeBase, SkillError, WorldStateError
 from fof_framework.primitive import FramePose, PrimitiveCall
 from fof_framework.skill import (
     VELOCITY_SCALE,
     OutputSpec,
+    ParameterizationError,
     ParameterSpec,
     PrimitiveOutputs,
     Skill,
     SkillDeclaration,
     SkillPlan,
 )
-from fof_framework.skill_support import PROFILE_RATE, force_profile, shifted
+from fof_framework.skill_support import (
+    FORCE_RAMP_TIME,
+    PROFILE_RATE,
+    decode_path,
+    encode_path,
+    first_contact,
+    force_profile,
+    shifted,
+)
+
+if TYPE_CHECKING:
+    from fof_framework.demo.model import Demonstration
 
 PRE_INSERTION = 0.03
 """Distance of the pre-insertion pose above the entry along the place axis, m."""
@@ -53,6 +89,16 @@ HOLD_TIME = 0.5
 
 INSERT_STIFFNESS = (1500.0, 1500.0, 100.0, 60.0, 60.0, 60.0)
 """Impedance while inserting: soft along world z so that the wrench overlay sets the force."""
+
+TARGET_RADIUS = 0.02
+"""Largest distance of the demonstrated end TCP from a place's axis for that place to be
+the insertion target, m (the bore radius plus the teacher's search)."""
+
+TARGET_HEIGHT = 0.15
+"""Largest height of the demonstrated end TCP above the target place, m."""
+
+HOLDING = 1.0
+"""Grasp status h while an object is held (thesis Eq. 3.3)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -107,6 +153,24 @@ class Insert(Skill[InsertPlan]):
                 required=False,
                 default=0.01,
             ),
+            ParameterSpec(
+                "demonstrated_path",
+                "str",
+                "Demonstrated path",
+                "TCP poses and wrenches from the first contact to the end of a demonstrated "
+                "insertion, relative to the place frame: samples 'x y z qx qy qz qw fx fy fz "
+                "tx ty tz' separated by ';' (replaces force and depth).",
+                required=False,
+            ),
+            ParameterSpec(
+                "path_rate",
+                "float",
+                "Path rate",
+                "Sampling rate of the demonstrated path.",
+                "Hz",
+                required=False,
+                default=50.0,
+            ),
             VELOCITY_SCALE,
         ),
         outputs=(
@@ -146,6 +210,9 @@ class Insert(Skill[InsertPlan]):
             raise SkillError(f"insert into {where}: {where} is occupied")
         frame = kb.world_pose(place)
         axis = frame.rotation_matrix @ np.array([0.0, 0.0, 1.0])  # out of the hole
+        if params.get("demonstrated_path"):
+            calls = _demonstrated_calls(params, frame, place, f"{kb.qname(held)} into {where}")
+            return InsertPlan(params=params, calls=calls, artifact=held, place=place)
         depth = params.get("depth")
         depth = 2.0 * float(placement.position[2]) if depth is None else float(depth)
         if depth <= 0.0:
@@ -205,3 +272,118 @@ class Insert(Skill[InsertPlan]):
     ) -> dict[str, Any]:
         kb.place_on(plan.artifact, plan.place)
         return {"inserted_at": plan.place, "max_force": float(outputs["insert"]["max_force"])}
+
+    def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
+        contact = first_contact(segment)
+        if contact is None:
+            raise ParameterizationError(
+                "insert: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, thesis "
+                "4.2.2); an insertion is learnt from its first contact on"
+            )
+        held = np.asarray(segment.grasp) == HOLDING
+        if not held[contact]:
+            raise ParameterizationError(
+                "insert: nothing is held at the first contact; an insertion needs the "
+                "inserted object in the gripper"
+            )
+        released = np.flatnonzero(~held[contact:])
+        end = contact + int(released[0]) if released.size else len(segment)
+        if end - contact < 2:
+            raise ParameterizationError(
+                f"insert: the object is released {end - contact} sample(s) after the first "
+                "contact; an insertion needs the motion in contact"
+            )
+        tcp = [Pose(p, q) for p, q in zip(segment.position, segment.quaternion, strict=True)]
+        place = nearest_insertion_place(kb, tcp[end - 1].position)
+        frame = kb.world_pose(place)
+        to_place = frame.inverse()
+        rotation = frame.rotation_matrix
+        relative = [to_place @ pose for pose in tcp[contact:end]]
+        wrench = np.hstack([segment.force[contact:end], segment.torque[contact:end]])
+        wrench_in_place = np.hstack([wrench[:, :3] @ rotation, wrench[:, 3:] @ rotation])
+        return {
+            "place": place,
+            "demonstrated_path": encode_path(relative, wrench_in_place),
+            "path_rate": float(segment.sample_rate),
+        }
+
+
+def nearest_insertion_place(kb: KnowledgeBase, tcp: np.ndarray) -> IRI:
+    """The free place whose axis passes nearest to the demonstrated end TCP position.
+
+    Raises:
+        ParameterizationError: no free place within :data:`TARGET_RADIUS` of its axis and
+            :data:`TARGET_HEIGHT` above it.
+    """
+    best: tuple[float, IRI | None] = (float("inf"), None)
+    for storage in kb.instances_of("fof:StorageDevice"):
+        for place in kb.free_places(storage):
+            local = kb.world_pose(place).inverse() @ Pose.from_xyz_quat(tcp)
+            x, y, z = local.position
+            radius = float(np.hypot(x, y))
+            if radius <= TARGET_RADIUS and -0.005 <= z <= TARGET_HEIGHT and radius < best[0]:
+                best = (radius, place)
+    if best[1] is None:
+        x, y, z = tcp
+        raise ParameterizationError(
+            f"insert: no free place of the KB has its axis within {TARGET_RADIUS} m of the "
+            f"demonstrated end of the insertion at ({x:.3f}, {y:.3f}, {z:.3f}) m; the "
+            "insertion target must be modelled with a free insertion place"
+        )
+    return best[1]
+
+
+def _demonstrated_calls(
+    params: Mapping[str, Any], frame: Pose, place: IRI, name: str
+) -> tuple[PrimitiveCall, ...]:
+    """The primitives of a demonstrated insertion (module docstring, second table)."""
+    try:
+        relative, wrenches = decode_path(params["demonstrated_path"], f"insert into {name}")
+    except ValueError as exc:
+        raise SkillError(f"{exc} (parameter demonstrated_path)") from None
+    rate = float(params["path_rate"])
+    if rate <= 0.0:
+        raise SkillError(f"insert into {name}: path_rate must be positive (got {rate} Hz)")
+    speed = float(params["speed"])
+    if speed <= 0.0:
+        raise SkillError(f"insert into {name}: speed must be positive (got {speed} m/s)")
+    rotation = frame.rotation_matrix
+    first, last = relative[0], relative[-1]
+    pre = shifted(first, [0, 0, PRE_INSERTION])
+    # the approach from the planned pre-contact pose down to the first contact, unguarded
+    # (the demonstration's contact may be missed by a millimetre: the path goes on)
+    steps = max(2, round(PRE_INSERTION / speed * rate))
+    approach = [
+        frame @ Pose(pre.position + t * (first.position - pre.position), first.quaternion)
+        for t in np.linspace(0.0, 1.0, steps, endpoint=False)
+    ]
+    poses = approach + [frame @ pose for pose in relative]
+    world = np.hstack([wrenches[:, :3] @ rotation.T, wrenches[:, 3:] @ rotation.T])
+    ramp = np.linspace(1.0, 0.0, max(2, round(FORCE_RAMP_TIME * rate) + 1))[1:]
+    poses += [poses[-1]] * len(ramp)
+    world = np.vstack([np.zeros((steps, 6)), world, np.outer(ramp, world[-1])])
+    return (
+        PrimitiveCall(
+            "planned_motion",
+            {
+                "target": FramePose(place, pre, "pre-contact"),
+                "target_name": f"{name} pre-contact",
+                "velocity_scale": params["velocity_scale"],
+            },
+            "approach",
+        ),
+        PrimitiveCall(
+            "motion_force_path",
+            {"poses": poses, "wrenches": world, "rate": rate, "stiffness": INSERT_STIFFNESS},
+            "insert",
+        ),
+        PrimitiveCall("open_gripper", {}, "release"),
+        PrimitiveCall(
+            "cartesian_move",
+            {
+                "target": FramePose(place, shifted(last, [0, 0, DEPARTURE]), "departure"),
+                "target_name": f"{name} departure",
+            },
+            "depart",
+        ),
+    )

@@ -78,6 +78,9 @@ MAX_LINE_DISTANCE = 0.05
 """How far a demonstrated contact may lie from a storage's place line to be a touch of that
 storage, m (a housing is 5 cm wide: the fingers touch its side within half of that)."""
 
+MAX_LINE_SLOPE = 0.5
+"""Largest |sin| of a place line's elevation for a storage to be explored by touch."""
+
 UP = np.array([0.0, 0.0, 1.0])
 
 
@@ -228,6 +231,11 @@ class Touch(Skill[TouchPlan]):
     def expand(self, params: Mapping[str, Any], kb: KnowledgeBase) -> TouchPlan:
         storage, design = params["storage"], params["object"]
         line = exploration_line(kb, storage)
+        if abs(float(line.direction @ UP)) > MAX_LINE_SLOPE:
+            raise SkillError(
+                f"touch: the places of {kb.qname(storage)} lie one above the other, not in "
+                "a row to explore horizontally"
+            )
         if params.get("reverse", False):
             line = line.reversed()
         first = line.places[0]
@@ -361,6 +369,8 @@ def nearest_storage_line(
         if len(kb.places(storage)) < 2:
             continue
         line = exploration_line(kb, storage)
+        if abs(float(line.direction @ UP)) > MAX_LINE_SLOPE:
+            continue  # places stacked along a bore axis (a fixture): no row to explore
         s = line.coordinates
         pitch = float(s[-1] - s[0]) / (len(s) - 1)
         offset = np.asarray(point, dtype=float) - line.centroid

@@ -10,9 +10,10 @@ written by hand. Each skill's mapping f lives with the skill, in its
    main contact (thesis 4.2; :class:`~fof_framework.recognition.pipeline.SkillRecognizer`);
 2. the candidates are tried best first. A candidate is rejected, and the next-ranked one
    tried, when the world state rules it out (thesis 8.1.1: a place only while something
-   is held, a pick only while nothing is, an insert only with an insertion target — the
-   last one is the skill's own check), when the skill declares no mapping, or when its
-   mapping cannot derive the parameters from this segment and KB;
+   is held, a pick only while nothing is — and a touch, which explores with the closed
+   fingers —, an insert only with an insertion target: the skill's own check), when the
+   skill declares no mapping, or when its mapping cannot derive the parameters from this
+   segment and KB;
 3. the first candidate that parameterizes becomes a :class:`~fof_framework.tasks.StepSpec`
    with its :class:`~fof_framework.tasks.DemonstrationOrigin` (file, index, samples,
    the recognizer's label and every ranked skill, so that the person can choose another
@@ -47,8 +48,9 @@ HOLDING = 1.0
 NEEDS_HELD_OBJECT = frozenset({"place", "insert", "hand_over"})
 """Skills that are only valid candidates while something is held (thesis 8.1.1)."""
 
-NEEDS_EMPTY_GRIPPER = frozenset({"pick"})
-"""Skills that are only valid candidates while nothing is held (thesis 8.1.1)."""
+NEEDS_EMPTY_GRIPPER = frozenset({"pick", "touch"})
+"""Skills that are only valid candidates while nothing is held (thesis 8.1.1; touch
+explores with the closed fingers, its first primitive closes the empty gripper)."""
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,16 @@ storage full (``ontology/workcells/scenarios/full_housing_storage.ttl``): the ho
 the empty places exist in the KB only. A pattern succeeds when the touch reports the
 first real housing along the demonstrated direction, the pick takes that housing and
 the housing is in the gripper, lifted off its place, at the end.
+
+**pick_insert** (8.2.2, Fig. 8.5): ``equip_device`` and a pick of the next motor by hand,
+one insertion of a motor into the target housing in the fixture demonstrated in the
+teaching simulator, recognized and parameterized (the insertion place is found from the
+KB; the demonstrated poses and wrenches are kept relative to it). The task runs with the
+fixture — and the housing it clamps — where it was demonstrated and at
+:data:`NEW_FIXTURE_POSES` (set in the KB before the run, never demonstrated). A pose
+succeeds when the run succeeds, the motor ends in the bore (within :data:`BORE_RADIAL` of
+its axis) and its depth in the bore is within :data:`DEPTH_TOLERANCE` of the depth the
+demonstrated motor reached.
 """
 
 from __future__ import annotations
@@ -35,6 +45,26 @@ BELIEVED = ("vw:housing_1", "vw:housing_2", "vw:housing_4", "vw:housing_3", "vw:
 
 LIFTED = 0.02
 """How far above its place a picked housing must be at the end, m."""
+
+INSERT_PLACE = "vw:fixture_insert_place"
+FIXTURE = "vw:fixture"
+
+NEW_FIXTURE_POSES: tuple[tuple[float, float, float], ...] = (
+    (0.10, -0.12, 0.0),
+    (0.06, -0.20, 30.0),
+    (-0.06, -0.20, -45.0),
+    (0.02, -0.11, 90.0),
+)
+"""Fixture poses on the table the insertion was not demonstrated at: x, y (m, table
+frame, as the fixture's transform) and the turn about z (degrees); all free of the other
+objects and within the Panda's reach."""
+
+DEPTH_TOLERANCE = 0.002
+"""Largest difference of the inserted motor's depth from the demonstrated one, m."""
+
+BORE_RADIAL = 0.003
+"""Largest distance of the inserted motor's axis from the bore axis, m (1.5 mm clearance
+and a slight tilt)."""
 
 
 class ScenarioError(ValueError):
@@ -198,16 +228,190 @@ def _held(session: Any, artifact: str) -> bool:
     return bool(kb.held_artifact(kb.equipped_tool()) == kb.iri(artifact))
 
 
-SCENARIOS = ("touch_pick",)
+@dataclass(frozen=True)
+class InsertResult:
+    """One run of the pick_insert task with the fixture at one pose.
+
+    Attributes:
+        pose: fixture x, y (m) and turn (degrees); ``demonstrated`` for the demonstrated one.
+        depth: the motor's height above the bore bottom at the end, m (``None``: not run).
+        demonstrated_depth: the same of the demonstrated motor, m.
+        radial: distance of the motor from the bore axis at the end, m.
+    """
+
+    pose: str
+    depth: float | None
+    demonstrated_depth: float
+    radial: float | None
+    success: bool
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class PickInsertResult:
+    """The task built from the demonstration and the result per fixture pose."""
+
+    task: TaskSpec
+    results: tuple[InsertResult, ...]
+
+    @property
+    def successes(self) -> int:
+        return sum(r.success for r in self.results)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "scenario": "pick_insert",
+            "successes": self.successes,
+            "runs": len(self.results),
+            "task": task_to_yaml(self.task),
+            "results": [asdict(r) for r in self.results],
+        }
+
+
+def insert_demonstration(seed: int = 0) -> tuple[Any, float]:
+    """One motor insertion from the teaching simulator and the depth the motor reached
+    (height of the motor's frame above its inserted placement on the bore bottom, m)."""
+    from .demo.teaching.scene import make_scene
+    from .demo.teaching.tasks import insert_demonstration as demonstrate
+
+    with make_scene() as scene:
+        demo = demonstrate(scene, np.random.default_rng(seed))
+        depth, _ = _motor_in_bore(scene.kb, scene.world, str(demo.attributes["motor"]))
+    return demo, depth
+
+
+def _motor_in_bore(kb: Any, world: Any, motor: str) -> tuple[float, float]:
+    """The motor's height above its inserted placement and its distance from the axis, m."""
+    place = kb.iri(INSERT_PLACE)
+    design = kb.design_of(motor)
+    inserted = kb.world_pose(place) @ kb.placement(design, place)
+    local = inserted.inverse() @ world.pose_of(motor)
+    x, y, z = local.position
+    return float(z), float(np.hypot(x, y))
+
+
+def pick_insert_task(demo: Any, *, source: str = "teaching simulator") -> TaskSpec:
+    """equip_device and pick of a motor by hand before the insert parameterized from ``demo``.
+
+    Raises:
+        ParameterizationError: the demonstration does not parameterize as an insertion.
+    """
+    from .kb import KnowledgeBase
+    from .parameterization import steps_from_demonstration
+
+    kb = KnowledgeBase()
+    kb.load(example_workcell())
+    (insert,) = steps_from_demonstration(demo, kb, file=source, index=0)
+    if insert.step.skill != "insert":
+        from .skill import ParameterizationError
+
+        raise ParameterizationError(
+            f"{source}: the demonstration became a {insert.step.skill}, not an insert"
+        )
+    return TaskSpec(
+        name="pick_insert",
+        label="Pick and insert a motor (thesis 8.2.2)",
+        comment="equip_device and pick added by hand, the insert from one demonstration.",
+        workcell=str(example_workcell()),
+        steps=(
+            StepSpec("equip_device", {"tool": Ref(str(kb.iri("vw:gripper")))}, "Use the gripper"),
+            StepSpec(
+                "pick",
+                {
+                    "object": Ref(str(kb.iri("vw:MotorDesign"))),
+                    "storage": Ref(str(kb.iri("vw:motor_storage"))),
+                },
+                "Take the next motor",
+            ),
+            StepSpec(insert.step.skill, insert.step.params, "Insert it", insert.step.origin),
+        ),
+    )
+
+
+def run_pick_insert(
+    task: TaskSpec,
+    demonstrated_depth: float,
+    poses: Sequence[tuple[float, float, float] | None] | None = None,
+    *,
+    seed: int = 0,
+    progress: Callable[[InsertResult], None] | None = None,
+) -> PickInsertResult:
+    """Run ``task`` with the fixture at each pose (``None``: where it was demonstrated)."""
+    chosen = list(poses) if poses is not None else [None, *NEW_FIXTURE_POSES]
+    results = []
+    with tempfile.TemporaryDirectory(prefix="fof-scenario-") as tmp:
+        path = Path(tmp) / "pick_insert.yaml"
+        path.write_text(task_to_yaml(task), encoding="utf-8")
+        for number, pose in enumerate(chosen):
+            result = _run_pose(
+                path, Path(tmp) / f"world_{number}.ttl", pose, demonstrated_depth, seed
+            )
+            results.append(result)
+            if progress is not None:
+                progress(result)
+    return PickInsertResult(task, tuple(results))
+
+
+def _run_pose(
+    task_path: Path,
+    world_path: Path,
+    pose: tuple[float, float, float] | None,
+    demonstrated_depth: float,
+    seed: int,
+) -> InsertResult:
+    from .execution.session import open_session
+    from .geometry import Pose
+    from .kb import KnowledgeBase
+
+    name = (
+        "demonstrated"
+        if pose is None
+        else f"x={pose[0]:+.2f} y={pose[1]:+.2f} turn={pose[2]:+.0f}°"
+    )
+    kb = KnowledgeBase()
+    kb.load(example_workcell())
+    if pose is not None:
+        x, y, turn = pose
+        parent, old = kb.local_pose(FIXTURE)
+        half = np.radians(turn) / 2.0
+        kb.set_pose(
+            FIXTURE,
+            parent,
+            Pose.from_xyz_quat([x, y, old.position[2]], [0, 0, np.sin(half), np.cos(half)]),
+        )
+    kb.save(world_path)
+    with open_session(task_path, workcell=world_path, seed=seed) as session:
+        report = session.run()
+        picked = next(
+            (s.outputs.get("picked_artifact") for s in report.steps if s.skill == "pick"), None
+        )
+        if not report.success or picked is None:
+            return InsertResult(name, None, demonstrated_depth, None, False, str(report.reason))
+        depth, radial = _motor_in_bore(session.kb, session.world, picked)
+    reason = ""
+    if abs(depth - demonstrated_depth) > DEPTH_TOLERANCE:
+        reason = f"depth {depth * 1e3:.1f} mm, demonstrated {demonstrated_depth * 1e3:.1f} mm"
+    elif radial > BORE_RADIAL:
+        reason = f"{radial * 1e3:.1f} mm off the bore axis"
+    return InsertResult(name, depth, demonstrated_depth, radial, not reason, reason)
+
+
+SCENARIOS = ("touch_pick", "pick_insert")
 """The scenarios ``fof scenario`` runs."""
 
 __all__ = [
+    "NEW_FIXTURE_POSES",
     "SCENARIOS",
+    "InsertResult",
     "PatternResult",
+    "PickInsertResult",
     "ScenarioError",
     "TouchPickResult",
     "check_pattern",
     "fill_patterns",
+    "insert_demonstration",
+    "pick_insert_task",
+    "run_pick_insert",
     "run_touch_pick",
     "touch_demonstration",
     "touch_pick_task",

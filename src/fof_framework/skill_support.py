@@ -8,6 +8,7 @@ are the wrench the tool exerts on the environment, world axes.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -207,3 +208,52 @@ def motion_before(segment: Demonstration, index: int, window: float = 0.4) -> ND
     """TCP displacement over the ``window`` seconds before sample ``index`` (3,), m."""
     back = max(0, index - round(window * segment.sample_rate))
     return np.asarray(segment.position[index] - segment.position[back])
+
+
+PATH_COLUMNS = 13
+"""Numbers per sample of a demonstrated path: x y z qx qy qz qw fx fy fz τx τy τz."""
+
+
+def encode_path(poses: Sequence[Pose], wrenches: ArrayLike) -> str:
+    """A demonstrated pose and wrench trajectory as a skill parameter value (text).
+
+    One sample per ``;``-separated row: position (m) and quaternion (xyzw) of the pose,
+    then the wrench the tool exerts (N, Nm), all in the frame the poses are relative to.
+    """
+    w = np.asarray(wrenches, dtype=float)
+    rows = [
+        " ".join(f"{v:.5g}" for v in (*pose.position, *pose.quaternion, *wrench))
+        for pose, wrench in zip(poses, w, strict=True)
+    ]
+    return "; ".join(rows)
+
+
+def decode_path(text: str, where: str) -> tuple[list[Pose], NDArray]:
+    """The poses and (N, 6) wrenches of :func:`encode_path` text.
+
+    Raises:
+        ValueError: not rows of 13 finite numbers with unit quaternions (names ``where``).
+    """
+    poses, wrenches = [], []
+    for number, row in enumerate(text.split(";")):
+        try:
+            values = [float(v) for v in row.split()]
+        except ValueError:
+            raise ValueError(
+                f"{where}: sample {number} is not numbers: {row.strip()[:60]!r}"
+            ) from None
+        if len(values) != PATH_COLUMNS or not np.all(np.isfinite(values)):
+            raise ValueError(
+                f"{where}: sample {number} needs {PATH_COLUMNS} finite numbers "
+                "(x y z qx qy qz qw fx fy fz tx ty tz), got "
+                f"{len(values)}: {row.strip()[:60]!r}"
+            )
+        quaternion = np.asarray(values[3:7])
+        norm = float(np.linalg.norm(quaternion))
+        if not 0.99 < norm < 1.01:
+            raise ValueError(
+                f"{where}: sample {number} has a non-unit quaternion (norm {norm:.3f})"
+            )
+        poses.append(Pose(np.asarray(values[:3]), quaternion / norm))
+        wrenches.append(values[7:])
+    return poses, np.asarray(wrenches, dtype=float).reshape(-1, 6)

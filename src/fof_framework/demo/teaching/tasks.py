@@ -464,7 +464,17 @@ def _assembly(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[_
 # ---------------------------------------------------------------------------- insertion
 
 
-def _insertion(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[_Script, dict]:
+SEARCH_FORCE = (2.5, 5.0)
+"""Range of the force of the whole-task insertion's spiral search, N (often below the 5 N
+contact threshold: the segmentation then sees no contact, as with a gentle teacher)."""
+
+
+def _insertion(
+    scene: Scene,
+    rng: np.random.Generator,
+    variation: str,
+    search_force: tuple[float, float] = SEARCH_FORCE,
+) -> tuple[_Script, dict]:
     kb = scene.kb
     motor = MOTORS[int(rng.integers(len(MOTORS)))]
     grasp = _grasp(scene, motor)
@@ -491,7 +501,7 @@ def _insertion(scene: Scene, rng: np.random.Generator, variation: str) -> tuple[
     s.pause()
     approach = descent(rng, contact, Z, s.orientation, np.eye(3))
     s.extend([replace(m, label="move") for m in approach])  # feeling for the housing
-    f_search = float(rng.uniform(2.5, 5.0))
+    f_search = float(rng.uniform(*search_force))
     z_touch = top + grasp.reach - 0.002
     s.add(_contact([*first, z_touch], float(rng.uniform(0.2, 0.3)), f_search, "peg_in_hole",
                    o, soft=True))  # fmt: skip
@@ -595,11 +605,41 @@ def task_demonstration(
     task = choose(rng, task, TASKS, "task")
     variation = choose(rng, variation, VARIATIONS[task], f"{task} variation")
     script, info = _BUILDERS[task](scene, rng, variation)
+    head = {"task": task, "variation": variation}
+    return _record(scene, rng, script, task, head, info, on_sample)
+
+
+def insert_demonstration(
+    scene: Scene,
+    rng: np.random.Generator,
+    *,
+    search_force: tuple[float, float] = (6.0, 9.0),
+) -> Demonstration:
+    """One demonstration of inserting a motor into the target housing (thesis 8.2.2).
+
+    The nominal insertion of the whole task (pick a motor, rim down beside the bore,
+    spiral search, push in, release, retreat) by a teacher who searches firmly enough for
+    the 5 N contact threshold (``search_force``, N): the insert skill is parameterized
+    from the first contact by that threshold rule. Labelled ``insert``.
+    """
+    script, info = _insertion(scene, rng, "nominal", search_force)
+    return _record(scene, rng, script, "insert", {"task": "insertion"}, info, None)
+
+
+def _record(
+    scene: Scene,
+    rng: np.random.Generator,
+    script: _Script,
+    label: str,
+    head: dict,
+    info: dict,
+    on_sample: Callable[[int, RobotState], None] | None,
+) -> Demonstration:
     teacher = make_teacher(scene, rng)
-    attributes = {"task": task, "variation": variation, "speed": teacher.human.speed, **info}
+    attributes = {**head, "speed": teacher.human.speed, **info}
     demo = _guide(teacher, script, attributes=attributes, on_sample=on_sample)
     return demo.replace(
-        label=task,
+        label=label,
         tool="gripper",
         environment="variable_workstation",
         labels=_gripper_phases_end_when_still(demo),
@@ -692,6 +732,7 @@ def synth_task_command(
 __all__ = [
     "TASKS",
     "VARIATIONS",
+    "insert_demonstration",
     "synth_task_command",
     "synthesize_tasks",
     "task_demonstration",
