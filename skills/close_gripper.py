@@ -59,3 +59,8 @@ class CloseGripper(Skill[SkillPlan]):
         self, plan: SkillPlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
     ) -> dict[str, Any]:
         return {"holding": outputs["close"]["grasp_status"] == HOLDING}
+
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """No world change (the outputs are measured); the checks of expand apply."""
+        self.expand(params, kb)
+        return {}

@@ -192,3 +192,8 @@ class Contour(Skill[SkillPlan]):
         self, plan: SkillPlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
     ) -> dict[str, Any]:
         return {"max_force": float(outputs["follow"]["max_force"])}
+
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """No world change (the outputs are measured); the checks of expand apply."""
+        self.expand(params, kb)
+        return {}

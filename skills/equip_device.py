@@ -31,3 +31,8 @@ class EquipDevice(Skill[SkillPlan]):
                 f"{kb.qname(mounted)} and has no tool changer"
             )
         return SkillPlan(params=params, calls=())
+
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """No world change: only the mounted tool can be equipped (checked as in expand)."""
+        self.expand(params, kb)
+        return {}

@@ -110,3 +110,8 @@ class HandOver(Skill[HandOverPlan]):
     ) -> dict[str, Any]:
         kb.remove_artifact(plan.artifact)
         return {"pull_force": float(outputs["wait"]["pull_force"])}
+
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """The held artifact leaves the workcell; the pull force is measured, not known."""
+        kb.remove_artifact(self.expand(params, kb).artifact)
+        return {}

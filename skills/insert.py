@@ -273,6 +273,12 @@ class Insert(Skill[InsertPlan]):
         kb.place_on(plan.artifact, plan.place)
         return {"inserted_at": plan.place, "max_force": float(outputs["insert"]["max_force"])}
 
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """The held artifact ends on the insertion place (as :meth:`effects`)."""
+        plan = self.expand(params, kb)
+        kb.place_on(plan.artifact, plan.place)
+        return {"inserted_at": plan.place}
+
     def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
         contact = first_contact(segment)
         if contact is None:

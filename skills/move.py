@@ -58,3 +58,8 @@ class Move(Skill[SkillPlan]):
             "move",
         )
         return SkillPlan(params=params, calls=(call,))
+
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """No world change; the checks of expand apply."""
+        self.expand(params, kb)
+        return {}

@@ -36,3 +36,8 @@ class OpenGripper(Skill[SkillPlan]):
                 "it where the KB cannot follow. Use place, insert or hand_over to release it."
             )
         return SkillPlan(params=params, calls=(PrimitiveCall("open_gripper", {}, "open"),))
+
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """No world change; the checks of expand apply."""
+        self.expand(params, kb)
+        return {}

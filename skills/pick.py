@@ -128,6 +128,11 @@ class Pick(Skill[PickPlan]):
         kb.attach_to_gripper(plan.artifact, kb.equipped_tool(), plan.grasp.pose)
         return {"picked_artifact": plan.artifact}
 
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """The artifact expansion chooses ends in the gripper (the effects need no
+        measurement, so they are the anticipation)."""
+        return self.effects(self.expand(params, kb), kb, {})
+
 
 def _choose(kb: KnowledgeBase, params: Mapping[str, Any]) -> tuple[IRI, IRI]:
     """The artifact to pick and its design, from ``artifact`` or ``object`` (+ ``storage``)."""

@@ -129,6 +129,10 @@ class Place(Skill[PlacePlan]):
         kb.place_on(plan.artifact, plan.place)
         return {"placed_at": plan.place}
 
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """The held artifact ends on the place expansion chooses (no measurement needed)."""
+        return self.effects(self.expand(params, kb), kb, {})
+
 
 def _accepts(kb: KnowledgeBase, place: IRI, design: IRI) -> bool:
     try:

@@ -132,3 +132,8 @@ class Press(Skill[SkillPlan]):
         self, plan: SkillPlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
     ) -> dict[str, Any]:
         return {"max_force": float(outputs["press"]["max_force"])}
+
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """No world change (the outputs are measured); the checks of expand apply."""
+        self.expand(params, kb)
+        return {}

@@ -193,3 +193,8 @@ class PressAndSlide(Skill[SlidePlan]):
             "max_force": float(outputs["slide"]["max_force"]),
             "slide_length": max(0.0, travel),
         }
+
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """No world change (the outputs are measured); the checks of expand apply."""
+        self.expand(params, kb)
+        return {}

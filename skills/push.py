@@ -199,3 +199,16 @@ class Push(Skill[PushPlan]):
         moved = Pose(world.position + pushed * plan.direction, world.quaternion)
         kb.set_pose(artifact, parent, kb.world_pose(parent).inverse() @ moved)
         return {"pushed_distance": pushed}
+
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """The object is shifted by the commanded ``distance`` along the push direction
+        (the run measures the real one, which the output reports)."""
+        plan = self.expand(params, kb)
+        artifact = plan.params["object"]
+        parent, _ = kb.local_pose(artifact)
+        world = kb.world_pose(artifact)
+        moved = Pose(
+            world.position + float(plan.params["distance"]) * plan.direction, world.quaternion
+        )
+        kb.set_pose(artifact, parent, kb.world_pose(parent).inverse() @ moved)
+        return {}

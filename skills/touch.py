@@ -315,6 +315,23 @@ class Touch(Skill[TouchPlan]):
         x, y, z = (float(v) for v in contact)
         return {"touched_artifact": touched, "contact_point": f"{x:.4f} {y:.4f} {z:.4f}"}
 
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """The touch finds what the KB believes first along the exploration (the world
+        may differ: that is what the run finds out and corrects)."""
+        plan = self.expand(params, kb)
+        order = {p: i for i, p in enumerate(plan.line.places)}
+        stored = [
+            a
+            for a in kb.artifacts_of_design(params["object"], params["storage"])
+            if a.place in order
+        ]
+        if not stored:
+            raise SkillError(
+                f"touch: the KB has no artifact of {kb.qname(params['object'])} in "
+                f"{kb.qname(params['storage'])} to find"
+            )
+        return {"touched_artifact": min(stored, key=lambda a: order[a.place]).artifact}
+
     def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
         contact_index = first_contact(segment)
         if contact_index is None:

@@ -186,3 +186,7 @@ class Turn(Skill[TurnPlan]):
     ) -> dict[str, Any]:
         kb.set_joint_position(plan.params["mechanism"], plan.old_position + plan.angle)
         return {"turned_angle": float(plan.angle)}
+
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """The joint ends at the commanded angle (the effects write the commanded one too)."""
+        return self.effects(self.expand(params, kb), kb, {})

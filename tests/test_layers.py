@@ -24,6 +24,8 @@ MODULES = sorted(
 # the executor, the planner's internals or the simulator.
 SKILL_IMPORTS = {
     "fof_framework.constants",
+    # the demonstration data model (numpy only): what Skill.parameterize reads (θ = f(X))
+    "fof_framework.demo.model",
     "fof_framework.geometry",
     "fof_framework.kb",
     "fof_framework.primitive",

@@ -57,8 +57,11 @@ app = typer.Typer(
     add_completion=False,
     rich_markup_mode="rich",
 )
-task_app = typer.Typer(help="Show and convert task files (YAML ↔ TTL).", no_args_is_help=True)
+task_app = typer.Typer(help="Show, convert and edit task files (YAML ↔ TTL).", no_args_is_help=True)
 app.add_typer(task_app, name="task")
+from .editor.cli import register as _register_editor  # noqa: E402
+
+_register_editor(task_app)  # fof task new|add|add-demo|options|check|edit
 from .demo.cli import dataset_app, demo_app  # noqa: E402
 
 app.add_typer(demo_app, name="demo")
@@ -820,22 +823,44 @@ def run(
 
 @app.command()
 def scenario(
-    name: Annotated[str, typer.Argument(help="The scenario: touch_pick (thesis 8.2.1).")],
+    name: Annotated[str, typer.Argument(help="touch_pick (thesis 8.2.1) or pick_insert (8.2.2).")],
     pattern: Annotated[
         list[str] | None,
         typer.Option(
-            "--pattern", "-p", help="Fill pattern to run, e.g. 10110 (repeatable; default: all)."
+            "--pattern",
+            "-p",
+            help="touch_pick: fill pattern to run, e.g. 10110 (repeatable; default: all 31).",
+        ),
+    ] = None,
+    pose: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--pose",
+            help="pick_insert: fixture pose X,Y,TURN (m, m, degrees) to run at, or "
+            "'demonstrated' (repeatable; default: demonstrated + 4 new poses).",
         ),
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the simulated demonstration.")] = 0,
     from_end: Annotated[
-        bool, typer.Option("--from-end", help="Demonstrate the touch from the row's far end.")
+        bool,
+        typer.Option("--from-end", help="touch_pick: demonstrate from the row's far end."),
     ] = False,
     demo: Annotated[
         Path | None,
-        typer.Option("--demo", help="Use this touch demonstration (HDF5/CSV) instead."),
+        typer.Option("--demo", help="Use this demonstration (HDF5/CSV) instead of simulating."),
     ] = None,
     index: Annotated[int, typer.Option(help="Demonstration index in --demo.")] = 0,
+    depth: Annotated[
+        float,
+        typer.Option(
+            help="pick_insert with --demo: where the demonstrated motor ended above the "
+            "bore bottom, m."
+        ),
+    ] = 0.0,
+    save_demo: Annotated[
+        Path | None,
+        typer.Option("--save-demo", help="Write the simulated demonstration (KROCO HDF5)."),
+    ] = None,
     save_task: Annotated[
         Path | None, typer.Option("--save-task", help="Write the task built (YAML or TTL).")
     ] = None,
@@ -845,7 +870,11 @@ def scenario(
 
     touch_pick: equip_device and pick by hand, one touch demonstrated on the housing
     storage (teaching simulator, or --demo), recognized and parameterized; run on every
-    fill pattern of the storage while the KB believes it full. Exit 1 if a run fails.
+    fill pattern of the storage while the KB believes it full.
+
+    pick_insert: equip_device and pick of a motor by hand, one insertion into the target
+    housing demonstrated, recognized and parameterized; run with the fixture where it
+    was demonstrated and at new poses. Exit 1 if a run fails.
 
     Example:
 
@@ -853,7 +882,9 @@ def scenario(
 
       fof scenario touch_pick --from-end --pattern 01011 --pattern 00001
 
-      fof scenario touch_pick --format json --save-task /tmp/touch_pick.yaml
+      fof scenario pick_insert --pose demonstrated --pose 0.1,-0.12,0 --format json
+
+      fof scenario touch_pick --save-demo touch.h5 --save-task touch_pick.yaml
     """
     from . import scenarios
     from .skill import ParameterizationError
@@ -865,63 +896,122 @@ def scenario(
         )
     if fmt not in ("table", "json"):
         raise _fail(f"--format must be table or json, got {fmt!r}", EXIT_MALFORMED)
+    touching = name == "touch_pick"
     try:
         patterns = [scenarios.check_pattern(p) for p in pattern or scenarios.fill_patterns()]
-    except scenarios.ScenarioError as exc:
+        poses = [_fixture_pose(p) for p in pose] if pose else None
+    except (scenarios.ScenarioError, ValueError) as exc:
         raise _fail(str(exc), EXIT_MALFORMED) from None
     source = str(demo) if demo is not None else f"teaching simulator, seed {seed}"
-    with _status_after_delay("demonstrating and parameterizing the touch …"):
-        try:
-            if demo is not None:
-                from .demo.io import read_demonstrations
-                from .demo.model import DemonstrationError
+    with _status_after_delay("demonstrating and parameterizing …"):
+        if demo is not None:
+            from .demo.io import read_demonstrations
+            from .demo.model import DemonstrationError
 
-                try:
-                    (demonstration,) = read_demonstrations(demo, index=index)
-                except DemonstrationError as exc:
-                    raise _fail(str(exc), EXIT_MALFORMED) from None
+            try:
+                (demonstration,) = read_demonstrations(demo, index=index)
+            except DemonstrationError as exc:
+                raise _fail(str(exc), EXIT_MALFORMED) from None
+            demonstrated_depth = depth
+        elif touching:
+            demonstration = scenarios.touch_demonstration(seed, from_end=from_end)
+        else:
+            demonstration, demonstrated_depth = scenarios.insert_demonstration(seed)
+        try:
+            if touching:
+                task = scenarios.touch_pick_task(demonstration, source=source)
             else:
-                demonstration = scenarios.touch_demonstration(seed, from_end=from_end)
-            task = scenarios.touch_pick_task(demonstration, source=source)
+                task = scenarios.pick_insert_task(demonstration, source=source)
         except ParameterizationError as exc:
             raise _fail(str(exc), EXIT_INVALID) from None
+    if save_demo is not None and demo is None:
+        from .demo.io import write_kroco
+
+        write_kroco(save_demo, [demonstration])
     if save_task is not None:
         from .kb.taskfiles import save_task as write_task
 
         write_task(task, save_task)
     from rich.progress import Progress
 
+    runs = len(patterns) if touching else len(poses or [None, *scenarios.NEW_FIXTURE_POSES])
+    result: Any
     with Progress(console=err, transient=True, disable=fmt == "json") as bar:
-        job = bar.add_task("running fill patterns", total=len(patterns))
-        result = scenarios.run_touch_pick(
-            task, patterns, seed=seed, progress=lambda _: bar.advance(job)
-        )
+        job = bar.add_task(f"running {name}", total=runs)
+
+        def advance(_: object) -> None:
+            bar.advance(job)
+
+        if touching:
+            result = scenarios.run_touch_pick(task, patterns, seed=seed, progress=advance)
+        else:
+            result = scenarios.run_pick_insert(
+                task, demonstrated_depth, poses, seed=seed, progress=advance
+            )
     if fmt == "json":
         out.print_json(data=result.to_dict())
     else:
-        from .tasks import Ref, compact_iri, default_prefixes
-
-        def short(value: object) -> str:
-            return compact_iri(value, default_prefixes()) if isinstance(value, Ref) else str(value)
-
-        touch = task.steps[1]
-        out.print(
-            f"touch parameterized from {escape(source)}: "
-            + ", ".join(f"{k}={short(v)}" for k, v in sorted(touch.params.items()))
-        )
-        table = Table("pattern", "expected", "touched", "picked", "result")
-        for r in result.results:
-            table.add_row(
-                r.pattern,
-                r.expected,
-                r.touched or "—",
-                r.picked or "—",
-                "[green]✔[/]" if r.success else f"[red]✘[/] {escape(r.reason)}",
-            )
-        out.print(table)
-        out.print(f"{result.successes}/{len(result.results)} fill patterns succeeded")
+        _print_scenario(task, source, result, touching)
     if result.successes < len(result.results):
         raise typer.Exit(EXIT_INVALID)
+
+
+def _fixture_pose(text: str) -> tuple[float, float, float] | None:
+    """``demonstrated`` or ``X,Y,TURN`` of ``--pose``."""
+    if text == "demonstrated":
+        return None
+    parts = text.split(",")
+    try:
+        x, y, turn = (float(v) for v in parts)
+    except ValueError:
+        raise ValueError(
+            f"--pose {text!r}: expected X,Y,TURN (m, m, degrees, e.g. 0.1,-0.12,30) or "
+            "'demonstrated'"
+        ) from None
+    return x, y, turn
+
+
+def _print_scenario(task: Any, source: str, result: Any, touching: bool) -> None:
+    from .tasks import Ref, compact_iri, default_prefixes
+
+    def short(value: object) -> str:
+        if isinstance(value, Ref):
+            return compact_iri(value, default_prefixes())
+        text = str(value)
+        return text if len(text) <= 40 else f"{text[:37]}… ({text.count(';') + 1} samples)"
+
+    learnt = next(s for s in task.steps if s.origin is not None)
+    out.print(
+        f"{learnt.skill} parameterized from {escape(source)}: "
+        + ", ".join(f"{k}={escape(short(v))}" for k, v in sorted(learnt.params.items()))
+    )
+    if touching:
+        table = Table("pattern", "expected", "touched", "picked", "result")
+        for r in result.results:
+            table.add_row(r.pattern, r.expected, r.touched or "—", r.picked or "—", _ok(r))
+    else:
+        table = Table("fixture pose", "release depth", "final depth", "off axis", "result")
+
+        def mm(value: float | None, demonstrated: float | None = None) -> str:
+            if value is None:
+                return "—"
+            shown = f"{value * 1e3:.1f} mm"
+            return shown if demonstrated is None else f"{shown} ({demonstrated * 1e3:.1f})"
+
+        for r in result.results:
+            table.add_row(
+                r.pose,
+                mm(r.release_depth, r.demonstrated_release),
+                mm(r.final_depth, r.demonstrated_depth),
+                mm(r.radial),
+                _ok(r),
+            )
+    out.print(table)
+    out.print(f"{result.successes}/{len(result.results)} runs succeeded")
+
+
+def _ok(result: Any) -> str:
+    return "[green]✔[/]" if result.success else f"[red]✘[/] {escape(result.reason)}"
 
 
 @app.command()

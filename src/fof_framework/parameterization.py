@@ -200,10 +200,10 @@ def _world_rules_out(skill: str, held: bool) -> str | None:
 
 def _as_step_values(params: dict[str, Any]) -> dict[str, Any]:
     """Parameter values as a step stores them: IRIs as :class:`~fof_framework.tasks.Ref`."""
-    from rdflib import URIRef
+    from .kb import IRI
 
     return {
-        name: Ref(str(value)) if isinstance(value, URIRef) else _plain(value)
+        name: Ref(str(value)) if isinstance(value, IRI) else _plain(value)
         for name, value in params.items()
     }
 

@@ -19,7 +19,8 @@ fixture — and the housing it clamps — where it was demonstrated and at
 :data:`NEW_FIXTURE_POSES` (set in the KB before the run, never demonstrated). A pose
 succeeds when the run succeeds, the motor ends in the bore (within :data:`BORE_RADIAL` of
 its axis) and its depth in the bore is within :data:`DEPTH_TOLERANCE` of the depth the
-demonstrated motor reached.
+demonstrated motor ended at (both after the gripper opened; the depth at the release is
+reported too).
 """
 
 from __future__ import annotations
@@ -234,13 +235,20 @@ class InsertResult:
 
     Attributes:
         pose: fixture x, y (m) and turn (degrees); ``demonstrated`` for the demonstrated one.
-        depth: the motor's height above the bore bottom at the end, m (``None``: not run).
+        release_depth: height of the motor's frame above its inserted placement (the bore
+            bottom) when the gripper opened, m (``None``: not reached).
+        demonstrated_release: the same in the demonstration (:func:`path_depth`), m.
+        final_depth: the motor's height above the bore bottom at the end, m.
         demonstrated_depth: the same of the demonstrated motor, m.
         radial: distance of the motor from the bore axis at the end, m.
+        success: the run succeeded, the motor ends within :data:`DEPTH_TOLERANCE` of the
+            demonstrated depth and within :data:`BORE_RADIAL` of the bore axis.
     """
 
     pose: str
-    depth: float | None
+    release_depth: float | None
+    demonstrated_release: float
+    final_depth: float | None
     demonstrated_depth: float
     radial: float | None
     success: bool
@@ -269,23 +277,44 @@ class PickInsertResult:
 
 
 def insert_demonstration(seed: int = 0) -> tuple[Any, float]:
-    """One motor insertion from the teaching simulator and the depth the motor reached
-    (height of the motor's frame above its inserted placement on the bore bottom, m)."""
+    """One motor insertion into the target housing from the teaching simulator (8.2.2) and
+    the depth the demonstrated motor ended at (its frame's height above its inserted
+    placement on the bore bottom, m, measured in the teaching simulator)."""
     from .demo.teaching.scene import make_scene
     from .demo.teaching.tasks import insert_demonstration as demonstrate
 
     with make_scene() as scene:
         demo = demonstrate(scene, np.random.default_rng(seed))
-        depth, _ = _motor_in_bore(scene.kb, scene.world, str(demo.attributes["motor"]))
+        motor = str(demo.attributes["motor"])
+        depth, _ = _motor_in_bore(scene.kb, motor, scene.world.pose_of(motor))
     return demo, depth
 
 
-def _motor_in_bore(kb: Any, world: Any, motor: str) -> tuple[float, float]:
+def path_depth(task: TaskSpec) -> float:
+    """The depth of the demonstrated motor when the gripper opened, from the insert's path:
+    the height of the motor's frame at the last demonstrated TCP pose (held by the
+    design's grasp) above its inserted placement on the bore bottom, m. Released above the
+    bottom, the motor then drops onto it: the release depth is reported, not checked."""
+    from .kb import KnowledgeBase
+    from .skill_support import decode_path
+
+    kb = KnowledgeBase()
+    kb.load(example_workcell())
+    insert = next(s for s in task.steps if s.skill == "insert")
+    relative, _ = decode_path(str(insert.params["demonstrated_path"]), "insert")
+    design = kb.iri("vw:MotorDesign")
+    grasp = kb.grasp_set(design)[0].pose
+    motor = relative[-1] @ grasp.inverse()
+    inserted = kb.placement(design, INSERT_PLACE)
+    return float((inserted.inverse() @ motor).position[2])
+
+
+def _motor_in_bore(kb: Any, motor: str, pose: Any) -> tuple[float, float]:
     """The motor's height above its inserted placement and its distance from the axis, m."""
     place = kb.iri(INSERT_PLACE)
     design = kb.design_of(motor)
     inserted = kb.world_pose(place) @ kb.placement(design, place)
-    local = inserted.inverse() @ world.pose_of(motor)
+    local = inserted.inverse() @ pose
     x, y, z = local.position
     return float(z), float(np.hypot(x, y))
 
@@ -330,22 +359,29 @@ def pick_insert_task(demo: Any, *, source: str = "teaching simulator") -> TaskSp
 
 def run_pick_insert(
     task: TaskSpec,
-    demonstrated_depth: float,
+    demonstrated_depth: float = 0.0,
     poses: Sequence[tuple[float, float, float] | None] | None = None,
     *,
     seed: int = 0,
     progress: Callable[[InsertResult], None] | None = None,
+    world_change: Callable[[Any], None] | None = None,
 ) -> PickInsertResult:
-    """Run ``task`` with the fixture at each pose (``None``: where it was demonstrated)."""
+    """Run ``task`` with the fixture at each pose (``None``: where it was demonstrated).
+
+    ``demonstrated_depth``: where the demonstrated motor ended above the bore bottom, m
+    (:func:`insert_demonstration`; 0: seated on the bottom).
+
+    ``world_change`` is called with each session before its run, to make the simulated
+    world differ from the KB (e.g. take the target housing away)."""
     chosen = list(poses) if poses is not None else [None, *NEW_FIXTURE_POSES]
+    released = path_depth(task)
     results = []
     with tempfile.TemporaryDirectory(prefix="fof-scenario-") as tmp:
         path = Path(tmp) / "pick_insert.yaml"
         path.write_text(task_to_yaml(task), encoding="utf-8")
         for number, pose in enumerate(chosen):
-            result = _run_pose(
-                path, Path(tmp) / f"world_{number}.ttl", pose, demonstrated_depth, seed
-            )
+            world = Path(tmp) / f"world_{number}.ttl"
+            result = _run_pose(path, world, pose, demonstrated_depth, released, seed, world_change)
             results.append(result)
             if progress is not None:
                 progress(result)
@@ -357,7 +393,9 @@ def _run_pose(
     world_path: Path,
     pose: tuple[float, float, float] | None,
     demonstrated_depth: float,
+    demonstrated_release: float,
     seed: int,
+    world_change: Callable[[Any], None] | None = None,
 ) -> InsertResult:
     from .execution.session import open_session
     from .geometry import Pose
@@ -381,19 +419,38 @@ def _run_pose(
         )
     kb.save(world_path)
     with open_session(task_path, workcell=world_path, seed=seed) as session:
+        if world_change is not None:
+            world_change(session)
+        at_release: list[Any] = []
+
+        def watch(call: Any) -> None:
+            if call.name == "motion_force_path" and call.label == "insert":
+                held = session.robot.held_body()
+                if held is not None:
+                    at_release[:] = [session.world.artifact_of(held)]
+                    at_release.append(session.world.pose_of(at_release[0]))
+
+        session.executor.on_tick = watch
         report = session.run()
-        picked = next(
-            (s.outputs.get("picked_artifact") for s in report.steps if s.skill == "pick"), None
-        )
-        if not report.success or picked is None:
-            return InsertResult(name, None, demonstrated_depth, None, False, str(report.reason))
-        depth, radial = _motor_in_bore(session.kb, session.world, picked)
+        if not report.success or not at_release:
+            reason = str(report.reason) if not report.success else "nothing held while inserting"
+            return InsertResult(
+                name, None, demonstrated_release, None, demonstrated_depth, None, False, reason
+            )
+        motor = session.kb.qname(at_release[0])
+        release, _ = _motor_in_bore(session.kb, motor, at_release[1])
+        final, radial = _motor_in_bore(session.kb, motor, session.world.pose_of(motor))
     reason = ""
-    if abs(depth - demonstrated_depth) > DEPTH_TOLERANCE:
-        reason = f"depth {depth * 1e3:.1f} mm, demonstrated {demonstrated_depth * 1e3:.1f} mm"
+    if abs(final - demonstrated_depth) > DEPTH_TOLERANCE:
+        reason = (
+            f"ends {final * 1e3:.1f} mm above the bore bottom, the demonstrated motor "
+            f"{demonstrated_depth * 1e3:.1f} mm: not inserted"
+        )
     elif radial > BORE_RADIAL:
         reason = f"{radial * 1e3:.1f} mm off the bore axis"
-    return InsertResult(name, depth, demonstrated_depth, radial, not reason, reason)
+    return InsertResult(
+        name, release, demonstrated_release, final, demonstrated_depth, radial, not reason, reason
+    )
 
 
 SCENARIOS = ("touch_pick", "pick_insert")
@@ -410,6 +467,7 @@ __all__ = [
     "check_pattern",
     "fill_patterns",
     "insert_demonstration",
+    "path_depth",
     "pick_insert_task",
     "run_pick_insert",
     "run_touch_pick",

@@ -18,6 +18,12 @@ A skill is written once, in one file under ``skills/``, and that file holds all 
     θ = f(X) (8.1.1): the skill's parameters from a demonstration segment and the KB.
     Skills that cannot be learnt from a demonstration keep the base method, which raises
     :class:`NotParameterizableError`; :meth:`Skill.parameterizable` tells which.
+``anticipate(params, kb) -> outputs``
+    For offline programming (8.1.2): the world change a skill instance is expected to
+    make, applied to a KB that stands for the world before the step, without a robot.
+    The editor (:mod:`fof_framework.editor`) chains it over the earlier steps of a task
+    to offer only parameter values valid at a step. :meth:`Skill.anticipates` tells
+    which skills declare one.
 
 Parameter types are either a literal type (``"float"``, ``"int"``, ``"str"``, ``"bool"``)
 or a knowledge-base class given as a prefixed name (``"fof:Design"``); a value of a
@@ -334,6 +340,48 @@ class Skill(ABC, Generic[PlanT]):
     def parameterizable(cls) -> bool:
         """Whether the skill overrides :meth:`parameterize`."""
         return cls.parameterize is not Skill.parameterize
+
+    def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
+        """The expected world change of a skill instance, before anything runs (thesis 8.1.2).
+
+        Offline skill-based programming shows "only parameter values that are valid in
+        the current world state", i.e. in the world as the earlier steps of the task will
+        leave it. The editor gets that world by anticipating step after step on the KB
+        (inside transactions it rolls back): this method checks that the instance fits
+        the world ``kb`` describes and makes in ``kb`` the change the skill's
+        :meth:`effects` would make if every primitive succeeded as planned, using the
+        same KB calls (pick: ``kb.attach_to_gripper``, place: ``kb.place_on``, …).
+
+        A skill that overrides :meth:`effects` should override this too; when it does
+        not (:meth:`anticipates` is False), the editor knows that the world after such a
+        step is only approximate. Skills whose effects only measure (``max_force``)
+        override it to say so, returning ``{}``.
+
+        Args:
+            params: parameter values with defaults filled in; IRI values as
+                :data:`~fof_framework.kb.IRI`.
+            kb: a KB standing for the world before the step; the method may change it.
+
+        Returns:
+            The declared outputs whose values are known before the run (pick's
+            ``picked_artifact``); measured outputs are left out. Default: no change, ``{}``.
+
+        Raises:
+            SkillError: the instance does not fit this world (nothing to pick, the place
+                is taken) — the same reasons :meth:`expand` would give.
+        """
+        return {}
+
+    @classmethod
+    def anticipates(cls) -> bool:
+        """Whether the skill overrides :meth:`anticipate`."""
+        return cls.anticipate is not Skill.anticipate
+
+    @classmethod
+    def changes_world(cls) -> bool:
+        """Whether the skill overrides :meth:`effects` (it may change the world or has
+        outputs), i.e. whether a default :meth:`anticipate` may miss a world change."""
+        return cls.effects is not Skill.effects
 
 
 class SkillRegistry(plugins.Registry[Skill[Any]]):

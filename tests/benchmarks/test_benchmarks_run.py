@@ -30,6 +30,12 @@ def test_bench_kb_runs_on_a_small_world() -> None:
     assert "world_pose depth 5, cached" in result.stdout
 
 
+def test_bench_editor_runs_on_a_small_world() -> None:
+    result = _run("bench_editor.py", "--artifacts", "200", "--steps", "6", "--repeat", "2")
+    assert result.returncode == 0, result.stderr
+    assert "options(step 6, pick.object)" in result.stdout
+
+
 def test_bench_recognition_runs() -> None:
     result = _run("bench_recognition.py", "--repeat", "3")
     assert result.returncode == 0, result.stderr

@@ -1,0 +1,64 @@
+"""The pick + insert experiment of thesis 8.2.2: one demonstration, new target poses."""
+
+from __future__ import annotations
+
+import pytest
+
+from fof_framework.scenarios import (
+    DEPTH_TOLERANCE,
+    NEW_FIXTURE_POSES,
+    insert_demonstration,
+    path_depth,
+    pick_insert_task,
+    run_pick_insert,
+)
+
+from ..conftest import far_away
+
+pytestmark = pytest.mark.sim
+
+
+@pytest.fixture(scope="module")
+def demonstrated():
+    demo, depth = insert_demonstration(2)
+    return pick_insert_task(demo), depth
+
+
+def test_the_task_holds_the_parameterized_insert_after_hand_added_steps(demonstrated) -> None:
+    task, depth = demonstrated
+    assert abs(depth) < 0.001  # the demonstrated motor ended on the bore bottom
+    assert [s.skill for s in task.steps] == ["equip_device", "pick", "insert"]
+    insert = task.steps[2]
+    assert insert.origin is not None
+    assert insert.params["place"].endswith("#fixture_insert_place")
+    assert "demonstrated_path" in insert.params
+
+
+def test_the_motor_is_inserted_where_demonstrated_and_at_new_fixture_poses(demonstrated) -> None:
+    task, depth = demonstrated
+    result = run_pick_insert(task, depth)
+    assert len(result.results) == 1 + len(NEW_FIXTURE_POSES) >= 4
+    assert [(r.pose, r.reason) for r in result.results if not r.success] == []
+    assert 0.0 < path_depth(task) < 0.03  # released in the bore, above its bottom
+    for r in result.results:
+        assert abs(r.final_depth - depth) <= DEPTH_TOLERANCE
+        assert 0.0 < r.release_depth < 0.03
+
+
+def test_without_the_housing_in_the_world_the_check_fails(demonstrated) -> None:
+    task, depth = demonstrated
+
+    def take_the_housing_away(session) -> None:
+        session.world.set_pose(session.world.body_of("vw:target_housing"), far_away())
+
+    (result,) = run_pick_insert(task, depth, [None], world_change=take_the_housing_away).results
+    assert not result.success
+    assert "not inserted" in result.reason  # it fell onto the fixture plate
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 3])
+def test_other_demonstrations_transfer_to_the_new_poses(seed: int) -> None:
+    demo, depth = insert_demonstration(seed)
+    result = run_pick_insert(pick_insert_task(demo), depth)
+    assert [(r.pose, r.reason) for r in result.results if not r.success] == []
