@@ -5,10 +5,15 @@ fingers close on nothing. The KB's belief of what the gripper holds changes only
 pick, which knows the artifact and its grasp; closing the fingers alone does not tell
 which artifact is between them, so this skill has no world-state effect. Output:
 ``holding`` (whether the fingers stopped on an object, grasp status 1).
+
+From one demonstration (θ = f(X), 8.1.1): ``expect_object`` is whether the grasp status
+is holding at the end of the segment.
 """
 
+from __future__ import annotations
+
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fof_framework.constants import HOLDING
 from fof_framework.kb import KnowledgeBase
@@ -21,6 +26,9 @@ from fof_framework.skill import (
     SkillDeclaration,
     SkillPlan,
 )
+
+if TYPE_CHECKING:
+    from fof_framework.demo.model import Demonstration
 
 
 class CloseGripper(Skill[SkillPlan]):
@@ -59,6 +67,9 @@ class CloseGripper(Skill[SkillPlan]):
         self, plan: SkillPlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
     ) -> dict[str, Any]:
         return {"holding": outputs["close"]["grasp_status"] == HOLDING}
+
+    def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
+        return {"expect_object": bool(float(segment.grasp[-1]) == HOLDING)}
 
     def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
         """No world change (the outputs are measured); the checks of expand apply."""

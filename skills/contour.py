@@ -21,10 +21,17 @@ cartesian_move     retreat: 3 cm out along n and 5 cm up
 This is a contour along a known straight edge: the path comes from the KB geometry, the
 force normal to it is held by the impedance controller's wrench overlay. No world-state
 effect. Output: ``max_force`` (largest ‖f‖ while following, N).
+
+From one demonstration (θ = f(X), 8.1.1): the target is the box artifact whose side the
+fingers touched first (its footprint nearest to the TCP at the first contact), the edge
+the face of it the TCP was outside of, ``force`` the demonstrated force level and
+``speed`` the path length in contact over the contact time.
 """
 
+from __future__ import annotations
+
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -33,6 +40,7 @@ from fof_framework.kb import KnowledgeBase, SkillError
 from fof_framework.primitive import PrimitiveCall
 from fof_framework.skill import (
     OutputSpec,
+    ParameterizationError,
     ParameterSpec,
     PrimitiveOutputs,
     Skill,
@@ -45,9 +53,16 @@ from fof_framework.skill_support import (
     MIN_SIDE_TCP_HEIGHT,
     PROFILE_RATE,
     SEARCH_SPEED,
+    artifact_beside,
+    contact_span,
+    force_level,
     force_path,
     tool_facing,
 )
+
+if TYPE_CHECKING:
+    from fof_framework.demo.model import Demonstration
+
 
 EDGES = {"+x": (0, 1.0), "-x": (0, -1.0), "+y": (1, 1.0), "-y": (1, -1.0)}
 """Edge name → (box axis of the face normal, sign)."""
@@ -192,6 +207,37 @@ class Contour(Skill[SkillPlan]):
         self, plan: SkillPlan, kb: KnowledgeBase, outputs: PrimitiveOutputs
     ) -> dict[str, Any]:
         return {"max_force": float(outputs["follow"]["max_force"])}
+
+    def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
+        span = contact_span(segment)
+        if span is None:
+            raise ParameterizationError(
+                "contour: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, "
+                "thesis 4.2.2) along an edge"
+            )
+        first, last = span
+        point = np.asarray(segment.position[first], dtype=float)
+        target = artifact_beside(kb, point)
+        design = None if target is None else kb.design_of(target)
+        if target is None or design is None or kb.design(design).geometry.kind != "box":
+            x, y, z = point
+            raise ParameterizationError(
+                f"contour: no box artifact of the KB beside the first contact at ({x:.3f}, "
+                f"{y:.3f}, {z:.3f}) m (within 0.05 m): a contour follows a box's side"
+            )
+        size = np.asarray(kb.design(design).geometry.size, dtype=float)
+        local = (kb.world_pose(target).inverse() @ Pose(point, segment.quaternion[first])).position
+        axis = int(np.argmax(np.abs(local[:2]) - 0.5 * size[:2]))
+        edge = f"{'+' if local[axis] > 0 else '-'}{'xy'[axis]}"
+        path = np.diff(segment.position[first : last + 1], axis=0)
+        length = float(np.linalg.norm(path, axis=1).sum())
+        duration = max((last - first) / segment.sample_rate, 1e-3)
+        return {
+            "target": target,
+            "edge": edge,
+            "force": round(force_level(segment, first, last), 1),
+            "speed": round(float(np.clip(length / duration, 0.005, 0.2)), 4),
+        }
 
     def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
         """No world change (the outputs are measured); the checks of expand apply."""

@@ -13,11 +13,17 @@ Effect: the object has left the workcell with the person, so it is removed from 
 (kb.remove_artifact: its pose, its parent link to the gripper, its occupation). The KB
 has no person to attach it to, and it cannot know where the person puts it. Output:
 ``pull_force`` (the detected external force, N).
+
+From one demonstration (θ = f(X), 8.1.1): the object must be held at the contact;
+``pull_threshold`` is half the peak pull the person demonstrated, at least the 5 N
+contact threshold (a pull below it is not told from the object's own weight and noise).
 """
+
+from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -27,12 +33,18 @@ from fof_framework.kb import IRI, KnowledgeBase, SkillError
 from fof_framework.primitive import PrimitiveCall
 from fof_framework.skill import (
     OutputSpec,
+    ParameterizationError,
     ParameterSpec,
     PrimitiveOutputs,
     Skill,
     SkillDeclaration,
     SkillPlan,
 )
+from fof_framework.skill_support import contact_span
+
+if TYPE_CHECKING:
+    from fof_framework.demo.model import Demonstration
+
 
 RETREAT = 0.05
 """Retreat along the tool's −z axis after the release, m."""
@@ -110,6 +122,21 @@ class HandOver(Skill[HandOverPlan]):
     ) -> dict[str, Any]:
         kb.remove_artifact(plan.artifact)
         return {"pull_force": float(outputs["wait"]["pull_force"])}
+
+    def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
+        span = contact_span(segment)
+        if span is None:
+            raise ParameterizationError(
+                "hand_over: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, "
+                "thesis 4.2.2): the person's pull is what a hand-over waits for"
+            )
+        first, last = span
+        if float(segment.grasp[first]) != 1.0:
+            raise ParameterizationError(
+                "hand_over: nothing is held at the contact; a hand-over gives a held object"
+            )
+        peak = float(np.linalg.norm(segment.force[first : last + 1], axis=1).max())
+        return {"pull_threshold": round(max(FORCE_THRESHOLD, 0.5 * peak), 1)}
 
     def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
         """The held artifact leaves the workcell; the pull force is measured, not known."""

@@ -15,11 +15,21 @@ cartesian_path     O ∘ departure
 
 Effect: the artifact is attached to the gripper in the KB (its occupation ends).
 Output: ``picked_artifact``.
+
+From one demonstration (θ = f(X), 8.1.1): the artifact is the one whose grasp pose
+(artifact ∘ grasp) is nearest to the TCP where the grasp status becomes holding (within
+:data:`MAX_GRASP_DISTANCE`); stored on a place, the step picks the next artifact of its
+design from its storage (``object``, ``storage``) — what a re-run of the task finds
+there —, else that artifact.
 """
+
+from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from fof_framework.geometry import Pose
 from fof_framework.kb import IRI, Grasp, KnowledgeBase, SkillError
@@ -27,12 +37,20 @@ from fof_framework.primitive import FramePose, PrimitiveCall
 from fof_framework.skill import (
     VELOCITY_SCALE,
     OutputSpec,
+    ParameterizationError,
     ParameterSpec,
     PrimitiveOutputs,
     Skill,
     SkillDeclaration,
     SkillPlan,
 )
+from fof_framework.skill_support import grasp_change
+
+if TYPE_CHECKING:
+    from fof_framework.demo.model import Demonstration
+
+MAX_GRASP_DISTANCE = 0.05
+"""Largest distance of the TCP at the grasp from an artifact's grasp pose, m."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -127,6 +145,38 @@ class Pick(Skill[PickPlan]):
     ) -> dict[str, Any]:
         kb.attach_to_gripper(plan.artifact, kb.equipped_tool(), plan.grasp.pose)
         return {"picked_artifact": plan.artifact}
+
+    def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
+        closed = grasp_change(segment, closing=True)
+        if closed is None:
+            raise ParameterizationError(
+                "pick: the grasp status never becomes holding in the demonstration: no "
+                "object was grasped"
+            )
+        tcp = Pose(segment.position[closed], segment.quaternion[closed])
+        held = kb.held_artifact(kb.equipped_tool())
+        nearest: tuple[float, IRI | None] = (float("inf"), None)
+        for artifact in kb.artifacts():
+            design = kb.design_of(artifact)
+            if design is None or artifact == held:
+                continue
+            frame = kb.world_pose(artifact)
+            for grasp in kb.grasp_set(design):
+                distance = float(np.linalg.norm((frame @ grasp.pose).position - tcp.position))
+                nearest = min(nearest, (distance, artifact), key=lambda n: n[0])
+        artifact = nearest[1]
+        if artifact is None or nearest[0] > MAX_GRASP_DISTANCE:
+            x, y, z = tcp.position
+            raise ParameterizationError(
+                f"pick: no artifact of the KB has a grasp within {MAX_GRASP_DISTANCE} m of "
+                f"where the gripper closed, ({x:.3f}, {y:.3f}, {z:.3f}) m"
+            )
+        parent = kb.local_pose(artifact)[0]
+        storage = kb.storage_of(parent)
+        design = kb.design_of(artifact)
+        if storage is not None and design is not None:
+            return {"object": design, "storage": storage}
+        return {"artifact": artifact}
 
     def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
         """The artifact expansion chooses ends in the gripper (the effects need no

@@ -12,23 +12,41 @@ cartesian_path     P ∘ T ∘ departure
 
 Effect: the artifact gets the place as spatial parent with the placement transform and
 an occupation of the place. Output: ``placed_at``.
+
+From one demonstration (θ = f(X), 8.1.1): the KB says what is held at this step; the
+place is the free place, with a placement for the held design, where that artifact would
+stand nearest to where it was when the grasp status stopped being holding (the TCP
+then, the held artifact's grasp; within :data:`MAX_PLACE_DISTANCE`).
 """
+
+from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
+from fof_framework.geometry import Pose
 from fof_framework.kb import IRI, KnowledgeBase, SkillError, WorldStateError
 from fof_framework.primitive import FramePose, PrimitiveCall
 from fof_framework.skill import (
     VELOCITY_SCALE,
     OutputSpec,
+    ParameterizationError,
     ParameterSpec,
     PrimitiveOutputs,
     Skill,
     SkillDeclaration,
     SkillPlan,
 )
+from fof_framework.skill_support import grasp_change
+
+if TYPE_CHECKING:
+    from fof_framework.demo.model import Demonstration
+
+MAX_PLACE_DISTANCE = 0.05
+"""Largest distance of the released artifact from a place's placement, m."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -128,6 +146,45 @@ class Place(Skill[PlacePlan]):
     ) -> dict[str, Any]:
         kb.place_on(plan.artifact, plan.place)
         return {"placed_at": plan.place}
+
+    def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
+        released = grasp_change(segment, closing=False)
+        if released is None:
+            raise ParameterizationError(
+                "place: the grasp status never stops being holding in the demonstration: "
+                "nothing was released"
+            )
+        gripper = kb.equipped_tool()
+        held = kb.held_artifact(gripper)
+        design = None if held is None else kb.design_of(held)
+        if held is None or design is None:
+            raise ParameterizationError(
+                "place: the KB holds nothing at this step (the pick comes first), so what "
+                "was placed is unknown"
+            )
+        tcp_in_object = kb.world_pose(held).inverse() @ (
+            kb.world_pose(gripper) @ kb.tcp_transform(gripper)
+        )
+        tcp = Pose(segment.position[released], segment.quaternion[released])
+        placed = (tcp @ tcp_in_object.inverse()).position
+        nearest: tuple[float, Any] = (float("inf"), None)
+        for storage in kb.instances_of("fof:StorageDevice"):
+            for place in kb.free_places(storage):
+                try:
+                    standing = kb.world_pose(place) @ kb.placement(design, place)
+                except WorldStateError:
+                    continue
+                distance = float(np.linalg.norm(standing.position - placed))
+                nearest = min(nearest, (distance, (storage, place)), key=lambda n: n[0])
+        if nearest[1] is None or nearest[0] > MAX_PLACE_DISTANCE:
+            x, y, z = placed
+            raise ParameterizationError(
+                f"place: no free place of the KB for {kb.qname(design)} within "
+                f"{MAX_PLACE_DISTANCE} m of where {kb.qname(held)} was released, "
+                f"({x:.3f}, {y:.3f}, {z:.3f}) m"
+            )
+        storage, place = nearest[1]
+        return {"storage": storage, "place": place}
 
     def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
         """The held artifact ends on the place expansion chooses (no measurement needed)."""

@@ -1,8 +1,9 @@
 """press: press on the top face of a frame with a desired force (thesis Fig. 5.8, Sec. 5.4.2).
 
-P is the pressing point for the TCP: above the target's top face (its design's geometry,
-upright) by ``height_offset``, raised by the distance from the TCP down to the bottom of
-the held artifact (the stamp's rubber face), so that the held artifact meets the face:
+P is the pressing point for the TCP: above the point (``offset_x``, ``offset_y``) of the
+target's frame on its top face (its design's geometry, upright) by ``height_offset``,
+raised by the distance from the TCP down to the bottom of the held artifact (the stamp's
+rubber face), so that the held artifact meets the face:
 
 =================  ===========================================================
 planned_motion     collision-free to 5 cm above P, tool pointing down
@@ -13,10 +14,18 @@ cartesian_move     back up to 5 cm above P
 =================  ===========================================================
 
 No world-state effect. Output: ``max_force`` (largest measured ‖f‖ while pressing, N).
+
+From one demonstration (θ = f(X), 8.1.1): the target is the artifact whose top face lies
+under the TCP at the peak force (the highest one below it, the held tool in between),
+the offsets put P where the teacher pressed, ``force`` is the demonstrated force level
+(median ‖f‖ of the samples at 80 % of the peak or more) and ``hold_time`` how long it
+stayed there, less the two force ramps.
 """
 
+from __future__ import annotations
+
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -24,6 +33,7 @@ from fof_framework.geometry import TOOL_DOWN, Pose
 from fof_framework.kb import IRI, KnowledgeBase, SkillError
 from fof_framework.primitive import PrimitiveCall
 from fof_framework.skill import (
+    SURFACE_OFFSETS,
     OutputSpec,
     ParameterSpec,
     PrimitiveOutputs,
@@ -32,12 +42,20 @@ from fof_framework.skill import (
     SkillPlan,
 )
 from fof_framework.skill_support import (
+    FORCE_RAMP_TIME,
     PROFILE_RATE,
     approach_and_touch_down,
     force_profile,
     half_height,
+    plateau_time,
+    surface_contact,
+    surface_offsets,
+    surface_point,
     tool_reach,
 )
+
+if TYPE_CHECKING:
+    from fof_framework.demo.model import Demonstration
 
 CLEARANCE = 0.05
 """Height above the pressing point of the approach and the retreat, m."""
@@ -90,6 +108,7 @@ class Press(Skill[SkillPlan]):
                 required=False,
                 default=0.0,
             ),
+            *SURFACE_OFFSETS,
         ),
         outputs=(OutputSpec("max_force", "float", "Maximum force", "Largest ‖f‖ reached.", "N"),),
     )
@@ -102,9 +121,9 @@ class Press(Skill[SkillPlan]):
                 f"(got {force} N, {hold_time} s)"
             )
         target = params["target"]
-        frame = kb.world_pose(target)
+        spot = surface_point(kb, target, params)
         z = top_face(kb, target) + params["height_offset"] + tool_reach(kb)
-        press = np.array([frame.position[0], frame.position[1], z])
+        press = np.array([spot[0], spot[1], z])
         above = press + np.array([0.0, 0.0, CLEARANCE])
         wrenches = force_profile([0.0, 0.0, -force], hold_time)
         name = kb.qname(target)
@@ -137,3 +156,13 @@ class Press(Skill[SkillPlan]):
         """No world change (the outputs are measured); the checks of expand apply."""
         self.expand(params, kb)
         return {}
+
+    def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
+        contact = surface_contact(segment, kb, "press")
+        hold = plateau_time(segment, contact.first, contact.last) - 2 * FORCE_RAMP_TIME
+        return {
+            "target": contact.target,
+            "force": round(contact.force, 1),
+            "hold_time": round(max(0.1, hold), 2),
+            **surface_offsets(kb, contact.target, contact.point),
+        }

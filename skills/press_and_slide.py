@@ -1,8 +1,9 @@
 """press_and_slide: keep a normal force while sliding along a surface (thesis Sec. 4.1.3).
 
 The slide is a straight line of ``length`` on the top face of ``target`` (its design's
-geometry, upright), centred on the target's frame, in the direction ``direction_deg``
-measured in the target's x-y plane from its x axis. S and E are its start and end for the
+geometry, upright), centred on the point (``offset_x``, ``offset_y``) of the target's
+frame, in the direction ``direction_deg`` measured in the target's x-y plane from its x
+axis. S and E are its start and end for the
 TCP, raised by the distance from the TCP down to the bottom of a held artifact (as press)
 or, with nothing held, by the reach of the closed fingertips below the TCP (1 cm):
 
@@ -20,11 +21,18 @@ cartesian_move     back up to 5 cm above E
 No world-state effect. Outputs: ``max_force`` (largest ‖f‖ while sliding, N) and
 ``slide_length`` (TCP travel along the slide direction from the first contact at S to the
 contact at the end probe, m; the probe fails when the tool lost the surface at E).
+
+From one demonstration (θ = f(X), 8.1.1): the target is the artifact under the contact
+(as press), the line runs from the first to the last sample in contact — its centre as
+offsets and its direction in the target's frame, so the stroke moves with the target —,
+``force`` is the demonstrated force level and ``speed`` the length over the contact time.
 """
+
+from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,7 +41,9 @@ from fof_framework.geometry import TOOL_DOWN, Pose
 from fof_framework.kb import KnowledgeBase, SkillError
 from fof_framework.primitive import PrimitiveCall
 from fof_framework.skill import (
+    SURFACE_OFFSETS,
     OutputSpec,
+    ParameterizationError,
     ParameterSpec,
     PrimitiveOutputs,
     Skill,
@@ -47,8 +57,17 @@ from fof_framework.skill_support import (
     approach_and_touch_down,
     force_path,
     half_height,
+    surface_contact,
+    surface_offsets,
+    surface_point,
     tool_reach,
 )
+
+if TYPE_CHECKING:
+    from fof_framework.demo.model import Demonstration
+
+MIN_SLIDE = 0.01
+"""Shortest demonstrated stroke that is a slide, m (a shorter one is a press)."""
 
 CLEARANCE = 0.05
 """Height above the slide of the approach and the retreat, m."""
@@ -94,7 +113,7 @@ class PressAndSlide(Skill[SlidePlan]):
                 "length",
                 "float",
                 "Length",
-                "Length of the slide, centred on the target's frame.",
+                "Length of the slide, centred on the offsets' point of the target.",
                 "m",
                 required=False,
                 default=0.1,
@@ -114,6 +133,7 @@ class PressAndSlide(Skill[SlidePlan]):
             ParameterSpec(
                 "speed", "float", "Speed", "Sliding speed.", "m/s", required=False, default=0.03
             ),
+            *SURFACE_OFFSETS,
         ),
         outputs=(
             OutputSpec("max_force", "float", "Maximum force", "Largest ‖f‖ while sliding.", "N"),
@@ -141,7 +161,8 @@ class PressAndSlide(Skill[SlidePlan]):
         held = kb.held_artifact(kb.equipped_tool())
         reach = tool_reach(kb) if held is not None else FINGERTIP_REACH
         z = float(frame.position[2]) + half_height(kb, kb.design_of(target)) + reach
-        centre = np.array([frame.position[0], frame.position[1], z])
+        spot = surface_point(kb, target, params)
+        centre = np.array([spot[0], spot[1], z])
         start, end = centre - 0.5 * length * direction, centre + 0.5 * length * direction
         up = np.array([0.0, 0.0, CLEARANCE])
         slide = force_path(start, end, [0.0, 0.0, -force], speed, TOOL_DOWN)
@@ -198,3 +219,26 @@ class PressAndSlide(Skill[SlidePlan]):
         """No world change (the outputs are measured); the checks of expand apply."""
         self.expand(params, kb)
         return {}
+
+    def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
+        contact = surface_contact(segment, kb, "press_and_slide")
+        start = np.asarray(segment.position[contact.first], dtype=float)
+        end = np.asarray(segment.position[contact.last], dtype=float)
+        stroke = end - start
+        stroke[2] = 0.0
+        length = float(np.linalg.norm(stroke))
+        if length < MIN_SLIDE:
+            raise ParameterizationError(
+                f"press_and_slide: the contact moved {length * 1e3:.1f} mm, less than a slide "
+                f"({MIN_SLIDE * 1e3:.0f} mm); a contact in place is a press"
+            )
+        local = kb.world_pose(contact.target).rotation_matrix.T @ stroke
+        duration = (contact.last - contact.first) / segment.sample_rate
+        return {
+            "target": contact.target,
+            "length": round(length, 4),
+            "direction_deg": round(float(np.degrees(np.arctan2(local[1], local[0]))), 1),
+            "force": round(contact.force, 1),
+            "speed": round(float(np.clip(length / max(duration, 1e-3), 0.005, 0.2)), 4),
+            **surface_offsets(kb, contact.target, 0.5 * (start + end)),
+        }

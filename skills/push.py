@@ -20,11 +20,18 @@ Effect: the skill has no vision; the sim (the world) is the truth and the KB fol
 measurement. The pushed distance is the TCP travel along d from the contact to the end of
 the push; the object's KB pose is translated by it along d, its spatial parent kept
 (kb.set_pose). Output: ``pushed_distance`` (m).
+
+From one demonstration (θ = f(X), 8.1.1): the object is the movable artifact whose side
+the fingers touched first (its footprint nearest to the TCP at the first contact),
+``direction_deg`` and ``distance`` the TCP travel in contact, ``speed`` that travel over
+the contact time.
 """
+
+from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -34,6 +41,7 @@ from fof_framework.kb import IRI, KnowledgeBase, SkillError
 from fof_framework.primitive import PrimitiveCall
 from fof_framework.skill import (
     OutputSpec,
+    ParameterizationError,
     ParameterSpec,
     PrimitiveOutputs,
     Skill,
@@ -44,10 +52,19 @@ from fof_framework.skill_support import (
     FINGER_FRONT,
     MIN_SIDE_TCP_HEIGHT,
     SEARCH_OVERSHOOT,
+    artifact_beside,
+    contact_span,
     half_extent,
     tool_facing,
     vertical_extent,
 )
+
+if TYPE_CHECKING:
+    from fof_framework.demo.model import Demonstration
+
+MIN_PUSH = 0.005
+"""Shortest demonstrated travel in contact that is a push, m."""
+
 
 START_CLEARANCE = 0.03
 """Gap between the finger front and the object's side at the pre-push pose, m."""
@@ -199,6 +216,38 @@ class Push(Skill[PushPlan]):
         moved = Pose(world.position + pushed * plan.direction, world.quaternion)
         kb.set_pose(artifact, parent, kb.world_pose(parent).inverse() @ moved)
         return {"pushed_distance": pushed}
+
+    def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
+        span = contact_span(segment)
+        if span is None:
+            raise ParameterizationError(
+                "push: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, thesis "
+                "4.2.2) with the pushed object"
+            )
+        first, last = span
+        point = np.asarray(segment.position[first], dtype=float)
+        artifact = artifact_beside(kb, point, movable=True)
+        if artifact is None:
+            x, y, z = point
+            raise ParameterizationError(
+                f"push: no movable artifact of the KB beside the first contact at ({x:.3f}, "
+                f"{y:.3f}, {z:.3f}) m (within 0.05 m)"
+            )
+        travel = np.asarray(segment.position[last] - segment.position[first], dtype=float)
+        travel[2] = 0.0
+        distance = float(np.linalg.norm(travel))
+        if distance < MIN_PUSH:
+            raise ParameterizationError(
+                f"push: the contact moved {distance * 1e3:.1f} mm; a push moves the object "
+                f"at least {MIN_PUSH * 1e3:.0f} mm"
+            )
+        duration = max((last - first) / segment.sample_rate, 1e-3)
+        return {
+            "object": artifact,
+            "distance": round(distance, 4),
+            "direction_deg": round(float(np.degrees(np.arctan2(travel[1], travel[0]))), 1),
+            "speed": round(float(np.clip(distance / duration, 0.005, 0.1)), 4),
+        }
 
     def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
         """The object is shifted by the commanded ``distance`` along the push direction

@@ -19,11 +19,18 @@ Fails at expansion (SkillError) when the target angle lies outside the joint lim
 Effect: ``fof:jointPosition`` ← old + ``angle``. The commanded angle is written, not a
 measured one: the KB has no sensor for the joint, so a slipping grasp would go unnoticed.
 Output: ``turned_angle`` (the commanded relative turn, rad).
+
+From one demonstration (θ = f(X), 8.1.1): the mechanism is the one whose handle is
+nearest to the TCP at the first contact (within :data:`MAX_HANDLE_DISTANCE`), ``angle``
+the TCP's rotation about the mechanism's axis from the first to the last sample in
+contact, ``speed`` that angle over the contact time.
 """
+
+from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -34,13 +41,24 @@ from fof_framework.primitive import FramePose, PrimitiveCall
 from fof_framework.skill import (
     VELOCITY_SCALE,
     OutputSpec,
+    ParameterizationError,
     ParameterSpec,
     PrimitiveOutputs,
     Skill,
     SkillDeclaration,
     SkillPlan,
 )
-from fof_framework.skill_support import PROFILE_RATE
+from fof_framework.skill_support import PROFILE_RATE, contact_span
+
+if TYPE_CHECKING:
+    from fof_framework.demo.model import Demonstration
+
+MAX_HANDLE_DISTANCE = 0.05
+"""Largest distance of the first contact from a handle for a turn of its mechanism, m."""
+
+MIN_TURN = 0.05
+"""Smallest demonstrated rotation that is a turn, rad (3°)."""
+
 
 HOLD_TIME = 0.3
 """Seconds the final pose is held so that the impedance controller settles."""
@@ -186,6 +204,46 @@ class Turn(Skill[TurnPlan]):
     ) -> dict[str, Any]:
         kb.set_joint_position(plan.params["mechanism"], plan.old_position + plan.angle)
         return {"turned_angle": float(plan.angle)}
+
+    def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
+        span = contact_span(segment)
+        if span is None:
+            raise ParameterizationError(
+                "turn: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, thesis "
+                "4.2.2) with a handle"
+            )
+        first, last = span
+        point = np.asarray(segment.position[first], dtype=float)
+        nearest: tuple[float, Any] = (float("inf"), None)
+        for mechanism in kb.instances_of("fof:RevoluteMechanism"):
+            distance = float(np.linalg.norm(kb.handle_pose(mechanism).position - point))
+            nearest = min(nearest, (distance, mechanism), key=lambda n: n[0])
+        if nearest[1] is None or nearest[0] > MAX_HANDLE_DISTANCE:
+            raise ParameterizationError(
+                f"turn: no revolute mechanism of the KB has its handle within "
+                f"{MAX_HANDLE_DISTANCE} m of the first contact"
+            )
+        mechanism = nearest[1]
+        info = kb.mechanism(mechanism)
+        axis = kb.world_pose(mechanism).rotation_matrix @ np.asarray(info.axis, dtype=float)
+        start = Pose(point, segment.quaternion[first]).rotation_matrix
+        end = Pose(segment.position[last], segment.quaternion[last]).rotation_matrix
+        turned = end @ start.T
+        sine = 0.5 * np.array(
+            [turned[2, 1] - turned[1, 2], turned[0, 2] - turned[2, 0], turned[1, 0] - turned[0, 1]]
+        )
+        angle = float(np.arctan2(sine @ axis, 0.5 * (np.trace(turned) - 1.0)))
+        if abs(angle) < MIN_TURN:
+            raise ParameterizationError(
+                f"turn: the TCP turned {np.degrees(angle):.1f}° about the axis of "
+                f"{kb.qname(mechanism)}; a turn needs at least {np.degrees(MIN_TURN):.0f}°"
+            )
+        duration = max((last - first) / segment.sample_rate, 1e-3)
+        return {
+            "mechanism": mechanism,
+            "angle": round(angle, 4),
+            "speed": round(float(np.clip(abs(angle) / duration, 0.1, 2.0)), 3),
+        }
 
     def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:
         """The joint ends at the commanded angle (the effects write the commanded one too)."""

@@ -78,24 +78,29 @@ def test_a_candidate_the_world_rules_out_falls_back_to_the_next(touch_demo, kb) 
 
 
 def test_a_skill_without_a_mapping_says_so_and_the_next_is_tried(touch_demo, kb) -> None:
-    recognizer = RankingRecognizer(("turn", 2.0), ("touch", 1.0))
+    recognizer = RankingRecognizer(("equip_device", 2.0), ("touch", 1.0))
     (result,) = steps_from_demonstration(touch_demo, kb, recognizer=recognizer)
     assert result.step.skill == "touch"
     assert "declares no parameterization" in result.rejected[0].reason
 
 
 def test_when_nothing_parameterizes_every_reason_is_listed(touch_demo, kb) -> None:
-    recognizer = RankingRecognizer(("insert", 2.0), ("turn", 1.0))
+    recognizer = RankingRecognizer(("insert", 2.0), ("equip_device", 1.0), ("turn", 0.5))
     with pytest.raises(ParameterizationError) as error:
         steps_from_demonstration(touch_demo, kb, recognizer=recognizer)
     message = str(error.value)
     assert "could not be parameterized as any ranked skill" in message
-    assert "insert: nothing is held" in message and "turn: skill 'turn' declares no" in message
+    assert "insert: nothing is held" in message
+    assert "equip_device: skill 'equip_device' declares no" in message
+    assert "turn: turn: no revolute mechanism" in message
 
 
 def test_the_persons_choice_of_skill_overrides_the_ranking(touch_demo, kb) -> None:
-    with pytest.raises(ParameterizationError, match="press: skill 'press' declares no"):
-        steps_from_demonstration(touch_demo, kb, skill="press")
+    (chosen,) = steps_from_demonstration(touch_demo, kb, skill="press")
+    assert chosen.step.skill == "press"  # the person's choice, though touch ranks higher
+    assert {"press", "touch"} <= set(chosen.step.origin.ranked())  # the ranking is kept
+    with pytest.raises(ParameterizationError, match="equip_device: skill 'equip_device'"):
+        steps_from_demonstration(touch_demo, kb, skill="equip_device")
     with pytest.raises(ParameterizationError, match="knead"):
         steps_from_demonstration(touch_demo, kb, skill="knead")
 

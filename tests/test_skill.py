@@ -120,10 +120,17 @@ def test_plans_name_their_calls_uniquely() -> None:
 
 def test_parameterize_says_when_a_skill_has_no_mapping(kb: KnowledgeBase) -> None:
     registry = SkillRegistry.default()
-    pick = registry.skill_class("pick")()
-    assert not type(pick).parameterizable()
-    with pytest.raises(NotParameterizableError, match="'pick' declares no parameterization"):
-        pick.parameterize(None, kb)  # type: ignore[arg-type]
+    equip = registry.skill_class("equip_device")()
+    assert not type(equip).parameterizable()
+    with pytest.raises(
+        NotParameterizableError, match="'equip_device' declares no parameterization"
+    ):
+        equip.parameterize(None, kb)  # type: ignore[arg-type]
+    # every skill the recognizers can output has a mapping (issue 13)
+    for name in ("touch", "press", "press_and_slide", "contour", "insert", "turn", "push"):
+        assert registry.skill_class(name).parameterizable(), name
+    for name in ("hand_over", "pick", "place", "move", "open_gripper", "close_gripper"):
+        assert registry.skill_class(name).parameterizable(), name
 
 
 def test_skill_library_in_the_kb_comes_from_the_declarations(kb: KnowledgeBase) -> None:

@@ -823,7 +823,10 @@ def run(
 
 @app.command()
 def scenario(
-    name: Annotated[str, typer.Argument(help="touch_pick (thesis 8.2.1) or pick_insert (8.2.2).")],
+    name: Annotated[
+        str,
+        typer.Argument(help="touch_pick (thesis 8.2.1), pick_insert (8.2.2) or stamping."),
+    ],
     pattern: Annotated[
         list[str] | None,
         typer.Option(
@@ -836,8 +839,8 @@ def scenario(
         list[str] | None,
         typer.Option(
             "--pose",
-            help="pick_insert: fixture pose X,Y,TURN (m, m, degrees) to run at, or "
-            "'demonstrated' (repeatable; default: demonstrated + 4 new poses).",
+            help="pick_insert: fixture pose, stamping: paper pose X,Y,TURN (m, m, degrees) "
+            "to run at, or 'demonstrated' (repeatable; default: demonstrated + new poses).",
         ),
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the simulated demonstration.")] = 0,
@@ -874,6 +877,10 @@ def scenario(
 
     pick_insert: equip_device and pick of a motor by hand, one insertion into the target
     housing demonstrated, recognized and parameterized; run with the fixture where it
+    was demonstrated and at new poses.
+
+    stamping: one whole stamping task demonstrated, recognized as a skill sequence and
+    parameterized, equip_device and a move added by hand; run with the paper where it
     was demonstrated and at new poses. Exit 1 if a run fails.
 
     Example:
@@ -883,6 +890,8 @@ def scenario(
       fof scenario touch_pick --from-end --pattern 01011 --pattern 00001
 
       fof scenario pick_insert --pose demonstrated --pose 0.1,-0.12,0 --format json
+
+      fof scenario stamping --seed 5 --save-task stamping.yaml
 
       fof scenario touch_pick --save-demo touch.h5 --save-task touch_pick.yaml
     """
@@ -915,11 +924,15 @@ def scenario(
             demonstrated_depth = depth
         elif touching:
             demonstration = scenarios.touch_demonstration(seed, from_end=from_end)
+        elif name == "stamping":
+            demonstration = scenarios.stamping_demonstration(seed)
         else:
             demonstration, demonstrated_depth = scenarios.insert_demonstration(seed)
         try:
             if touching:
                 task = scenarios.touch_pick_task(demonstration, source=source)
+            elif name == "stamping":
+                task = scenarios.stamping_task(demonstration, source=source)
             else:
                 task = scenarios.pick_insert_task(demonstration, source=source)
         except ParameterizationError as exc:
@@ -927,14 +940,20 @@ def scenario(
     if save_demo is not None and demo is None:
         from .demo.io import write_kroco
 
-        write_kroco(save_demo, [demonstration])
+        if name == "stamping":
+            from .demo.io import write_sequence
+
+            write_sequence(save_demo, [demonstration])
+        else:
+            write_kroco(save_demo, [demonstration])
     if save_task is not None:
         from .kb.taskfiles import save_task as write_task
 
         write_task(task, save_task)
     from rich.progress import Progress
 
-    runs = len(patterns) if touching else len(poses or [None, *scenarios.NEW_FIXTURE_POSES])
+    new = scenarios.NEW_PAPER_POSES if name == "stamping" else scenarios.NEW_FIXTURE_POSES
+    runs = len(patterns) if touching else len(poses or [None, *new])
     result: Any
     with Progress(console=err, transient=True, disable=fmt == "json") as bar:
         job = bar.add_task(f"running {name}", total=runs)
@@ -944,6 +963,8 @@ def scenario(
 
         if touching:
             result = scenarios.run_touch_pick(task, patterns, seed=seed, progress=advance)
+        elif name == "stamping":
+            result = scenarios.run_stamping(task, poses, seed=seed, progress=advance)
         else:
             result = scenarios.run_pick_insert(
                 task, demonstrated_depth, poses, seed=seed, progress=advance
@@ -951,7 +972,7 @@ def scenario(
     if fmt == "json":
         out.print_json(data=result.to_dict())
     else:
-        _print_scenario(task, source, result, touching)
+        _print_scenario(task, source, result, name)
     if result.successes < len(result.results):
         raise typer.Exit(EXIT_INVALID)
 
@@ -971,7 +992,7 @@ def _fixture_pose(text: str) -> tuple[float, float, float] | None:
     return x, y, turn
 
 
-def _print_scenario(task: Any, source: str, result: Any, touching: bool) -> None:
+def _print_scenario(task: Any, source: str, result: Any, name: str) -> None:
     from .tasks import Ref, compact_iri, default_prefixes
 
     def short(value: object) -> str:
@@ -980,15 +1001,24 @@ def _print_scenario(task: Any, source: str, result: Any, touching: bool) -> None
         text = str(value)
         return text if len(text) <= 40 else f"{text[:37]}… ({text.count(';') + 1} samples)"
 
-    learnt = next(s for s in task.steps if s.origin is not None)
-    out.print(
-        f"{learnt.skill} parameterized from {escape(source)}: "
-        + ", ".join(f"{k}={escape(short(v))}" for k, v in sorted(learnt.params.items()))
-    )
-    if touching:
+    for learnt in (s for s in task.steps if s.origin is not None):
+        out.print(
+            f"{learnt.skill} parameterized from {escape(source)}: "
+            + ", ".join(f"{k}={escape(short(v))}" for k, v in sorted(learnt.params.items()))
+        )
+    if name == "touch_pick":
         table = Table("pattern", "expected", "touched", "picked", "result")
         for r in result.results:
             table.add_row(r.pattern, r.expected, r.touched or "—", r.picked or "—", _ok(r))
+    elif name == "stamping":
+        table = Table("paper pose", "off the spot", "force (demonstrated)", "result")
+        for r in result.results:
+            table.add_row(
+                r.pose,
+                "—" if r.spot_error is None else f"{r.spot_error * 1e3:.1f} mm",
+                "—" if r.force is None else f"{r.force:.1f} N ({r.demonstrated_force:.1f})",
+                _ok(r),
+            )
     else:
         table = Table("fixture pose", "release depth", "final depth", "off axis", "result")
 

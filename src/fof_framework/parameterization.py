@@ -35,12 +35,14 @@ import numpy as np
 
 from .demo.io import SEQUENCE_SKILLS
 from .demo.model import GRASP, Demonstration
+from .kb.errors import SkillError
 from .skill import NotParameterizableError, ParameterizationError, SkillRegistry
 from .tasks import DemonstrationOrigin, RankedSkill, Ref, StepSpec
 
 if TYPE_CHECKING:
     from .kb import KnowledgeBase
     from .recognition.pipeline import SkillRecognizer
+    from .recognition.sequence.recognizer import SequenceRecognizer
 
 HOLDING = 1.0
 """Grasp status h of a sample while the gripper holds an object (thesis Eq. 3.3)."""
@@ -51,6 +53,11 @@ NEEDS_HELD_OBJECT = frozenset({"place", "insert", "hand_over"})
 NEEDS_EMPTY_GRIPPER = frozenset({"pick", "touch"})
 """Skills that are only valid candidates while nothing is held (thesis 8.1.1; touch
 explores with the closed fingers, its first primitive closes the empty gripper)."""
+
+
+SETTLE_TIME = 0.5
+"""Seconds after a recognized skill that its parameterization also sees, s: the grasp
+status is set when the fingers have stopped, a few samples after a gripper skill ends."""
 
 
 @dataclass(frozen=True)
@@ -166,6 +173,113 @@ def steps_from_demonstration(
     )
 
 
+def is_whole_task(demo: Demonstration) -> bool:
+    """Whether a demonstration shows a task rather than one contact skill: the grasp
+    status changes in it (something is picked or released: gripper skills, thesis 5.2)."""
+    grasp = np.asarray(demo.grasp)
+    return bool(np.any((grasp[1:] == HOLDING) != (grasp[:-1] == HOLDING)))
+
+
+def steps_from_sequence(
+    demo: Demonstration,
+    kb: KnowledgeBase,
+    *,
+    file: str | None = None,
+    index: int | None = None,
+    recognizer: SequenceRecognizer | None = None,
+    keep_moves: bool = False,
+    registry: SkillRegistry | None = None,
+) -> list[ParameterizedStep]:
+    """A whole-task demonstration as parameterized steps (thesis 5.2 → 8.1.1).
+
+    The sequence recognizer tiles the demonstration with skills (move, pick, press …);
+    each is parameterized from its samples in the world the earlier steps leave: the
+    steps are anticipated (:meth:`~fof_framework.skill.Skill.anticipate`) on ``kb`` one
+    after the other — a place then knows what the pick before it took — and the KB is
+    given back unchanged. The world rules of :func:`steps_from_demonstration` apply, with
+    what the anticipated KB holds; a rejected skill falls back to the next one by the
+    segment's scores. Left out, because the skills around them do it themselves:
+    ``move`` segments (unless ``keep_moves``: every skill plans its own collision-free
+    approach) and an ``open_gripper`` right before a pick (pick opens first).
+
+    Raises:
+        ParameterizationError: a recognized skill that no candidate parameterizes (names
+            its index, label, samples and every reason); nothing is returned then.
+    """
+    registry = registry or kb.skill_registry
+    where = demo.name or file or "demonstration"
+    if recognizer is None:
+        from .recognition.sequence.defaults import default_sequence_recognizer
+
+        recognizer = default_sequence_recognizer()
+    recognized = recognizer.recognize(demo)
+    labels = [skill_of_label(r.label) for r in recognized]
+    steps: list[ParameterizedStep] = []
+    token = kb.begin()
+    try:
+        for number, skill in enumerate(recognized):
+            name = labels[number]
+            following = next((n for n in labels[number + 1 :] if n != "move"), None)
+            if (name == "move" and not keep_moves) or (
+                name == "open_gripper" and following == "pick"
+            ):
+                continue
+            # a sample before (a grasp change on the first one shows) and the settling
+            # after it (the grasp status follows the fingers' stop by a few samples)
+            start = max(0, skill.start - 1)
+            end = min(len(demo), skill.end + round(SETTLE_TIME * demo.sample_rate))
+            context = demo.slice(start, end)
+            ranked = tuple(
+                RankedSkill(n, float(v))
+                for n, v in _ranked_skills(
+                    sorted(skill.scores.items(), key=lambda item: -float(item[1]))
+                )
+                if _known(registry, n)
+            )
+            candidates = [name, *(r.skill for r in ranked if r.skill != name)]
+            held = kb.held_artifact(kb.equipped_tool()) is not None
+            rejected: list[Rejection] = []
+            for candidate in candidates:
+                reason = _world_rules_out(candidate, held, in_kb=True)
+                if reason is None:
+                    try:
+                        params = registry.skill_class(candidate)().parameterize(context, kb)
+                        origin = DemonstrationOrigin(
+                            file=file or demo.name or "<memory>",
+                            index=index or 0,
+                            start=skill.start,
+                            end=skill.end,
+                            label=skill.label,
+                            alternatives=ranked,
+                        )
+                        step = StepSpec(candidate, _as_step_values(params), origin=origin)
+                        _check_shapes(kb, step, where)
+                        _anticipate(kb, registry, step)
+                    except (ParameterizationError, NotParameterizableError, SkillError) as exc:
+                        reason = str(exc)
+                    else:
+                        steps.append(ParameterizedStep(step, context, tuple(rejected)))
+                        break
+                rejected.append(Rejection(candidate, reason))
+            else:
+                raise ParameterizationError(
+                    f"{where}: skill {number} ({skill.label}, samples {skill.start}–"
+                    f"{skill.end}) could not be parameterized:\n"
+                    + "\n".join(f"  {r.skill}: {r.reason}" for r in rejected)
+                )
+    finally:
+        kb.rollback(token)
+    return steps
+
+
+def _anticipate(kb: KnowledgeBase, registry: SkillRegistry, step: StepSpec) -> None:
+    """Apply the step's expected effect to ``kb`` (the world the next step sees)."""
+    params = dict(kb.parameter_defaults(step.skill))
+    for name, value in step.params.items():
+        params[name] = kb.iri(str(value)) if isinstance(value, Ref) else value
+    registry.skill_class(step.skill)().anticipate(params, kb)
+
+
 def _default_recognizer() -> SkillRecognizer:
     from .recognition.defaults import default_classifier
     from .recognition.pipeline import SkillRecognizer
@@ -189,11 +303,18 @@ def _known(registry: SkillRegistry, name: str) -> bool:
     return True
 
 
-def _world_rules_out(skill: str, held: bool) -> str | None:
-    """Why the world state at the contact rules ``skill`` out, if it does (8.1.1)."""
+def _world_rules_out(skill: str, held: bool, *, in_kb: bool = False) -> str | None:
+    """Why the world state rules ``skill`` out, if it does (8.1.1). ``in_kb``: ``held`` is
+    what the KB holds at this step, else what the demonstration's grasp status says."""
     if skill in NEEDS_HELD_OBJECT and not held:
+        if in_kb:
+            return (
+                "the KB holds nothing at this step (no pick before it), and it needs a held object"
+            )
         return "nothing is held at the contact, and it needs a held object"
     if skill in NEEDS_EMPTY_GRIPPER and held:
+        if in_kb:
+            return "the KB holds an object at this step, and it needs an empty gripper"
         return "an object is held at the contact, and it needs an empty gripper"
     return None
 
@@ -216,8 +337,6 @@ def _plain(value: Any) -> Any:
 
 def _check_shapes(kb: KnowledgeBase, step: StepSpec, where: str) -> None:
     """SHACL validation of the instance before it is stored (issue 13)."""
-    from .kb.errors import SkillError
-
     try:
         report = kb.validate_steps([step])
     except SkillError as exc:
@@ -233,6 +352,8 @@ __all__ = [
     "NEEDS_HELD_OBJECT",
     "ParameterizedStep",
     "Rejection",
+    "is_whole_task",
     "skill_of_label",
     "steps_from_demonstration",
+    "steps_from_sequence",
 ]

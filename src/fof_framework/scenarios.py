@@ -21,6 +21,16 @@ succeeds when the run succeeds, the motor ends in the bore (within :data:`BORE_R
 its axis) and its depth in the bore is within :data:`DEPTH_TOLERANCE` of the depth the
 demonstrated motor ended at (both after the gripper opened; the depth at the release is
 reported too).
+
+**stamping** (5.4.2 → 8.1, the mixed PbD/OSP task): one whole stamping task demonstrated
+in the teaching simulator (pick the stamp, press it into the ink pad, press it onto the
+paper, put it back) is recognized as a skill sequence (thesis 5.2), every skill is
+parameterized in the world the ones before it leave (:func:`~fof_framework.
+parameterization.steps_from_sequence`), and ``equip_device`` before and a move away
+after are added by hand. The task runs with the paper where it was demonstrated and at
+:data:`NEW_PAPER_POSES`; a run succeeds when the stamp comes down on the paper within
+:data:`SPOT_TOLERANCE` of the demonstrated spot (relative to the paper) with the
+demonstrated force (within :data:`FORCE_TOLERANCE`).
 """
 
 from __future__ import annotations
@@ -398,26 +408,9 @@ def _run_pose(
     world_change: Callable[[Any], None] | None = None,
 ) -> InsertResult:
     from .execution.session import open_session
-    from .geometry import Pose
-    from .kb import KnowledgeBase
 
-    name = (
-        "demonstrated"
-        if pose is None
-        else f"x={pose[0]:+.2f} y={pose[1]:+.2f} turn={pose[2]:+.0f}°"
-    )
-    kb = KnowledgeBase()
-    kb.load(example_workcell())
-    if pose is not None:
-        x, y, turn = pose
-        parent, old = kb.local_pose(FIXTURE)
-        half = np.radians(turn) / 2.0
-        kb.set_pose(
-            FIXTURE,
-            parent,
-            Pose.from_xyz_quat([x, y, old.position[2]], [0, 0, np.sin(half), np.cos(half)]),
-        )
-    kb.save(world_path)
+    name = _pose_name(pose)
+    _moved_world(world_path, FIXTURE, pose)
     with open_session(task_path, workcell=world_path, seed=seed) as session:
         if world_change is not None:
             world_change(session)
@@ -453,16 +446,218 @@ def _run_pose(
     )
 
 
-SCENARIOS = ("touch_pick", "pick_insert")
+PAPER = "vw:paper"
+
+NEW_PAPER_POSES: tuple[tuple[float, float, float], ...] = (
+    (0.06, 0.10, 0.0),
+    (0.03, 0.13, 15.0),
+    (0.08, 0.08, -10.0),
+)
+"""Paper poses the stamping was not demonstrated at: x, y (m, as the paper's transform)
+and the turn about z (degrees); clear of the ink pad, the stamp holder and the fixture."""
+
+SPOT_TOLERANCE = 0.005
+"""Largest distance of the stamp's press from the demonstrated spot on the paper, m."""
+
+FORCE_TOLERANCE = 0.25
+"""Largest relative difference of the measured press force from the parameterized one."""
+
+
+@dataclass(frozen=True)
+class StampResult:
+    """One run of the stamping task with the paper at one pose.
+
+    Attributes:
+        pose: paper x, y (m) and turn (degrees); ``demonstrated`` where it was demonstrated.
+        spot_error: distance of the press on the paper from the demonstrated spot, m.
+        force, demonstrated_force: the paper press's largest measured force and the
+            parameterized one, N.
+    """
+
+    pose: str
+    spot_error: float | None
+    force: float | None
+    demonstrated_force: float
+    success: bool
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class StampingResult:
+    """The task built from the demonstration and the result per paper pose."""
+
+    task: TaskSpec
+    results: tuple[StampResult, ...]
+
+    @property
+    def successes(self) -> int:
+        return sum(r.success for r in self.results)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "scenario": "stamping",
+            "successes": self.successes,
+            "runs": len(self.results),
+            "task": task_to_yaml(self.task),
+            "results": [asdict(r) for r in self.results],
+        }
+
+
+def stamping_demonstration(seed: int = 0) -> Any:
+    """One whole stamping task from the teaching simulator (thesis 5.4.2)."""
+    from .demo.teaching.scene import make_scene
+    from .demo.teaching.tasks import task_demonstration
+
+    with make_scene() as scene:
+        return task_demonstration(
+            scene, "stamping", np.random.default_rng(seed), variation="nominal"
+        )
+
+
+def stamping_task(demo: Any, *, source: str = "teaching simulator") -> TaskSpec:
+    """The recognized and parameterized stamping between two steps added by hand.
+
+    Raises:
+        ParameterizationError: a recognized skill that does not parameterize, or a
+            sequence without a press on the paper.
+    """
+    from .kb import KnowledgeBase
+    from .parameterization import steps_from_sequence
+    from .skill import ParameterizationError
+
+    kb = KnowledgeBase()
+    kb.load(example_workcell())
+    learnt = [p.step for p in steps_from_sequence(demo, kb, file=source, index=0)]
+    paper = str(kb.iri(PAPER))
+    if not any(s.skill == "press" and s.params.get("target") == paper for s in learnt):
+        raise ParameterizationError(
+            f"{source}: the recognized sequence ({', '.join(s.skill for s in learnt)}) has "
+            f"no press on {PAPER}"
+        )
+    return TaskSpec(
+        name="stamping_demonstrated",
+        label="Stamping, demonstrated once",
+        comment="Recognized and parameterized from one demonstration; equip and move by hand.",
+        workcell=str(example_workcell()),
+        steps=(
+            StepSpec("equip_device", {"tool": Ref(str(kb.iri("vw:gripper")))}, "Use the gripper"),
+            *learnt,
+            StepSpec(
+                "move",
+                {"target": Ref(str(kb.iri("vw:table"))), "height_offset": 0.45},
+                "Move away",
+            ),
+        ),
+    )
+
+
+def run_stamping(
+    task: TaskSpec,
+    poses: Sequence[tuple[float, float, float] | None] | None = None,
+    *,
+    seed: int = 0,
+    progress: Callable[[StampResult], None] | None = None,
+    world_change: Callable[[Any], None] | None = None,
+) -> StampingResult:
+    """Run ``task`` with the paper at each pose (``None``: where it was demonstrated);
+    ``world_change`` as in :func:`run_pick_insert`."""
+    chosen = list(poses) if poses is not None else [None, *NEW_PAPER_POSES]
+    paper_step = max(
+        i
+        for i, s in enumerate(task.steps)
+        if s.skill == "press" and s.params["target"].endswith("#paper")
+    )
+    results = []
+    with tempfile.TemporaryDirectory(prefix="fof-scenario-") as tmp:
+        path = Path(tmp) / "stamping.yaml"
+        path.write_text(task_to_yaml(task), encoding="utf-8")
+        for number, pose in enumerate(chosen):
+            world = Path(tmp) / f"world_{number}.ttl"
+            result = _run_stamp(path, world, task, paper_step, pose, seed, world_change)
+            results.append(result)
+            if progress is not None:
+                progress(result)
+    return StampingResult(task, tuple(results))
+
+
+def _moved_world(path: Path, entity: str, pose: tuple[float, float, float] | None) -> None:
+    """The example workcell with ``entity`` at ``pose`` (x, y, turn°) on its parent."""
+    from .geometry import Pose
+    from .kb import KnowledgeBase
+
+    kb = KnowledgeBase()
+    kb.load(example_workcell())
+    if pose is not None:
+        x, y, turn = pose
+        parent, old = kb.local_pose(entity)
+        half = np.radians(turn) / 2.0
+        quaternion = [0.0, 0.0, np.sin(half), np.cos(half)]
+        kb.set_pose(entity, parent, Pose.from_xyz_quat([x, y, old.position[2]], quaternion))
+    kb.save(path)
+
+
+def _pose_name(pose: tuple[float, float, float] | None) -> str:
+    if pose is None:
+        return "demonstrated"
+    return f"x={pose[0]:+.2f} y={pose[1]:+.2f} turn={pose[2]:+.0f}°"
+
+
+def _run_stamp(
+    task_path: Path,
+    world_path: Path,
+    task: TaskSpec,
+    paper_step: int,
+    pose: tuple[float, float, float] | None,
+    seed: int,
+    world_change: Callable[[Any], None] | None,
+) -> StampResult:
+    from .execution.session import open_session
+
+    name = _pose_name(pose)
+    press = task.steps[paper_step].params
+    wanted = float(press["force"])
+    _moved_world(world_path, PAPER, pose)
+    with open_session(task_path, workcell=world_path, seed=seed) as session:
+        if world_change is not None:
+            world_change(session)
+        pressed: list[Any] = []
+
+        def watch(call: Any) -> None:
+            if call.name == "motion_force_path" and session.executor.current_step == paper_step:
+                pressed[:] = [session.robot.tcp_pose()]
+
+        session.executor.on_tick = watch
+        report = session.run()
+        if not report.success or not pressed:
+            reason = str(report.reason) if not report.success else "the paper was not pressed"
+            return StampResult(name, None, None, wanted, False, reason)
+        paper = session.world.pose_of(PAPER)  # where the paper really is
+        local = (paper.inverse() @ pressed[0]).position
+        spot = float(
+            np.hypot(local[0] - float(press["offset_x"]), local[1] - float(press["offset_y"]))
+        )
+        force = float(report.steps[paper_step].outputs["max_force"])
+    reason = ""
+    if spot > SPOT_TOLERANCE:
+        reason = f"pressed {spot * 1e3:.1f} mm from the demonstrated spot on the paper"
+    elif abs(force - wanted) > FORCE_TOLERANCE * wanted:
+        reason = f"pressed with {force:.1f} N, demonstrated {wanted:.1f} N"
+    return StampResult(name, spot, force, wanted, not reason, reason)
+
+
+SCENARIOS = ("touch_pick", "pick_insert", "stamping")
 """The scenarios ``fof scenario`` runs."""
 
 __all__ = [
     "NEW_FIXTURE_POSES",
+    "NEW_PAPER_POSES",
     "SCENARIOS",
     "InsertResult",
     "PatternResult",
     "PickInsertResult",
     "ScenarioError",
+    "StampResult",
+    "StampingResult",
     "TouchPickResult",
     "check_pattern",
     "fill_patterns",
@@ -470,7 +665,10 @@ __all__ = [
     "path_depth",
     "pick_insert_task",
     "run_pick_insert",
+    "run_stamping",
     "run_touch_pick",
+    "stamping_demonstration",
+    "stamping_task",
     "touch_demonstration",
     "touch_pick_task",
 ]

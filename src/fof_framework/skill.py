@@ -215,6 +215,30 @@ VELOCITY_SCALE = ParameterSpec(
 )
 """The speed parameter every motion skill shares."""
 
+SURFACE_OFFSETS = (
+    ParameterSpec(
+        "offset_x",
+        "float",
+        "Offset x",
+        "Where on the target's top face, along the target frame's x axis from its origin.",
+        "m",
+        required=False,
+        default=0.0,
+    ),
+    ParameterSpec(
+        "offset_y",
+        "float",
+        "Offset y",
+        "Where on the target's top face, along the target frame's y axis from its origin.",
+        "m",
+        required=False,
+        default=0.0,
+    ),
+)
+"""The point on a target's top face of the surface skills (press, press_and_slide), in
+the target's frame, so that a demonstrated spot (thesis 8.1.1) stays on the target when
+the target moves."""
+
 
 @dataclass(frozen=True, kw_only=True)
 class SkillPlan:

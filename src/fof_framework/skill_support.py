@@ -8,9 +8,9 @@ are the wrench the tool exerts on the environment, world axes.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -257,3 +257,179 @@ def decode_path(text: str, where: str) -> tuple[list[Pose], NDArray]:
         poses.append(Pose(np.asarray(values[:3]), quaternion / norm))
         wrenches.append(values[7:])
     return poses, np.asarray(wrenches, dtype=float).reshape(-1, 6)
+
+
+def contact_span(segment: Demonstration) -> tuple[int, int] | None:
+    """First and last sample in contact (:func:`contact_mask`), ``None`` without contact."""
+    mask = np.flatnonzero(contact_mask(segment))
+    return (int(mask[0]), int(mask[-1])) if mask.size else None
+
+
+def force_level(segment: Demonstration, first: int, last: int) -> float:
+    """The demonstrated force level of a contact, N: the median ‖f‖ of the samples
+    ``first`` … ``last`` at 80 % or more of the peak (the plateau, not the ramps)."""
+    force = np.linalg.norm(segment.force[first : last + 1], axis=1)
+    return float(np.median(force[force >= 0.8 * force.max()]))
+
+
+def plateau_time(segment: Demonstration, first: int, last: int) -> float:
+    """Seconds the force of samples ``first`` … ``last`` stays at 80 % of its peak or more."""
+    force = np.linalg.norm(segment.force[first : last + 1], axis=1)
+    return float(np.count_nonzero(force >= 0.8 * force.max()) / segment.sample_rate)
+
+
+def grasp_change(segment: Demonstration, closing: bool) -> int | None:
+    """First sample where the grasp status h becomes holding (``closing``) or stops being
+    holding (not ``closing``); ``None`` without such a change."""
+    held = np.asarray(segment.grasp) == 1.0
+    change = np.flatnonzero(held[1:] & ~held[:-1] if closing else ~held[1:] & held[:-1])
+    return int(change[0]) + 1 if change.size else None
+
+
+@dataclass(frozen=True)
+class Shape:
+    """An artifact with its design's geometry and mass and its world pose."""
+
+    artifact: IRI
+    geometry: Geometry
+    mass: float
+    pose: Pose
+
+    def footprint_distance(self, point: ArrayLike) -> float | None:
+        """Horizontal distance of ``point`` from the footprint of the upright box or
+        cylinder (0 inside it), m; ``None`` for other shapes."""
+        g = self.geometry
+        local = (self.pose.inverse() @ Pose.from_xyz_quat(point)).position
+        if g.kind == "box" and g.size is not None:
+            outside = np.maximum(np.abs(local[:2]) - 0.5 * np.asarray(g.size[:2]), 0.0)
+            return float(np.linalg.norm(outside))
+        if g.kind == "cylinder" and g.radius is not None:
+            return max(0.0, float(np.hypot(local[0], local[1])) - float(g.radius))
+        return None
+
+    @property
+    def top(self) -> float:
+        """World z of the top face (upright), m."""
+        return float(self.pose.position[2]) + self.geometry.half_height()
+
+
+def shapes(kb: KnowledgeBase) -> list[Shape]:
+    """Every artifact with a design but the held one, as a :class:`Shape` (designs read
+    once each): what a demonstrated contact can have touched."""
+    designs: dict[IRI, Any] = {}
+    found = []
+    held = kb.held_artifact(kb.equipped_tool())
+    for artifact in kb.artifacts():
+        design = kb.design_of(artifact)
+        if design is None or artifact == held:
+            continue
+        if design not in designs:
+            designs[design] = kb.design(design)
+        info = designs[design]
+        found.append(Shape(artifact, info.geometry, info.mass, kb.world_pose(artifact)))
+    return found
+
+
+@dataclass(frozen=True)
+class SurfaceContact:
+    """The contact of a demonstrated press or slide: samples ``first`` … ``last`` in
+    contact, the TCP ``point`` at the peak force, the ``target`` under it, the force level."""
+
+    target: IRI
+    first: int
+    last: int
+    point: NDArray
+    force: float
+
+
+def surface_contact(segment: Demonstration, kb: KnowledgeBase, skill: str) -> SurfaceContact:
+    """The :class:`SurfaceContact` of ``segment`` (thesis 8.1.1: parameters relative to the
+    pressed artifact).
+
+    Raises:
+        ParameterizationError: no contact, or no artifact under it (names ``skill``).
+    """
+    from .skill import ParameterizationError
+
+    span = contact_span(segment)
+    if span is None:
+        raise ParameterizationError(
+            f"{skill}: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, thesis "
+            "4.2.2) to take the target and the force from"
+        )
+    first, last = span
+    peak = first + int(np.argmax(np.linalg.norm(segment.force[first : last + 1], axis=1)))
+    point = np.asarray(segment.position[peak], dtype=float)
+    target = artifact_below(kb, point)
+    if target is None:
+        x, y, z = point
+        raise ParameterizationError(
+            f"{skill}: no artifact of the KB has its top face under the demonstrated contact "
+            f"at ({x:.3f}, {y:.3f}, {z:.3f}) m (within 0.3 m below it)"
+        )
+    return SurfaceContact(target, first, last, point, force_level(segment, first, last))
+
+
+def artifact_below(
+    kb: KnowledgeBase, point: ArrayLike, *, depth: float = 0.3, margin: float = 0.01
+) -> IRI | None:
+    """The artifact whose top face is the highest one below ``point`` (at most ``depth``
+    below it, 5 mm above it at most) with ``point`` over its footprint (``margin``): what
+    a press or slide demonstrated with the TCP at ``point`` pressed on (a held tool or
+    the fingertips in between)."""
+    p = np.asarray(point, dtype=float)
+    best: tuple[float, IRI | None] = (float("inf"), None)
+    for shape in shapes(kb):
+        gap = float(p[2]) - shape.top
+        if not -0.005 <= gap <= min(depth, best[0]):
+            continue
+        distance = shape.footprint_distance(p)
+        if distance is not None and distance <= margin:
+            best = (gap, shape.artifact)
+    return best[1]
+
+
+def artifact_beside(
+    kb: KnowledgeBase, point: ArrayLike, *, within: float = 0.05, movable: bool = False
+) -> IRI | None:
+    """The artifact whose footprint is nearest to ``point`` horizontally (at most
+    ``within``), with ``point`` between its bottom and :data:`SIDE_TOOL_REACH` above its
+    top (a held tool reaches down from the TCP): what a contour or a push demonstrated
+    with the TCP at ``point`` touched from the side. ``movable``: only artifacts with a
+    mass (not fixtures, not the table)."""
+    p = np.asarray(point, dtype=float)
+    best: tuple[float, IRI | None] = (float("inf"), None)
+    for shape in shapes(kb):
+        if movable and shape.mass <= 0.0:
+            continue
+        bottom = float(shape.pose.position[2]) - shape.geometry.half_height()
+        if not bottom <= float(p[2]) <= shape.top + SIDE_TOOL_REACH:
+            continue
+        distance = shape.footprint_distance(p)
+        if distance is None or (distance == 0.0 and float(p[2]) > shape.top):
+            continue  # over its top face: that touches the top, not a side
+        if distance <= within and distance < best[0]:
+            best = (distance, shape.artifact)
+    return best[1]
+
+
+SIDE_TOOL_REACH = 0.2
+"""How far above an artifact's top the TCP may be while a held tool touches its side, m."""
+
+
+def surface_point(kb: KnowledgeBase, target: IRI, params: Mapping[str, Any]) -> NDArray:
+    """World x, y (z: the frame's) of the point ``offset_x``, ``offset_y`` of ``params``
+    on the target (:data:`~fof_framework.skill.SURFACE_OFFSETS`)."""
+    frame = kb.world_pose(target)
+    offset = [float(params.get("offset_x", 0.0)), float(params.get("offset_y", 0.0)), 0.0]
+    shift = frame.rotation_matrix @ np.asarray(offset)
+    return np.asarray(frame.position + np.array([shift[0], shift[1], 0.0]))
+
+
+def surface_offsets(kb: KnowledgeBase, target: IRI, point: ArrayLike) -> dict[str, float]:
+    """``offset_x``, ``offset_y`` putting :func:`surface_point` under ``point``."""
+    frame = kb.world_pose(target)
+    horizontal = np.asarray(point, dtype=float) - frame.position
+    horizontal[2] = 0.0
+    local = frame.rotation_matrix.T @ horizontal
+    return {"offset_x": round(float(local[0]), 4), "offset_y": round(float(local[1]), 4)}

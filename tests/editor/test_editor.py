@@ -213,14 +213,17 @@ def test_add_from_demonstration_inserts_the_steps_as_one_edit(
         ),
     ]
 
-    def fake(demo, kb, *, file=None, index=None):
+    def fake(demo, kb, *, file=None, index=None, skill=None):
         calls.append((demo, file, index, kb.held_artifact("vw:gripper")))
         return found
 
     monkeypatch.setattr(parameterization, "steps_from_demonstration", fake)
     editor.append("move", {"target": "vw:table"})
     editor.append("move", {"target": "vw:housing_storage"})
-    assert editor.add_from_demonstration("DEMO", file="demo.h5", index=2, position=1) == [1, 2]
+    added = editor.add_from_demonstration(
+        "DEMO", file="demo.h5", index=2, position=1, whole_task=False
+    )
+    assert added == [1, 2]
     assert calls == [("DEMO", "demo.h5", 2, None)]
     assert [s.skill for s in editor.steps] == ["move", "pick", "move", "move"]
     assert editor.steps[2].params["target"] == OutputRef(1, "picked_artifact")  # shifted

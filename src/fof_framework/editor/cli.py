@@ -250,6 +250,18 @@ def task_add_demo(
     at: Annotated[
         int | None, typer.Option("--at", help="Insert at step I (default: append).")
     ] = None,
+    whole_task: Annotated[
+        bool | None,
+        typer.Option(
+            "--whole-task/--single-skill",
+            help="Read it as a whole task (a skill sequence) or as one contact skill "
+            "(default: a whole task when something is grasped or released in it).",
+        ),
+    ] = None,
+    skill: Annotated[
+        str | None,
+        typer.Option("--skill", help="Single skill: this skill instead of the recognized one."),
+    ] = None,
 ) -> None:
     """Add the steps one demonstration gives (segmented, recognised, parameterized).
 
@@ -261,6 +273,10 @@ def task_add_demo(
       fof task add-demo task.yaml demos.h5 --index 3
 
       fof task add-demo task.yaml demos.h5 --index 0 --at 1
+
+      fof task add-demo task.yaml stamping.h5 --whole-task
+
+      fof task add-demo task.yaml touch.h5 --skill touch
     """
     from ..demo.cli import read_file
 
@@ -269,7 +285,12 @@ def task_add_demo(
     def change(editor: TaskEditor) -> str:
         try:
             added = editor.add_from_demonstration(
-                demo, file=str(demo_file), index=index, position=at
+                demo,
+                file=str(demo_file),
+                index=index,
+                position=at,
+                whole_task=whole_task,
+                skill=skill,
             )
         except ModuleNotFoundError as exc:
             if "parameterization" not in str(exc):

@@ -600,17 +600,32 @@ class TaskEditor:
         file: str | None = None,
         index: int | None = None,
         position: int | None = None,
+        whole_task: bool | None = None,
+        skill: str | None = None,
     ) -> list[int]:
         """Insert the steps a demonstration gives (programming by demonstration, 8.1.1).
 
-        The demonstration is segmented, recognised and parameterized by
-        :func:`fof_framework.parameterization.steps_from_demonstration` in the world
-        before ``position`` (default: the end); its steps (each with its
-        :class:`~fof_framework.tasks.DemonstrationOrigin` and ranked alternatives) are
-        inserted there as one undoable edit. Output references among them are taken as
-        relative to the first of them and renumbered. Returns the new steps' indices.
+        A single-skill demonstration is segmented, recognised and parameterized by
+        :func:`fof_framework.parameterization.steps_from_demonstration` (``skill``: the
+        person's choice instead of the recognizer's), a whole task (``whole_task``;
+        default: when the grasp status changes in it, :func:`~fof_framework.
+        parameterization.is_whole_task`) by :func:`~fof_framework.parameterization.
+        steps_from_sequence`, in the world before ``position`` (default: the end). The
+        steps (each with its :class:`~fof_framework.tasks.DemonstrationOrigin` and ranked
+        alternatives) are inserted there as one undoable edit. Output references among
+        them are taken as relative to the first of them and renumbered. Returns the new
+        steps' indices.
+
+        Raises:
+            EditorError: a bad position, or the demonstration does not parameterize (the
+                message lists why for every skill tried); the task is unchanged.
         """
-        from ..parameterization import steps_from_demonstration  # written elsewhere, lazily
+        from ..parameterization import (
+            is_whole_task,
+            steps_from_demonstration,
+            steps_from_sequence,
+        )
+        from ..skill import ParameterizationError
 
         count = len(self.steps)
         at = count if position is None else position
@@ -619,7 +634,19 @@ class TaskEditor:
                 f"demonstrated steps can go at 0..{count} (the task has {count} steps), not at {at}"
             )
         self._world.at(self.steps, at)
-        found = steps_from_demonstration(demo, self.kb, file=file, index=index)
+        sequence = is_whole_task(demo) if whole_task is None else whole_task
+        if sequence and skill is not None:
+            raise EditorError(
+                f"a skill ({skill!r}) can be chosen for a single-skill demonstration only; "
+                "this one is read as a whole task"
+            )
+        try:
+            if sequence:
+                found = steps_from_sequence(demo, self.kb, file=file, index=index)
+            else:
+                found = steps_from_demonstration(demo, self.kb, file=file, index=index, skill=skill)
+        except ParameterizationError as exc:
+            raise EditorError(str(exc)) from None
         new_steps = [_shifted(p.step, at) for p in found]
         if not new_steps:
             raise EditorError("the demonstration gave no steps")

@@ -128,6 +128,11 @@ class Executor:
 
     # ----------------------------------------------------------------- control
 
+    @property
+    def current_step(self) -> int:
+        """Index of the task step running now (-1 before the first one)."""
+        return self._current_step
+
     def request_stop(self) -> None:
         """Stop after the current skill (resume with ``run(task, start_step=next_step)``)."""
         self._stop_requested = True

@@ -141,6 +141,11 @@ class WorldState(Frames):
         found = [p for p, _, _ in self.backend.triples((None, FOF.placeOf, storage_iri))]
         return sorted((p for p in found if isinstance(p, URIRef)), key=order)
 
+    def storage_of(self, place: str | URIRef) -> URIRef | None:
+        """The storage device a place belongs to (``fof:placeOf``), if any."""
+        value = self.backend.value(self.iri(place), FOF.placeOf)
+        return value if isinstance(value, URIRef) else None
+
     def free_places(self, storage: str | URIRef) -> list[URIRef]:
         """Places of a storage without an occupation, in place order."""
         rows = self.named_query("free_places", storage=self._require(storage, FOF.StorageDevice))
