@@ -15,7 +15,6 @@ worst case: all 20 steps are anticipated again.
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
 import time
 from collections.abc import Callable
@@ -25,26 +24,12 @@ from rich.console import Console
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _report import print_table
+from _report import measure, print_table
 from fof_framework.editor import TaskEditor
 from fof_framework.kb import KnowledgeBase
 from fof_framework.resources import example_workcell
 from fof_framework.tasks import TaskSpec
 from synthetic_workcell import generate
-
-
-def measure(
-    fn: Callable[[], object], repeat: int, setup: Callable[[], object] | None = None
-) -> tuple[float, float]:
-    """Median and best wall time of ``fn`` in seconds (``setup`` runs untimed before each call)."""
-    times = []
-    for _ in range(repeat):
-        if setup is not None:
-            setup()
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), min(times)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -10,9 +10,7 @@ artifacts, load + validation of the example workcell <= 2 s.
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
-import time
 from collections.abc import Callable
 from pathlib import Path
 
@@ -20,25 +18,11 @@ from rich.console import Console
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _report import print_table
+from _report import measure, print_table
 from fof_framework.kb import KnowledgeBase
 from fof_framework.resources import example_workcell
 from fof_framework.tasks import Ref, StepSpec, TaskSpec
 from synthetic_workcell import generate
-
-
-def measure(
-    fn: Callable[[], object], repeat: int, setup: Callable[[], object] | None = None
-) -> tuple[float, float]:
-    """Median and best wall time of ``fn`` in seconds (``setup`` runs untimed before each call)."""
-    times = []
-    for _ in range(repeat):
-        if setup is not None:
-            setup()
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), min(times)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -54,9 +54,9 @@ from fof_framework.skill_support import (
     PROFILE_RATE,
     SEARCH_SPEED,
     artifact_beside,
-    contact_span,
     force_level,
     force_path,
+    required_contact,
     tool_facing,
 )
 
@@ -209,13 +209,7 @@ class Contour(Skill[SkillPlan]):
         return {"max_force": float(outputs["follow"]["max_force"])}
 
     def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
-        span = contact_span(segment)
-        if span is None:
-            raise ParameterizationError(
-                "contour: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, "
-                "thesis 4.2.2) along an edge"
-            )
-        first, last = span
+        first, last = required_contact(segment, "contour", "a contour follows an edge in contact")
         point = np.asarray(segment.position[first], dtype=float)
         target = artifact_beside(kb, point)
         design = None if target is None else kb.design_of(target)

@@ -40,7 +40,7 @@ from fof_framework.skill import (
     SkillDeclaration,
     SkillPlan,
 )
-from fof_framework.skill_support import contact_span
+from fof_framework.skill_support import required_contact
 
 if TYPE_CHECKING:
     from fof_framework.demo.model import Demonstration
@@ -124,13 +124,9 @@ class HandOver(Skill[HandOverPlan]):
         return {"pull_force": float(outputs["wait"]["pull_force"])}
 
     def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
-        span = contact_span(segment)
-        if span is None:
-            raise ParameterizationError(
-                "hand_over: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, "
-                "thesis 4.2.2): the person's pull is what a hand-over waits for"
-            )
-        first, last = span
+        first, last = required_contact(
+            segment, "hand_over", "the person's pull is what a hand-over waits for"
+        )
         if float(segment.grasp[first]) != 1.0:
             raise ParameterizationError(
                 "hand_over: nothing is held at the contact; a hand-over gives a held object"

@@ -70,8 +70,8 @@ from fof_framework.skill_support import (
     PROFILE_RATE,
     decode_path,
     encode_path,
-    first_contact,
     force_profile,
+    required_contact,
     shifted,
 )
 
@@ -280,12 +280,9 @@ class Insert(Skill[InsertPlan]):
         return {"inserted_at": plan.place}
 
     def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
-        contact = first_contact(segment)
-        if contact is None:
-            raise ParameterizationError(
-                "insert: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, thesis "
-                "4.2.2); an insertion is learnt from its first contact on"
-            )
+        contact, _ = required_contact(
+            segment, "insert", "an insertion is learnt from its first contact on"
+        )
         held = np.asarray(segment.grasp) == HOLDING
         if not held[contact]:
             raise ParameterizationError(

@@ -52,6 +52,10 @@ if TYPE_CHECKING:
 MAX_GRASP_DISTANCE = 0.05
 """Largest distance of the TCP at the grasp from an artifact's grasp pose, m."""
 
+MAX_GRASP_REACH = 0.5
+"""Artifacts farther than this from the TCP at the grasp are not looked at, m (no grasp
+pose lies that far from its artifact's frame)."""
+
 
 @dataclass(frozen=True, kw_only=True)
 class PickPlan(SkillPlan):
@@ -156,21 +160,27 @@ class Pick(Skill[PickPlan]):
         tcp = Pose(segment.position[closed], segment.quaternion[closed])
         held = kb.held_artifact(kb.equipped_tool())
         nearest: tuple[float, IRI | None] = (float("inf"), None)
+        grasps: dict[IRI, list[Grasp]] = {}
         for artifact in kb.artifacts():
             design = kb.design_of(artifact)
             if design is None or artifact == held:
                 continue
             frame = kb.world_pose(artifact)
-            for grasp in kb.grasp_set(design):
+            if float(np.linalg.norm(frame.position - tcp.position)) > MAX_GRASP_REACH:
+                continue
+            if design not in grasps:
+                grasps[design] = kb.grasp_set(design)
+            for grasp in grasps[design]:
                 distance = float(np.linalg.norm((frame @ grasp.pose).position - tcp.position))
                 nearest = min(nearest, (distance, artifact), key=lambda n: n[0])
-        artifact = nearest[1]
-        if artifact is None or nearest[0] > MAX_GRASP_DISTANCE:
+        found = nearest[1]
+        if found is None or nearest[0] > MAX_GRASP_DISTANCE:
             x, y, z = tcp.position
             raise ParameterizationError(
                 f"pick: no artifact of the KB has a grasp within {MAX_GRASP_DISTANCE} m of "
                 f"where the gripper closed, ({x:.3f}, {y:.3f}, {z:.3f}) m"
             )
+        artifact = found
         parent = kb.local_pose(artifact)[0]
         storage = kb.storage_of(parent)
         design = kb.design_of(artifact)

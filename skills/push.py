@@ -53,8 +53,8 @@ from fof_framework.skill_support import (
     MIN_SIDE_TCP_HEIGHT,
     SEARCH_OVERSHOOT,
     artifact_beside,
-    contact_span,
     half_extent,
+    required_contact,
     tool_facing,
     vertical_extent,
 )
@@ -218,13 +218,7 @@ class Push(Skill[PushPlan]):
         return {"pushed_distance": pushed}
 
     def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
-        span = contact_span(segment)
-        if span is None:
-            raise ParameterizationError(
-                "push: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, thesis "
-                "4.2.2) with the pushed object"
-            )
-        first, last = span
+        first, last = required_contact(segment, "push", "a push moves the object in contact")
         point = np.asarray(segment.position[first], dtype=float)
         artifact = artifact_beside(kb, point, movable=True)
         if artifact is None:

@@ -57,9 +57,9 @@ from fof_framework.skill import (
 )
 from fof_framework.skill_support import (
     FINGER_HALF_THICKNESS,
-    first_contact,
     half_extent,
     motion_before,
+    required_contact,
 )
 
 if TYPE_CHECKING:
@@ -320,26 +320,22 @@ class Touch(Skill[TouchPlan]):
         may differ: that is what the run finds out and corrects)."""
         plan = self.expand(params, kb)
         order = {p: i for i, p in enumerate(plan.line.places)}
-        stored = [
-            a
+        believed = sorted(
+            (order[a.place], str(a.artifact), a.artifact)
             for a in kb.artifacts_of_design(params["object"], params["storage"])
-            if a.place in order
-        ]
-        if not stored:
+            if a.place is not None and a.place in order
+        )
+        if not believed:
             raise SkillError(
                 f"touch: the KB has no artifact of {kb.qname(params['object'])} in "
                 f"{kb.qname(params['storage'])} to find"
             )
-        return {"touched_artifact": min(stored, key=lambda a: order[a.place]).artifact}
+        return {"touched_artifact": believed[0][2]}
 
     def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
-        contact_index = first_contact(segment)
-        if contact_index is None:
-            raise ParameterizationError(
-                "touch: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, thesis "
-                "4.2.2); a touch is parameterized from the point where the fingers met "
-                "the object"
-            )
+        contact_index, _ = required_contact(
+            segment, "touch", "a touch is parameterized from where the fingers met the object"
+        )
         contact = np.asarray(segment.position[contact_index], dtype=float)
         storage, line, distance = nearest_storage_line(kb, contact)
         if storage is None or line is None:
@@ -355,7 +351,7 @@ class Touch(Skill[TouchPlan]):
                 "of a storage"
             )
         reverse = bool(float(motion_before(segment, contact_index) @ line.direction) < 0.0)
-        design = _nearest_design(kb, storage, contact)
+        design = _nearest_design(kb, line, contact)
         if design is None:
             raise ParameterizationError(
                 f"touch: the KB has no artifact in {kb.qname(storage)}, so the design to "
@@ -383,9 +379,10 @@ def nearest_storage_line(
     """
     best: tuple[IRI | None, ExplorationLine | None, float] = (None, None, float("inf"))
     for storage in kb.instances_of("fof:StorageDevice"):
-        if len(kb.places(storage)) < 2:
-            continue
-        line = exploration_line(kb, storage)
+        try:
+            line = exploration_line(kb, storage)
+        except SkillError:
+            continue  # fewer than two places: no line
         if abs(float(line.direction @ UP)) > MAX_LINE_SLOPE:
             continue  # places stacked along a bore axis (a fixture): no row to explore
         s = line.coordinates
@@ -401,11 +398,13 @@ def nearest_storage_line(
     return best
 
 
-def _nearest_design(kb: KnowledgeBase, storage: IRI, point: NDArray) -> IRI | None:
-    """Design of the artifact the KB believes in ``storage`` nearest to ``point``."""
+def _nearest_design(kb: KnowledgeBase, line: ExplorationLine, point: NDArray) -> IRI | None:
+    """Design of the artifact the KB believes on the line's places nearest to ``point``."""
     nearest: tuple[float, IRI | None] = (float("inf"), None)
-    for design in kb.instances_of("fof:Design"):
-        for stored in kb.artifacts_of_design(design, storage):
-            d = float(np.linalg.norm(kb.world_pose(stored.artifact).position - point))
-            nearest = min(nearest, (d, design), key=lambda x: x[0])
+    for place in line.places:
+        for artifact in kb.artifacts_on(place):
+            design = kb.design_of(artifact)
+            d = float(np.linalg.norm(kb.world_pose(artifact).position - point))
+            if design is not None and d < nearest[0]:
+                nearest = (d, design)
     return nearest[1]

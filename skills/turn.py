@@ -48,7 +48,7 @@ from fof_framework.skill import (
     SkillDeclaration,
     SkillPlan,
 )
-from fof_framework.skill_support import PROFILE_RATE, contact_span
+from fof_framework.skill_support import PROFILE_RATE, required_contact
 
 if TYPE_CHECKING:
     from fof_framework.demo.model import Demonstration
@@ -206,13 +206,7 @@ class Turn(Skill[TurnPlan]):
         return {"turned_angle": float(plan.angle)}
 
     def parameterize(self, segment: Demonstration, kb: KnowledgeBase) -> dict[str, Any]:
-        span = contact_span(segment)
-        if span is None:
-            raise ParameterizationError(
-                "turn: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, thesis "
-                "4.2.2) with a handle"
-            )
-        first, last = span
+        first, last = required_contact(segment, "turn", "a turn holds the handle in contact")
         point = np.asarray(segment.position[first], dtype=float)
         nearest: tuple[float, Any] = (float("inf"), None)
         for mechanism in kb.instances_of("fof:RevoluteMechanism"):

@@ -265,6 +265,24 @@ def contact_span(segment: Demonstration) -> tuple[int, int] | None:
     return (int(mask[0]), int(mask[-1])) if mask.size else None
 
 
+def required_contact(segment: Demonstration, skill: str, why: str) -> tuple[int, int]:
+    """:func:`contact_span` of a segment a skill is parameterized from.
+
+    Raises:
+        ParameterizationError: no contact; the message names ``skill`` and ``why`` it
+            needs one.
+    """
+    span = contact_span(segment)
+    if span is None:
+        from .skill import ParameterizationError
+
+        raise ParameterizationError(
+            f"{skill}: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, thesis "
+            f"4.2.2); {why}"
+        )
+    return span
+
+
 def force_level(segment: Demonstration, first: int, last: int) -> float:
     """The demonstrated force level of a contact, N: the median ‖f‖ of the samples
     ``first`` … ``last`` at 80 % or more of the peak (the plateau, not the ramps)."""
@@ -299,7 +317,8 @@ class Shape:
         """Horizontal distance of ``point`` from the footprint of the upright box or
         cylinder (0 inside it), m; ``None`` for other shapes."""
         g = self.geometry
-        local = (self.pose.inverse() @ Pose.from_xyz_quat(point)).position
+        offset = np.asarray(point, dtype=float) - self.pose.position
+        local = self.pose.rotation_matrix.T @ offset
         if g.kind == "box" and g.size is not None:
             outside = np.maximum(np.abs(local[:2]) - 0.5 * np.asarray(g.size[:2]), 0.0)
             return float(np.linalg.norm(outside))
@@ -351,13 +370,7 @@ def surface_contact(segment: Demonstration, kb: KnowledgeBase, skill: str) -> Su
     """
     from .skill import ParameterizationError
 
-    span = contact_span(segment)
-    if span is None:
-        raise ParameterizationError(
-            f"{skill}: the demonstration has no contact (‖f‖ > 5 N or ‖τ‖ > 2 Nm, thesis "
-            "4.2.2) to take the target and the force from"
-        )
-    first, last = span
+    first, last = required_contact(segment, skill, "the target and the force come from it")
     peak = first + int(np.argmax(np.linalg.norm(segment.force[first : last + 1], axis=1)))
     point = np.asarray(segment.position[peak], dtype=float)
     target = artifact_below(kb, point)

@@ -157,3 +157,11 @@ def test_sequence_benchmarks_run_on_small_files(tmp_path: Path) -> None:
     result = _run("sequence_throughput.py", str(test), "--model", str(model), "--seconds", "5")
     assert result.returncode == 0, result.stderr
     assert "samples/s" in result.stdout
+
+
+@pytest.mark.sim
+def test_bench_parameterization_runs() -> None:
+    result = _run("bench_parameterization.py", "--repeat", "2")
+    assert result.returncode == 0, result.stderr
+    for text in ("touch.parameterize", "insert.parameterize", "steps_from_sequence"):
+        assert text in result.stdout, text

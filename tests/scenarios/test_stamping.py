@@ -106,3 +106,9 @@ def test_a_paper_that_is_not_where_the_kb_says_fails_the_check(demo) -> None:
 
     (result,) = run_stamping(task, [None], world_change=shift_the_paper).results
     assert not result.success and "from the demonstrated spot" in result.reason
+
+
+@pytest.mark.slow
+def test_another_demonstration_transfers_to_the_moved_paper() -> None:
+    result = run_stamping(stamping_task(stamping_demonstration(6)))
+    assert [(r.pose, r.reason) for r in result.results if not r.success] == []

@@ -349,12 +349,26 @@ class KBCore:
         ]
 
     def instances_of(self, cls: str | URIRef) -> list[URIRef]:
-        """Individuals of a class or of one of its subclasses, sorted by IRI."""
-        rows = self.query(
-            "SELECT DISTINCT ?x WHERE { ?x a/rdfs:subClassOf* ?class . FILTER(isIRI(?x)) }",
-            **{"class": self.iri(cls)},
-        )
-        return sorted((r["x"] for r in rows if isinstance(r["x"], URIRef)), key=str)
+        """Individuals of a class or of one of its subclasses, sorted by IRI.
+
+        The same as ``SELECT DISTINCT ?x { ?x a/rdfs:subClassOf* ?class }`` (IRIs only),
+        read from the triples directly: the parameterization asks it per demonstrated
+        segment, and parsing the query each time cost more than the answer."""
+        root: Node = self.iri(cls)
+        classes: set[Node] = {root}
+        frontier: list[Node] = [root]
+        while frontier:
+            for sub_class, _, _ in self.backend.triples((None, RDFS.subClassOf, frontier.pop())):
+                if sub_class not in classes:
+                    classes.add(sub_class)
+                    frontier.append(sub_class)
+        found = {
+            s
+            for c in classes
+            for s, _, _ in self.backend.triples((None, RDF.type, c))
+            if isinstance(s, URIRef)
+        }
+        return sorted(found, key=str)
 
     def query(self, sparql: str, **bindings: Any) -> QueryResult:
         """Run a SPARQL SELECT/ASK with pre-bound variables.

@@ -145,6 +145,24 @@ def free_places(graph: Graph, b: Mapping[str, Node]) -> Rows:
     return ("place", "index"), rows
 
 
+def grasp_set(graph: Graph, b: Mapping[str, Node]) -> Rows:
+    rows: list[_Row] = []
+    for grasp_set_node in graph.objects(b["design"], FOF.hasGraspSet):
+        for grasp in graph.objects(grasp_set_node, FOF.hasGrasp):
+            widths: list[Node | None] = [*graph.objects(grasp, FOF.graspWidth)] or [None]
+            ways: list[tuple[Node | None, ...]] = [
+                (kind, waypoint, seq)
+                for kind in (FOF.approachPath, FOF.departurePath)
+                for path in graph.objects(grasp, kind)
+                for waypoint in graph.objects(path, FOF.hasWaypoint)
+                for seq in graph.objects(waypoint, FOF.sequenceIndex)
+            ]
+            for width in widths:
+                rows.extend((grasp, width, *way) for way in ways or [(None, None, None)])
+    rows.sort(key=lambda r: _order_key(r[0], r[2], r[4]))
+    return ("grasp", "width", "pathKind", "waypoint", "seq"), rows
+
+
 _SKILL_KINDS = (FOF.ContactSkill, FOF.ManipulationSkill, FOF.Skill)
 
 
@@ -190,6 +208,7 @@ NATIVE_QUERIES: dict[str, tuple[tuple[str, ...], Callable[[Graph, Mapping[str, N
     "artifacts_of_design": (("design",), artifacts_of_design),
     "next_artifact": (("design",), next_artifact),
     "free_places": (("storage",), free_places),
+    "grasp_set": (("design",), grasp_set),
     "skill_library": ((), skill_library),
 }
 """Named query → (the exact set of bound variables it serves, implementation)."""

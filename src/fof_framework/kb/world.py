@@ -141,6 +141,18 @@ class WorldState(Frames):
         found = [p for p, _, _ in self.backend.triples((None, FOF.placeOf, storage_iri))]
         return sorted((p for p in found if isinstance(p, URIRef)), key=order)
 
+    def artifacts_on(self, place: str | URIRef) -> list[URIRef]:
+        """Artifacts whose spatial parent is ``place`` (what the KB believes on it)."""
+        iri = self.iri(place)
+        return sorted(
+            (
+                child
+                for child, _, _ in self.backend.triples((None, FOF.spatialParent, iri))
+                if isinstance(child, URIRef) and self.is_instance(child, FOF.Artifact)
+            ),
+            key=str,
+        )
+
     def storage_of(self, place: str | URIRef) -> URIRef | None:
         """The storage device a place belongs to (``fof:placeOf``), if any."""
         value = self.backend.value(self.iri(place), FOF.placeOf)
