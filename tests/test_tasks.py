@@ -353,3 +353,9 @@ def test_bad_demonstration_origins_are_rejected(old: str, new: str, message: str
     assert old in DEMONSTRATED
     with pytest.raises(TaskFileError, match=message):
         parse_task_yaml(DEMONSTRATED.replace(old, new, 1), SkillRegistry.default())
+
+
+@pytest.mark.parametrize("text", ["0E0", "1e5", "-2E-3", ".5e3", "1.5", "true", "~"])
+def test_strings_that_read_as_other_scalars_are_written_quoted(text: str) -> None:
+    spec = TaskSpec("quoted", (), label=text, comment=text)
+    assert parse_task_yaml(task_to_yaml(spec), SkillRegistry.default()) == spec

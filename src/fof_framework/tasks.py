@@ -205,10 +205,13 @@ class _LineLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignor
     """
 
 
+_YAML12_EXPONENT_FLOAT = re.compile(
+    r"^[-+]?(?:[0-9][0-9_]*|[0-9][0-9_]*\.[0-9_]*|\.[0-9_]+)[eE][-+]?[0-9]+$"
+)
+"""Floats YAML 1.2 reads that YAML 1.1 does not (no dot in the mantissa: ``1e1``)."""
+
 _LineLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*|[0-9][0-9_]*\.[0-9_]*|\.[0-9_]+)[eE][-+]?[0-9]+$"),
-    list("-+0123456789."),
+    "tag:yaml.org,2002:float", _YAML12_EXPONENT_FLOAT, list("-+0123456789.")
 )
 
 
@@ -676,5 +679,10 @@ def _represent_str(dumper: yaml.SafeDumper, text: str) -> yaml.ScalarNode:
     return dumper.represent_str(text)
 
 
+# The dumper must know every plain scalar the loader reads as a number, so that such a
+# string ("0E0") is written quoted and read back as the string it is.
+_TaskDumper.add_implicit_resolver(
+    "tag:yaml.org,2002:float", _YAML12_EXPONENT_FLOAT, list("-+0123456789.")
+)
 _TaskDumper.add_representer(str, _represent_str)
 _TaskDumper.add_representer(Ref, _represent_str)

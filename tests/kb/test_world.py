@@ -137,3 +137,15 @@ def test_every_stored_artifact_sits_at_its_placement(kb: KnowledgeBase) -> None:
         (place,) = occupation
         expected = kb.placement(kb.design_of(artifact), place)
         assert kb.local_pose(artifact)[1].is_close(expected, atol=1e-9), kb.qname(artifact)
+
+
+def test_stored_designs_and_artifacts_on_places(kb) -> None:
+    stored = {kb.qname(d) for d in kb.stored_designs()}
+    assert {"vw:HousingDesign", "vw:MotorDesign", "vw:StampDesign"} <= stored
+    assert {kb.qname(d) for d in kb.stored_designs("vw:motor_storage")} == {"vw:MotorDesign"}
+    assert [kb.qname(a) for a in kb.artifacts_on("vw:hs_place_1")] == ["vw:housing_1"]
+    assert kb.artifacts_on("vw:hs_place_3") == []
+    assert kb.qname(kb.storage_of("vw:hs_place_3")) == "vw:housing_storage"
+    assert kb.storage_of("vw:housing_1") is None
+    kb.attach_to_gripper("vw:stamp", "vw:gripper")
+    assert kb.iri("vw:StampDesign") not in kb.stored_designs()  # held, not stored

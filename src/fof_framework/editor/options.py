@@ -286,15 +286,11 @@ class OptionFinder:
             return base
         if self.is_a(cls, DESIGN):
             storage = sibling(STORAGE)
-            present = {kb.design_of(a) for a in live if a != held}
-            return [
-                d
-                for d in base
-                if d in present
-                and any(
-                    r.place is not None and r.artifact != held for r in self._stored(d, storage)
-                )
-            ]
+            try:  # stored: on a place (of the storage), so not the held one
+                stored = kb.stored_designs(storage)
+            except KBError:
+                stored = set()
+            return [d for d in base if d in stored]
         if self.is_a(cls, ARTIFACT):
             agents: set[Any] = set()  # the robot and its tools are artifacts too, not resources
             for kind in ("fof:Robot", TOOL):

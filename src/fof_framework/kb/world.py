@@ -141,6 +141,20 @@ class WorldState(Frames):
         found = [p for p, _, _ in self.backend.triples((None, FOF.placeOf, storage_iri))]
         return sorted((p for p in found if isinstance(p, URIRef)), key=order)
 
+    def stored_designs(self, storage: str | URIRef | None = None) -> set[URIRef]:
+        """Designs of which an artifact occupies a place (of ``storage``), in one pass
+        over the occupations (the editor asks it for every design option)."""
+        places = None if storage is None else set(self.places(storage))
+        designs: set[URIRef] = set()
+        for occupation, _, place in self.backend.triples((None, FOF.ofPlace, None)):
+            if places is not None and place not in places:
+                continue
+            for artifact, _, _ in self.backend.triples((None, FOF.causes, occupation)):
+                design = self.backend.value(artifact, FOF.idealizedByDesign)
+                if isinstance(design, URIRef):
+                    designs.add(design)
+        return designs
+
     def artifacts_on(self, place: str | URIRef) -> list[URIRef]:
         """Artifacts whose spatial parent is ``place`` (what the KB believes on it)."""
         iri = self.iri(place)
