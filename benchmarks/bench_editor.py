@@ -8,8 +8,8 @@ pick (a design from a storage) and place (into that storage), ``--steps`` steps,
 options are asked for step ``--steps`` (a step about to be appended) and for the last
 existing step. Target of issue 13 (2-core machine): options for a parameter at step 20
 with 1 000 artifacts <= 50 ms, after an edit of the step before it (the world up to
-step 19 stays anticipated) and when nothing changed. "after an edit at step 0" is the
-worst case: all 20 steps are anticipated again.
+step 19 stays anticipated), when nothing changed, and in the worst case, after an edit
+at step 0: all 20 steps are anticipated again (as after opening the task).
 """
 
 from __future__ import annotations
@@ -97,7 +97,7 @@ def main(argv: list[str] | None = None) -> int:
         (
             f"{name} after an edit of step 0",
             *measure(fn, max(3, args.repeat // 4), edit_first),
-            None,
+            50e-3,
         )
     )
     rows.append(

@@ -335,11 +335,24 @@ class KBCore:
         return any(True for _ in self.backend.triples((iri, None, None)))
 
     def is_instance(self, entity: str | URIRef, cls: str | URIRef) -> bool:
-        """Whether ``entity`` is an instance of ``cls`` or of one of its subclasses."""
-        result = self.backend.query(
-            queries.prepared("instance_of"), {"entity": self.iri(entity), "class": self.iri(cls)}
-        )
-        return bool(result.askAnswer)
+        """Whether ``entity`` is an instance of ``cls`` or of one of its subclasses.
+
+        ``ASK { ?entity a/rdfs:subClassOf* ?class }`` (the named query ``instance_of``),
+        walked on the triples: the skills' checks ask it hundreds of times per edit."""
+        target = self.iri(cls)
+        frontier: list[Node] = [
+            o for _, _, o in self.backend.triples((self.iri(entity), RDF.type, None))
+        ]
+        seen = set(frontier)
+        while frontier:
+            node = frontier.pop()
+            if node == target:
+                return True
+            for _, _, parent in self.backend.triples((node, RDFS.subClassOf, None)):
+                if parent not in seen:
+                    seen.add(parent)
+                    frontier.append(parent)
+        return False
 
     def types(self, entity: str | Node) -> list[URIRef]:
         """Asserted ``rdf:type`` classes of an entity (an IRI, prefixed name or blank node)."""

@@ -61,8 +61,15 @@ def artifacts_of_design_in_storage(graph: Graph, b: Mapping[str, Node]) -> Rows:
 
 
 def next_artifact_in_storage(graph: Graph, b: Mapping[str, Node]) -> Rows:
-    variables, rows = artifacts_of_design_in_storage(graph, b)
-    return variables, rows[:1]
+    # the places in order first, then the first one holding the design: a full storage
+    # answers at its first place instead of after looking at every occupant
+    places = [(_index(graph, p), p) for p in graph.subjects(FOF.placeOf, b["storage"])]
+    places.sort(key=lambda r: _order_key(r[0], r[1]))
+    for index, place in places:
+        for _, artifact in _occupant(graph, place):
+            if (artifact, FOF.idealizedByDesign, b["design"]) in graph:
+                return ("artifact", "place", "index"), [(artifact, place, index)]
+    return ("artifact", "place", "index"), []
 
 
 def artifacts_of_design(graph: Graph, b: Mapping[str, Node]) -> Rows:
