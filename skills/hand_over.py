@@ -40,7 +40,7 @@ from fof_framework.skill import (
     SkillDeclaration,
     SkillPlan,
 )
-from fof_framework.skill_support import required_contact
+from fof_framework.skill_support import free_place_under, grasp_change, required_contact
 
 if TYPE_CHECKING:
     from fof_framework.demo.model import Demonstration
@@ -130,6 +130,14 @@ class HandOver(Skill[HandOverPlan]):
         if float(segment.grasp[first]) != 1.0:
             raise ParameterizationError(
                 "hand_over: nothing is held at the contact; a hand-over gives a held object"
+            )
+        released = grasp_change(segment, closing=False)
+        place = None if released is None else free_place_under(kb, segment.position[released])
+        if place is not None:
+            raise ParameterizationError(
+                f"hand_over: the object is released over the free place {kb.qname(place)} "
+                "and stays there; a hand-over gives it to a person (an insert or a place "
+                "puts it on a place)"
             )
         peak = float(np.linalg.norm(segment.force[first : last + 1], axis=1).max())
         return {"pull_threshold": round(max(FORCE_THRESHOLD, 0.5 * peak), 1)}

@@ -71,6 +71,7 @@ from fof_framework.skill_support import (
     decode_path,
     encode_path,
     force_profile,
+    free_place_under,
     required_contact,
     shifted,
 )
@@ -318,22 +319,15 @@ def nearest_insertion_place(kb: KnowledgeBase, tcp: np.ndarray) -> IRI:
         ParameterizationError: no free place within :data:`TARGET_RADIUS` of its axis and
             :data:`TARGET_HEIGHT` above it.
     """
-    best: tuple[float, IRI | None] = (float("inf"), None)
-    for storage in kb.instances_of("fof:StorageDevice"):
-        for place in kb.free_places(storage):
-            local = kb.world_pose(place).inverse() @ Pose.from_xyz_quat(tcp)
-            x, y, z = local.position
-            radius = float(np.hypot(x, y))
-            if radius <= TARGET_RADIUS and -0.005 <= z <= TARGET_HEIGHT and radius < best[0]:
-                best = (radius, place)
-    if best[1] is None:
+    place = free_place_under(kb, tcp, radius=TARGET_RADIUS, height=TARGET_HEIGHT)
+    if place is None:
         x, y, z = tcp
         raise ParameterizationError(
             f"insert: no free place of the KB has its axis within {TARGET_RADIUS} m of the "
             f"demonstrated end of the insertion at ({x:.3f}, {y:.3f}, {z:.3f}) m; the "
             "insertion target must be modelled with a free insertion place"
         )
-    return best[1]
+    return place
 
 
 def _demonstrated_calls(

@@ -19,10 +19,10 @@ written by hand. Each skill's mapping f lives with the skill, in its
    the recognizer's label and every ranked skill, so that the person can choose another
    one later), validated against the SHACL shapes before it is returned.
 
-The samples a skill's mapping sees are the *context* of the contact: from the end of the
-previous contact segment (or the start) to the start of the next one (or the end), so
-that the approach motion before the contact (touch: the exploration direction) and the
-departure after it belong to the segment.
+The samples a skill's mapping sees: all of a single-skill demonstration (its approach —
+touch: the exploration direction —, every contact of it — an insertion's rim contact and
+the drop into the bore — and what follows — the release); of a whole task, the
+recognized skill's samples and the settling after them.
 """
 
 from __future__ import annotations
@@ -133,11 +133,11 @@ def steps_from_demonstration(
     from .recognition.pipeline import main_contact
 
     main = main_contact(demo, [r.segment for r in recognized])
-    position = next(i for i, r in enumerate(recognized) if r.segment == main)
-    chosen = recognized[position]
-    start = recognized[position - 1].segment.end if position > 0 else 0
-    end = recognized[position + 1].segment.start if position + 1 < len(recognized) else len(demo)
-    context = demo.slice(start, end)
+    chosen = next(r for r in recognized if r.segment == main)
+    # one skill: all of it is the skill's (an insertion's rim contact, its drop and the
+    # release; a touch's approach), whichever contact the recognizer classified
+    start, end = 0, len(demo)
+    context = demo
     ranked = tuple(
         RankedSkill(name, float(score))
         for name, score in _ranked_skills(chosen.ranking)

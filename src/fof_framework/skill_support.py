@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .constants import FORCE_THRESHOLD, TORQUE_THRESHOLD
+from .constants import FORCE_THRESHOLD, HOLDING, TORQUE_THRESHOLD
 from .geometry import TOOL_DOWN, Pose, quaternion_multiply
 from .primitive import PrimitiveCall
 
@@ -371,6 +371,13 @@ def surface_contact(segment: Demonstration, kb: KnowledgeBase, skill: str) -> Su
     from .skill import ParameterizationError
 
     first, last = required_contact(segment, skill, "the target and the force come from it")
+    grasp = np.asarray(segment.grasp)
+    if grasp[first] == HOLDING and np.any(grasp[last:] != HOLDING):
+        raise ParameterizationError(
+            f"{skill}: the object held at the contact is released after it and stays "
+            f"behind; a {skill} keeps its tool (an object left in contact is an insert or a "
+            "place)"
+        )
     peak = first + int(np.argmax(np.linalg.norm(segment.force[first : last + 1], axis=1)))
     point = np.asarray(segment.position[peak], dtype=float)
     target = artifact_below(kb, point)
@@ -446,3 +453,21 @@ def surface_offsets(kb: KnowledgeBase, target: IRI, point: ArrayLike) -> dict[st
     horizontal[2] = 0.0
     local = frame.rotation_matrix.T @ horizontal
     return {"offset_x": round(float(local[0]), 4), "offset_y": round(float(local[1]), 4)}
+
+
+def free_place_under(
+    kb: KnowledgeBase, point: ArrayLike, *, radius: float = 0.02, height: float = 0.15
+) -> IRI | None:
+    """The free place whose axis (its frame's z) passes nearest to ``point``, within
+    ``radius`` of it and with ``point`` at most ``height`` above the place (5 mm below
+    at most): where an object released at ``point`` would stay, a bore or a place."""
+    p = np.asarray(point, dtype=float)
+    best: tuple[float, IRI | None] = (float("inf"), None)
+    for storage in kb.instances_of("fof:StorageDevice"):
+        for place in kb.free_places(storage):
+            frame = kb.world_pose(place)
+            x, y, z = frame.rotation_matrix.T @ (p - frame.position)
+            off_axis = float(np.hypot(x, y))
+            if off_axis <= radius and -0.005 <= z <= height and off_axis < best[0]:
+                best = (off_axis, place)
+    return best[1]

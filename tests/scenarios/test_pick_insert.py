@@ -57,7 +57,7 @@ def test_without_the_housing_in_the_world_the_check_fails(demonstrated) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", [1, 3])
+@pytest.mark.parametrize("seed", [1, 3, 4])
 def test_other_demonstrations_transfer_to_the_new_poses(seed: int) -> None:
     demo, depth = insert_demonstration(seed)
     result = run_pick_insert(pick_insert_task(demo), depth)

@@ -140,3 +140,15 @@ def test_paths_survive_encoding(samples) -> None:
         assert np.allclose(a.position, b.position, atol=1e-4)
         assert np.allclose(a.rotation_matrix, b.rotation_matrix, atol=1e-3)
     assert np.allclose(back, wrenches, rtol=1e-4, atol=1e-4)
+
+
+def test_an_insertion_is_neither_a_press_nor_a_hand_over(demo, kb) -> None:
+    """The SVM may rank press or hand_over above insert (issue 11's domain gap); the
+    mappings see that the motor stays in the bore."""
+    registry = SkillRegistry.default()
+    with pytest.raises(ParameterizationError, match="released after it and stays behind"):
+        registry.skill_class("press")().parameterize(demo, kb)
+    with pytest.raises(
+        ParameterizationError, match="released over the free place vw:fixture_insert_place"
+    ):
+        registry.skill_class("hand_over")().parameterize(demo, kb)
