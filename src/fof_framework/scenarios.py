@@ -16,7 +16,9 @@ one insertion of a motor into the target housing in the fixture demonstrated in 
 teaching simulator, recognized and parameterized (the insertion place is found from the
 KB; the demonstrated poses and wrenches are kept relative to it). The task runs with the
 fixture — and the housing it clamps — where it was demonstrated and at
-:data:`NEW_FIXTURE_POSES` (set in the KB before the run, never demonstrated). A pose
+:data:`NEW_FIXTURE_POSES` (set in the KB before the run, never demonstrated), and on
+another housing of the same design in a second fixture, the insert's place changed in
+the editor (:func:`retargeted_insert`). A pose
 succeeds when the run succeeds, the motor ends in the bore (within :data:`BORE_RADIAL` of
 its axis) and its depth in the bore is within :data:`DEPTH_TOLERANCE` of the depth the
 demonstrated motor ended at (both after the gripper opened; the depth at the release is
@@ -59,6 +61,10 @@ LIFTED = 0.02
 
 INSERT_PLACE = "vw:fixture_insert_place"
 FIXTURE = "vw:fixture"
+OTHER_INSERT_PLACE = "vw:fixture_2_insert_place"
+SECOND_FIXTURE = ("workcells", "scenarios", "second_fixture.ttl")
+"""A second fixture with another housing of the target's design (its insertion place is
+:data:`OTHER_INSERT_PLACE`), relative to the ontology directory."""
 
 NEW_FIXTURE_POSES: tuple[tuple[float, float, float], ...] = (
     (0.10, -0.12, 0.0),
@@ -319,9 +325,11 @@ def path_depth(task: TaskSpec) -> float:
     return float((inserted.inverse() @ motor).position[2])
 
 
-def _motor_in_bore(kb: Any, motor: str, pose: Any) -> tuple[float, float]:
+def _motor_in_bore(
+    kb: Any, motor: str, pose: Any, insert_place: str = INSERT_PLACE
+) -> tuple[float, float]:
     """The motor's height above its inserted placement and its distance from the axis, m."""
-    place = kb.iri(INSERT_PLACE)
+    place = kb.iri(insert_place)
     design = kb.design_of(motor)
     inserted = kb.world_pose(place) @ kb.placement(design, place)
     local = inserted.inverse() @ pose
@@ -375,8 +383,12 @@ def run_pick_insert(
     seed: int = 0,
     progress: Callable[[InsertResult], None] | None = None,
     world_change: Callable[[Any], None] | None = None,
+    other_target: bool = True,
 ) -> PickInsertResult:
-    """Run ``task`` with the fixture at each pose (``None``: where it was demonstrated).
+    """Run ``task`` with the fixture at each pose (``None``: where it was demonstrated)
+    and, with ``other_target``, once more on another housing of the same design in a
+    second fixture: the demonstrated insert's place set to :data:`OTHER_INSERT_PLACE` in
+    the editor (which offers it as a valid place at that step), no new demonstration.
 
     ``demonstrated_depth``: where the demonstrated motor ended above the bore bottom, m
     (:func:`insert_demonstration`; 0: seated on the bottom).
@@ -386,16 +398,43 @@ def run_pick_insert(
     chosen = list(poses) if poses is not None else [None, *NEW_FIXTURE_POSES]
     released = path_depth(task)
     results = []
+    runs: list[tuple[TaskSpec, str, tuple[float, float, float] | None]] = [
+        (task, INSERT_PLACE, pose) for pose in chosen
+    ]
+    if other_target:
+        runs.append((retargeted_insert(task, OTHER_INSERT_PLACE), OTHER_INSERT_PLACE, None))
     with tempfile.TemporaryDirectory(prefix="fof-scenario-") as tmp:
-        path = Path(tmp) / "pick_insert.yaml"
-        path.write_text(task_to_yaml(task), encoding="utf-8")
-        for number, pose in enumerate(chosen):
+        for number, (spec, place, pose) in enumerate(runs):
+            path = Path(tmp) / f"pick_insert_{number}.yaml"
+            path.write_text(task_to_yaml(spec), encoding="utf-8")
             world = Path(tmp) / f"world_{number}.ttl"
-            result = _run_pose(path, world, pose, demonstrated_depth, released, seed, world_change)
+            result = _run_pose(
+                path, world, pose, demonstrated_depth, released, seed, world_change, place
+            )
             results.append(result)
             if progress is not None:
                 progress(result)
     return PickInsertResult(task, tuple(results))
+
+
+def retargeted_insert(task: TaskSpec, place: str) -> TaskSpec:
+    """``task`` with its insert's place set to ``place`` through the editor, in the world
+    with the second fixture (:data:`SECOND_FIXTURE`): the editor refuses a place that is
+    not a free place for the held motor at that step.
+
+    Raises:
+        EditorError: ``place`` is no valid insertion place at the insert's step.
+    """
+    from .editor import TaskEditor
+    from .kb import KnowledgeBase
+
+    kb = KnowledgeBase()
+    kb.load(example_workcell())
+    kb.load(ontology_dir().joinpath(*SECOND_FIXTURE))
+    step = next(i for i, s in enumerate(task.steps) if s.skill == "insert")
+    with TaskEditor(kb, task) as editor:
+        editor.set_param(step, "place", place)
+        return editor.task
 
 
 def _run_pose(
@@ -406,11 +445,14 @@ def _run_pose(
     demonstrated_release: float,
     seed: int,
     world_change: Callable[[Any], None] | None = None,
+    place: str = INSERT_PLACE,
 ) -> InsertResult:
     from .execution.session import open_session
 
-    name = _pose_name(pose)
-    _moved_world(world_path, FIXTURE, pose)
+    other = place != INSERT_PLACE
+    name = f"{place} (another housing)" if other else _pose_name(pose)
+    extra = [ontology_dir().joinpath(*SECOND_FIXTURE)] if other else []
+    _moved_world(world_path, FIXTURE, pose, extra)
     with open_session(task_path, workcell=world_path, seed=seed) as session:
         if world_change is not None:
             world_change(session)
@@ -431,8 +473,8 @@ def _run_pose(
                 name, None, demonstrated_release, None, demonstrated_depth, None, False, reason
             )
         motor = session.kb.qname(at_release[0])
-        release, _ = _motor_in_bore(session.kb, motor, at_release[1])
-        final, radial = _motor_in_bore(session.kb, motor, session.world.pose_of(motor))
+        release, _ = _motor_in_bore(session.kb, motor, at_release[1], place)
+        final, radial = _motor_in_bore(session.kb, motor, session.world.pose_of(motor), place)
     reason = ""
     if abs(final - demonstrated_depth) > DEPTH_TOLERANCE:
         reason = (
@@ -580,13 +622,21 @@ def run_stamping(
     return StampingResult(task, tuple(results))
 
 
-def _moved_world(path: Path, entity: str, pose: tuple[float, float, float] | None) -> None:
-    """The example workcell with ``entity`` at ``pose`` (x, y, turn°) on its parent."""
+def _moved_world(
+    path: Path,
+    entity: str,
+    pose: tuple[float, float, float] | None,
+    extra: Sequence[Path] = (),
+) -> None:
+    """The example workcell (and ``extra`` files) with ``entity`` at ``pose`` (x, y,
+    turn°) on its parent, saved to ``path``."""
     from .geometry import Pose
     from .kb import KnowledgeBase
 
     kb = KnowledgeBase()
     kb.load(example_workcell())
+    for file in extra:
+        kb.load(file)
     if pose is not None:
         x, y, turn = pose
         parent, old = kb.local_pose(entity)
@@ -664,6 +714,7 @@ __all__ = [
     "insert_demonstration",
     "path_depth",
     "pick_insert_task",
+    "retargeted_insert",
     "run_pick_insert",
     "run_stamping",
     "run_touch_pick",

@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import pytest
 
+from fof_framework.editor import EditorError
 from fof_framework.scenarios import (
     DEPTH_TOLERANCE,
     NEW_FIXTURE_POSES,
+    OTHER_INSERT_PLACE,
     insert_demonstration,
     path_depth,
     pick_insert_task,
+    retargeted_insert,
     run_pick_insert,
 )
 
@@ -37,7 +40,8 @@ def test_the_task_holds_the_parameterized_insert_after_hand_added_steps(demonstr
 def test_the_motor_is_inserted_where_demonstrated_and_at_new_fixture_poses(demonstrated) -> None:
     task, depth = demonstrated
     result = run_pick_insert(task, depth)
-    assert len(result.results) == 1 + len(NEW_FIXTURE_POSES) >= 4
+    assert len(result.results) == 1 + len(NEW_FIXTURE_POSES) + 1 >= 5
+    assert result.results[-1].pose == f"{OTHER_INSERT_PLACE} (another housing)"
     assert [(r.pose, r.reason) for r in result.results if not r.success] == []
     assert 0.0 < path_depth(task) < 0.03  # released in the bore, above its bottom
     for r in result.results:
@@ -51,7 +55,9 @@ def test_without_the_housing_in_the_world_the_check_fails(demonstrated) -> None:
     def take_the_housing_away(session) -> None:
         session.world.set_pose(session.world.body_of("vw:target_housing"), far_away())
 
-    (result,) = run_pick_insert(task, depth, [None], world_change=take_the_housing_away).results
+    (result,) = run_pick_insert(
+        task, depth, [None], world_change=take_the_housing_away, other_target=False
+    ).results
     assert not result.success
     assert "not inserted" in result.reason  # it fell onto the fixture plate
 
@@ -62,3 +68,13 @@ def test_other_demonstrations_transfer_to_the_new_poses(seed: int) -> None:
     demo, depth = insert_demonstration(seed)
     result = run_pick_insert(pick_insert_task(demo), depth)
     assert [(r.pose, r.reason) for r in result.results if not r.success] == []
+
+
+def test_the_editor_refuses_a_place_the_motor_does_not_fit(demonstrated) -> None:
+    task, _ = demonstrated
+    retargeted = retargeted_insert(task, OTHER_INSERT_PLACE)
+    insert = next(s for s in retargeted.steps if s.skill == "insert")
+    assert insert.params["place"].endswith("#fixture_2_insert_place")
+    assert insert.params["demonstrated_path"] == task.steps[2].params["demonstrated_path"]
+    with pytest.raises(EditorError, match="step 2 \\(insert\\), parameter 'place'"):
+        retargeted_insert(task, "vw:hs_place_3")  # a housing place: no placement for a motor
