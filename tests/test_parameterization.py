@@ -61,6 +61,15 @@ def test_a_touch_demonstration_becomes_a_validated_touch_step(touch_demo, kb) ->
     assert len(origin.ranked()) == 8 and "touch" in origin.ranked()
     assert all(r.skill in NEEDS_HELD_OBJECT for r in result.rejected)  # fingers were empty
     assert kb.validate_steps([step]).conforms
+    # θ_p = f_p(θ): what the executor will run, in this world
+    assert result.expansion_problem is None
+    assert [c.label for c in result.primitives] == [
+        "close",
+        "approach",
+        "descend",
+        "explore",
+        "retreat",
+    ]
     # the step with its provenance survives the task file and the KB
     spec = TaskSpec("demonstrated_touch", (step,))
     assert parse_task_yaml(task_to_yaml(spec), kb.skill_registry) == spec

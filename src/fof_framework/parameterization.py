@@ -41,6 +41,7 @@ from .tasks import DemonstrationOrigin, RankedSkill, Ref, StepSpec
 
 if TYPE_CHECKING:
     from .kb import KnowledgeBase
+    from .primitive import PrimitiveCall
     from .recognition.pipeline import SkillRecognizer
     from .recognition.sequence.recognizer import SequenceRecognizer
 
@@ -76,11 +77,17 @@ class ParameterizedStep:
         step: the step, its parameters relative to KB frames and its origin.
         context: the samples the parameters were derived from (origin start … end).
         rejected: the better-ranked skills that were tried first, with the reasons.
+        primitives: θ_p = f_p(θ) (thesis 8.1.3): the primitive calls the step expands to
+            in the KB it was derived in; empty when that world does not let it expand
+            (``expansion_problem`` says why, e.g. an insert while the KB holds nothing —
+            the executor expands it again, in the world at its turn).
     """
 
     step: StepSpec
     context: Demonstration
     rejected: tuple[Rejection, ...] = ()
+    primitives: tuple[PrimitiveCall, ...] = ()
+    expansion_problem: str | None = None
 
 
 def skill_of_label(label: str) -> str:
@@ -164,7 +171,8 @@ def steps_from_demonstration(
                 )
                 step = StepSpec(candidate, _as_step_values(params), origin=origin)
                 _check_shapes(kb, step, where)
-                return [ParameterizedStep(step, context, tuple(rejected))]
+                calls, problem = _expansion(kb, registry, step)
+                return [ParameterizedStep(step, context, tuple(rejected), calls, problem)]
         rejected.append(Rejection(candidate, reason))
     raise ParameterizationError(
         f"{where}: samples {start}–{end} (recognized as {chosen.skill}) could not be "
@@ -254,11 +262,14 @@ def steps_from_sequence(
                         )
                         step = StepSpec(candidate, _as_step_values(params), origin=origin)
                         _check_shapes(kb, step, where)
+                        calls, problem = _expansion(kb, registry, step)
                         _anticipate(kb, registry, step)
                     except (ParameterizationError, NotParameterizableError, SkillError) as exc:
                         reason = str(exc)
                     else:
-                        steps.append(ParameterizedStep(step, context, tuple(rejected)))
+                        steps.append(
+                            ParameterizedStep(step, context, tuple(rejected), calls, problem)
+                        )
                         break
                 rejected.append(Rejection(candidate, reason))
             else:
@@ -272,12 +283,28 @@ def steps_from_sequence(
     return steps
 
 
-def _anticipate(kb: KnowledgeBase, registry: SkillRegistry, step: StepSpec) -> None:
-    """Apply the step's expected effect to ``kb`` (the world the next step sees)."""
+def _values(kb: KnowledgeBase, step: StepSpec) -> dict[str, Any]:
+    """The step's parameters as a skill sees them: defaults filled in, IRIs as KB IRIs."""
     params = dict(kb.parameter_defaults(step.skill))
     for name, value in step.params.items():
         params[name] = kb.iri(str(value)) if isinstance(value, Ref) else value
-    registry.skill_class(step.skill)().anticipate(params, kb)
+    return params
+
+
+def _anticipate(kb: KnowledgeBase, registry: SkillRegistry, step: StepSpec) -> None:
+    """Apply the step's expected effect to ``kb`` (the world the next step sees)."""
+    registry.skill_class(step.skill)().anticipate(_values(kb, step), kb)
+
+
+def _expansion(
+    kb: KnowledgeBase, registry: SkillRegistry, step: StepSpec
+) -> tuple[tuple[PrimitiveCall, ...], str | None]:
+    """θ_p of the step in ``kb`` as it is, or why it does not expand there."""
+    try:
+        plan = registry.skill_class(step.skill)().expand(_values(kb, step), kb)
+    except SkillError as exc:
+        return (), str(exc)
+    return tuple(plan.calls), None
 
 
 def _default_recognizer() -> SkillRecognizer:

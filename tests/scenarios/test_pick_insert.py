@@ -78,3 +78,19 @@ def test_the_editor_refuses_a_place_the_motor_does_not_fit(demonstrated) -> None
     assert insert.params["demonstrated_path"] == task.steps[2].params["demonstrated_path"]
     with pytest.raises(EditorError, match="step 2 \\(insert\\), parameter 'place'"):
         retargeted_insert(task, "vw:hs_place_3")  # a housing place: no placement for a motor
+
+
+def test_the_primitives_of_the_insert_are_those_of_the_world_at_its_step() -> None:
+    from fof_framework.kb import KnowledgeBase
+    from fof_framework.parameterization import steps_from_demonstration
+    from fof_framework.resources import example_workcell
+
+    demo, _ = insert_demonstration(0)
+    kb = KnowledgeBase()
+    kb.load(example_workcell())
+    (alone,) = steps_from_demonstration(demo, kb)  # the KB holds nothing here
+    assert alone.primitives == () and "holds nothing to insert" in alone.expansion_problem
+    kb.attach_to_gripper("vw:motor_1", "vw:gripper")  # as after the pick by hand
+    (after_pick,) = steps_from_demonstration(demo, kb)
+    assert after_pick.expansion_problem is None
+    assert [c.label for c in after_pick.primitives] == ["approach", "insert", "release", "depart"]
