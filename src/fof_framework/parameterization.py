@@ -56,6 +56,13 @@ NEEDS_EMPTY_GRIPPER = frozenset({"pick", "touch"})
 explores with the closed fingers, its first primitive closes the empty gripper)."""
 
 
+RELEASES = frozenset({"place", "open_gripper"})
+"""Gripper skills that release the held object (thesis Fig. 5.2a)."""
+
+RELEASING_SKILLS = frozenset({"insert", "place", "hand_over"})
+"""Skills whose primitives end by releasing the object: a release recognized right after
+one of them is part of it, not another step."""
+
 SETTLE_TIME = 0.5
 """Seconds after a recognized skill that its parameterization also sees, s: the grasp
 status is set when the fingers have stopped, a few samples after a gripper skill ends."""
@@ -208,7 +215,8 @@ def steps_from_sequence(
     what the anticipated KB holds; a rejected skill falls back to the next one by the
     segment's scores. Left out, because the skills around them do it themselves:
     ``move`` segments (unless ``keep_moves``: every skill plans its own collision-free
-    approach) and an ``open_gripper`` right before a pick (pick opens first).
+    approach), an ``open_gripper`` right before a pick (pick opens first) and a release
+    right after a skill that releases (an insert ends with ``open_gripper``).
 
     Raises:
         ParameterizationError: a recognized skill that no candidate parameterizes (names
@@ -232,10 +240,17 @@ def steps_from_sequence(
                 name == "open_gripper" and following == "pick"
             ):
                 continue
+            if name in RELEASES and steps and steps[-1].step.skill in RELEASING_SKILLS:
+                continue  # the skill before released the object already (an insert opens)
             # a sample before (a grasp change on the first one shows) and the settling
-            # after it (the grasp status follows the fingers' stop by a few samples)
+            # after it (the grasp status follows the fingers' stop by a few samples); a
+            # contact that ends in a release sees the release (a press keeps its tool, an
+            # object left in a bore was inserted)
             start = max(0, skill.start - 1)
-            end = min(len(demo), skill.end + round(SETTLE_TIME * demo.sample_rate))
+            last = skill.end
+            if number + 1 < len(recognized) and labels[number + 1] in RELEASES:
+                last = recognized[number + 1].end
+            end = min(len(demo), last + round(SETTLE_TIME * demo.sample_rate))
             context = demo.slice(start, end)
             ranked = tuple(
                 RankedSkill(n, float(v))
