@@ -94,3 +94,19 @@ def test_the_primitives_of_the_insert_are_those_of_the_world_at_its_step() -> No
     (after_pick,) = steps_from_demonstration(demo, kb)
     assert after_pick.expansion_problem is None
     assert [c.label for c in after_pick.primitives] == ["approach", "insert", "release", "depart"]
+
+
+def test_a_whole_insertion_demonstration_becomes_pick_and_insert() -> None:
+    """Read as a whole task, the release after the insertion is the insert's own."""
+    from fof_framework.kb import KnowledgeBase
+    from fof_framework.parameterization import is_whole_task, steps_from_sequence
+    from fof_framework.resources import example_workcell
+
+    demo, _ = insert_demonstration(1)
+    kb = KnowledgeBase()
+    kb.load(example_workcell())
+    assert is_whole_task(demo)
+    steps = steps_from_sequence(demo, kb)
+    assert [s.step.skill for s in steps] == ["pick", "insert"]
+    assert steps[1].step.params["place"].endswith("#fixture_insert_place")
+    assert steps[1].expansion_problem is None  # the anticipated pick holds the motor
