@@ -40,6 +40,7 @@ def test_a_demonstrated_touch_between_hand_added_steps_runs(demos, tmp_path) -> 
     _ok("task", "add", str(task), "equip_device", "-p", "tool=vw:gripper")
     added = _ok("task", "add-demo", str(task), str(demos / "touch.h5"))
     assert "added steps 1" in added.stdout
+    assert "step 1: touch from samples" in added.stdout and "ranked" in added.stdout
     _ok("task", "add", str(task), "pick", "-p", "artifact={from_step: 1, output: touched_artifact}")
     text = task.read_text()
     assert "skill: touch" in text and "demonstration:" in text and "alternatives:" in text

@@ -300,7 +300,19 @@ def task_add_demo(
                 "this installation does not have",
                 EXIT_MALFORMED,
             ) from None
-        return f"added steps {', '.join(map(str, added))} from {demo_file} #{index}"
+        lines = []
+        for i in added:
+            step = editor.steps[i]
+            origin = step.origin
+            if origin is None:
+                continue
+            ranked = ", ".join(f"{a.skill} {a.score:.2f}" for a in origin.alternatives[:3])
+            lines.append(
+                f"  step {i}: {step.skill} from samples {origin.start}–{origin.end} "
+                f"(recognized as {origin.label}; ranked {ranked})"
+            )
+        lines.append(f"added steps {', '.join(map(str, added))} from {demo_file} #{index}")
+        return "\n".join(lines)
 
     _edit(task, change)
 
