@@ -81,3 +81,17 @@ def test_the_cli_rejects_an_unknown_scenario_and_a_bad_pattern() -> None:
     assert done.returncode == 2 and "unknown scenario 'touch_and_go'" in done.stderr
     done = run_fof("scenario", "touch_pick", "-p", "00000")
     assert done.returncode == 2 and "fill pattern '00000'" in done.stderr
+
+
+def test_the_cli_runs_the_scenario_on_a_demonstration_file(tmp_path) -> None:
+    from fof_framework.demo.io import write_kroco
+
+    demo_file = tmp_path / "touch.h5"
+    write_kroco(demo_file, [touch_demonstration(2, from_end=True)])
+    done = run_fof("scenario", "touch_pick", "--demo", str(demo_file), "-p", "11010", "-f", "json")
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout)
+    assert report["results"][0]["picked"] == "vw:housing_3"  # from the end: place 4 first
+    assert f"file: {demo_file}" in report["task"]
+    missing = run_fof("scenario", "touch_pick", "--demo", str(tmp_path / "none.h5"))
+    assert missing.returncode == 2 and "none.h5" in missing.stderr
