@@ -54,6 +54,7 @@ from fof_framework.skill_support import (
     PROFILE_RATE,
     SEARCH_SPEED,
     artifact_beside,
+    demonstrated_speed,
     force_level,
     force_path,
     required_contact,
@@ -225,12 +226,11 @@ class Contour(Skill[SkillPlan]):
         edge = f"{'+' if local[axis] > 0 else '-'}{'xy'[axis]}"
         path = np.diff(segment.position[first : last + 1], axis=0)
         length = float(np.linalg.norm(path, axis=1).sum())
-        duration = max((last - first) / segment.sample_rate, 1e-3)
         return {
             "target": target,
             "edge": edge,
             "force": round(force_level(segment, first, last), 1),
-            "speed": round(float(np.clip(length / duration, 0.005, 0.2)), 4),
+            "speed": round(demonstrated_speed(segment, first, last, length, 0.005, 0.2), 4),
         }
 
     def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:

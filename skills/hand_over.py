@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fof_framework.constants import FORCE_THRESHOLD
+from fof_framework.constants import FORCE_THRESHOLD, HOLDING
 from fof_framework.geometry import Pose
 from fof_framework.kb import IRI, KnowledgeBase, SkillError
 from fof_framework.primitive import PrimitiveCall
@@ -127,7 +127,7 @@ class HandOver(Skill[HandOverPlan]):
         first, last = required_contact(
             segment, "hand_over", "the person's pull is what a hand-over waits for"
         )
-        if float(segment.grasp[first]) != 1.0:
+        if float(segment.grasp[first]) != HOLDING:
             raise ParameterizationError(
                 "hand_over: nothing is held at the contact; a hand-over gives a held object"
             )

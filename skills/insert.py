@@ -51,7 +51,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fof_framework.constants import FORCE_THRESHOLD
+from fof_framework.constants import FORCE_THRESHOLD, HOLDING
 from fof_framework.geometry import Pose
 from fof_framework.kb import IRI, KnowledgeBase, SkillError, WorldStateError
 from fof_framework.primitive import FramePose, PrimitiveCall
@@ -97,9 +97,6 @@ the insertion target, m (the bore radius plus the teacher's search)."""
 
 TARGET_HEIGHT = 0.15
 """Largest height of the demonstrated end TCP above the target place, m."""
-
-HOLDING = 1.0
-"""Grasp status h while an object is held (thesis Eq. 3.3)."""
 
 
 @dataclass(frozen=True, kw_only=True)

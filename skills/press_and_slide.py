@@ -55,6 +55,7 @@ from fof_framework.skill_support import (
     PROFILE_RATE,
     SEARCH_SPEED,
     approach_and_touch_down,
+    demonstrated_speed,
     force_path,
     half_height,
     surface_contact,
@@ -233,12 +234,13 @@ class PressAndSlide(Skill[SlidePlan]):
                 f"({MIN_SLIDE * 1e3:.0f} mm); a contact in place is a press"
             )
         local = kb.world_pose(contact.target).rotation_matrix.T @ stroke
-        duration = (contact.last - contact.first) / segment.sample_rate
         return {
             "target": contact.target,
             "length": round(length, 4),
             "direction_deg": round(float(np.degrees(np.arctan2(local[1], local[0]))), 1),
             "force": round(contact.force, 1),
-            "speed": round(float(np.clip(length / max(duration, 1e-3), 0.005, 0.2)), 4),
+            "speed": round(
+                demonstrated_speed(segment, contact.first, contact.last, length, 0.005, 0.2), 4
+            ),
             **surface_offsets(kb, contact.target, 0.5 * (start + end)),
         }

@@ -53,6 +53,7 @@ from fof_framework.skill_support import (
     MIN_SIDE_TCP_HEIGHT,
     SEARCH_OVERSHOOT,
     artifact_beside,
+    demonstrated_speed,
     half_extent,
     required_contact,
     tool_facing,
@@ -235,12 +236,11 @@ class Push(Skill[PushPlan]):
                 f"push: the contact moved {distance * 1e3:.1f} mm; a push moves the object "
                 f"at least {MIN_PUSH * 1e3:.0f} mm"
             )
-        duration = max((last - first) / segment.sample_rate, 1e-3)
         return {
             "object": artifact,
             "distance": round(distance, 4),
             "direction_deg": round(float(np.degrees(np.arctan2(travel[1], travel[0]))), 1),
-            "speed": round(float(np.clip(distance / duration, 0.005, 0.1)), 4),
+            "speed": round(demonstrated_speed(segment, first, last, distance, 0.005, 0.1), 4),
         }
 
     def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:

@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fof_framework.geometry import Pose
+from fof_framework.geometry import Pose, matrix_from_quaternion
 from fof_framework.kb import KnowledgeBase, SkillError
 from fof_framework.primitive import FramePose, PrimitiveCall
 from fof_framework.skill import (
@@ -48,7 +48,7 @@ from fof_framework.skill import (
     SkillDeclaration,
     SkillPlan,
 )
-from fof_framework.skill_support import PROFILE_RATE, required_contact
+from fof_framework.skill_support import PROFILE_RATE, demonstrated_speed, required_contact
 
 if TYPE_CHECKING:
     from fof_framework.demo.model import Demonstration
@@ -220,8 +220,8 @@ class Turn(Skill[TurnPlan]):
         mechanism = nearest[1]
         info = kb.mechanism(mechanism)
         axis = kb.world_pose(mechanism).rotation_matrix @ np.asarray(info.axis, dtype=float)
-        start = Pose(point, segment.quaternion[first]).rotation_matrix
-        end = Pose(segment.position[last], segment.quaternion[last]).rotation_matrix
+        start = matrix_from_quaternion(segment.quaternion[first])
+        end = matrix_from_quaternion(segment.quaternion[last])
         turned = end @ start.T
         sine = 0.5 * np.array(
             [turned[2, 1] - turned[1, 2], turned[0, 2] - turned[2, 0], turned[1, 0] - turned[0, 1]]
@@ -232,11 +232,10 @@ class Turn(Skill[TurnPlan]):
                 f"turn: the TCP turned {np.degrees(angle):.1f}° about the axis of "
                 f"{kb.qname(mechanism)}; a turn needs at least {np.degrees(MIN_TURN):.0f}°"
             )
-        duration = max((last - first) / segment.sample_rate, 1e-3)
         return {
             "mechanism": mechanism,
             "angle": round(angle, 4),
-            "speed": round(float(np.clip(abs(angle) / duration, 0.1, 2.0)), 3),
+            "speed": round(demonstrated_speed(segment, first, last, abs(angle), 0.1, 2.0), 3),
         }
 
     def anticipate(self, params: Mapping[str, Any], kb: KnowledgeBase) -> dict[str, Any]:

@@ -33,6 +33,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .constants import HOLDING
 from .demo.io import SEQUENCE_SKILLS
 from .demo.model import GRASP, Demonstration
 from .kb.errors import SkillError
@@ -44,9 +45,6 @@ if TYPE_CHECKING:
     from .primitive import PrimitiveCall
     from .recognition.pipeline import SkillRecognizer
     from .recognition.sequence.recognizer import SequenceRecognizer
-
-HOLDING = 1.0
-"""Grasp status h of a sample while the gripper holds an object (thesis Eq. 3.3)."""
 
 NEEDS_HELD_OBJECT = frozenset({"place", "insert", "hand_over"})
 """Skills that are only valid candidates while something is held (thesis 8.1.1)."""
@@ -155,7 +153,7 @@ def steps_from_demonstration(
     ranked = tuple(
         RankedSkill(name, float(score))
         for name, score in _ranked_skills(chosen.ranking)
-        if _known(registry, name)
+        if name in registry
     )
     candidates = [skill] if skill is not None else [r.skill for r in ranked]
     held = bool(float(demo.data[main.start, GRASP]) == HOLDING)
@@ -257,7 +255,7 @@ def steps_from_sequence(
                 for n, v in _ranked_skills(
                     sorted(skill.scores.items(), key=lambda item: -float(item[1]))
                 )
-                if _known(registry, n)
+                if n in registry
             )
             candidates = [name, *(r.skill for r in ranked if r.skill != name)]
             held = kb.held_artifact(kb.equipped_tool()) is not None
@@ -335,14 +333,6 @@ def _ranked_skills(ranking: Sequence[tuple[str, float]]) -> list[tuple[str, floa
     for label, score in ranking:
         seen.setdefault(skill_of_label(label), float(score))
     return list(seen.items())
-
-
-def _known(registry: SkillRegistry, name: str) -> bool:
-    try:
-        registry.get(name)
-    except KeyError:
-        return False
-    return True
 
 
 def _world_rules_out(skill: str, held: bool, *, in_kb: bool = False) -> str | None:

@@ -283,6 +283,15 @@ def required_contact(segment: Demonstration, skill: str, why: str) -> tuple[int,
     return span
 
 
+def demonstrated_speed(
+    segment: Demonstration, first: int, last: int, travel: float, lowest: float, highest: float
+) -> float:
+    """``travel`` (m or rad) over the time from sample ``first`` to ``last``, clipped to the
+    skill's speed range [``lowest``, ``highest``]: the demonstrated speed of a contact."""
+    duration = max((last - first) / segment.sample_rate, 1e-3)
+    return float(np.clip(travel / duration, lowest, highest))
+
+
 def force_level(segment: Demonstration, first: int, last: int) -> float:
     """The demonstrated force level of a contact, N: the median ‖f‖ of the samples
     ``first`` … ``last`` at 80 % or more of the peak (the plateau, not the ramps)."""
@@ -299,7 +308,7 @@ def plateau_time(segment: Demonstration, first: int, last: int) -> float:
 def grasp_change(segment: Demonstration, closing: bool) -> int | None:
     """First sample where the grasp status h becomes holding (``closing``) or stops being
     holding (not ``closing``); ``None`` without such a change."""
-    held = np.asarray(segment.grasp) == 1.0
+    held = np.asarray(segment.grasp) == HOLDING
     change = np.flatnonzero(held[1:] & ~held[:-1] if closing else ~held[1:] & held[:-1])
     return int(change[0]) + 1 if change.size else None
 
