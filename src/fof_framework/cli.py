@@ -1147,6 +1147,10 @@ def _main(
         )
 
 
+from .web.cli import serve as _serve  # noqa: E402
+
+app.command("serve")(_serve)
+
 from .recognition.cli import register as _register_recognition  # noqa: E402
 
 _register_recognition(app)  # after the core commands, so `fof --help` lists them first
