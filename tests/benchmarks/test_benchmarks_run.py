@@ -165,3 +165,10 @@ def test_bench_parameterization_runs() -> None:
     assert result.returncode == 0, result.stderr
     for text in ("touch.parameterize", "insert.parameterize", "steps_from_sequence"):
         assert text in result.stdout, text
+
+
+@pytest.mark.sim
+def test_bench_web_scene_runs() -> None:
+    result = _run("bench_web_scene.py", "--repeat", "3")
+    assert result.returncode == 0, result.stderr
+    assert "poses" in result.stdout

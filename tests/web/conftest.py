@@ -77,13 +77,12 @@ def find_chromium() -> tuple[str | None, str]:
     apt = shutil.which("apt-get")
     if apt is None or os.geteuid() != 0 or os.environ.get("FOF_INSTALL_CHROMIUM") == "0":
         return None, "Chromium is not installed and cannot be installed here (no root apt-get)"
-    done = subprocess.run(
-        [apt, "install", "-y", "-q", "chromium"],
-        capture_output=True,
-        text=True,
-        timeout=900,
-        env={**os.environ, "DEBIAN_FRONTEND": "noninteractive"},
-    )
+    env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
+    install = [apt, "install", "-y", "-q", "chromium"]
+    done = subprocess.run(install, capture_output=True, text=True, timeout=900, env=env)
+    if done.returncode != 0:  # stale or missing package lists on a fresh machine
+        subprocess.run([apt, "update", "-q"], capture_output=True, timeout=600, env=env)
+        done = subprocess.run(install, capture_output=True, text=True, timeout=900, env=env)
     found = shutil.which("chromium")
     if found:
         return found, ""

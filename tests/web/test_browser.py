@@ -171,3 +171,23 @@ def test_two_tabs_never_silently_lose_an_edit(browser: Any, serve: Any, page: An
     third.wait_for_selector("[data-testid=step-1]")
     assert "changed elsewhere" in third.text_content("#banner-text")
     third_context.close()
+
+
+def test_bench_web_runs_in_the_browser(chromium: str) -> None:
+    """benchmarks/bench_web.py keeps running (its timings are its output, not asserted)."""
+    import subprocess
+    import sys
+
+    from ..conftest import REPO
+
+    script = REPO / "benchmarks" / "bench_web.py"
+    result = subprocess.run(
+        [sys.executable, str(script), "--repeat", "1", "--speed", "20", "--chromium", chromium],
+        capture_output=True,
+        text=True,
+        timeout=900,
+        env={**os.environ, "COLUMNS": "200"},
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    for text in ("first load", "valid values after opening a form", "recognition update"):
+        assert text in result.stdout, text

@@ -77,12 +77,15 @@ class Server:
         self.runs = RunManager(self.hub, self.workspace.root / "runs", scene_of=_scene_view)
         self._view: Any = None
         self._view_lock = threading.Lock()
+        # Built now, in this thread: pybullet clients are not thread-safe, and afterwards
+        # the geometry is cached and needs no pybullet call while a run steps its world.
+        self.view().geometry()
 
     def _publish_task(self, state: dict[str, Any]) -> None:
         self.hub.publish("task", {"revision": state["revision"]})
 
     def view(self) -> Any:
-        """The 3D view of the workcell as the task starts (a headless simulation of it)."""
+        """The 3D view of the workcell as the task was opened (a headless simulation)."""
         with self._view_lock:
             if self._view is None:
                 from ..sim.world import SimWorld
@@ -90,6 +93,16 @@ class Server:
                 with self.session.lock:
                     self._view = _scene_view(SimWorld(self.session.kb))
             return self._view
+
+    def reset_view(self) -> None:
+        """Build the 3D view again, of the session's (new) workcell."""
+        if self.runs.running:
+            return  # pybullet is busy in the run's thread; the old view stays until later
+        with self._view_lock:
+            old, self._view = self._view, None
+        if old is not None:
+            old.world.close()
+        self.view().geometry()
 
     def close(self) -> None:
         self.hub.close()
@@ -416,6 +429,7 @@ def create_app(config: ServerConfig) -> FastAPI:
         new.on_change = server._publish_task
         server.session = new
         old.close()
+        server.reset_view()
         state = new.state()
         server._publish_task(state)
         return state

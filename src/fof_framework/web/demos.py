@@ -178,7 +178,7 @@ class DemoStore:
         *,
         speed: float = 1.0,
         recognizer: Any = None,
-        clock: Callable[[], float] = time.monotonic,
+        clock: Callable[[], float] = time.time,
     ) -> None:
         """Stream the demonstration through the online recognition (module docstring).
 
@@ -186,6 +186,10 @@ class DemoStore:
             speed: replay speed (1: real time at the demonstration's rate; 0: as fast as
                 the recognition goes).
             recognizer: a fitted sequence recognizer (default: the shipped one).
+            clock: wall-clock time in seconds since the epoch; each event carries
+                ``due``, the time the first of its samples was due in the replay, so that
+                the page can tell how late a recognition update arrives (the target is
+                200 ms, ``benchmarks/bench_web.py``).
 
         Raises:
             DemoError: no such demonstration.
@@ -232,14 +236,18 @@ class DemoStore:
             self.hub.publish("recognition", {**base, "error": str(exc), "done": True})
             return
         data = np.asarray(demo.data)
-        period = 0.0 if speed <= 0 else CHUNK / (demo.sample_rate * speed)
+        # a sample "arrives" at its time in the replay; a chunk is recognized when its last
+        # sample has arrived, as a stream from the robot would be
+        dt = 0.0 if speed <= 0 else 1.0 / (demo.sample_rate * speed)
         self.hub.publish("recognition", {**base, "start": True, "samples_total": len(data)})
         skills: list[dict[str, Any]] = []
         started = clock()
         for lo in range(0, len(data), CHUNK):
-            if cancel.is_set():
-                return
             hi = min(lo + CHUNK, len(data))
+            wait = started + (hi - 1) * dt - clock()
+            if cancel.wait(wait) if wait > 0 else cancel.is_set():
+                return
+            due = started + lo * dt if dt else clock()
             updates = []
             try:
                 for row in data[lo:hi]:
@@ -262,12 +270,9 @@ class DemoStore:
                         for u in updates
                     ],
                     "done": hi == len(data),
+                    "due": due,
                 },
             )
-            if period:
-                wait = started + (hi / CHUNK) * period - clock()
-                if wait > 0 and cancel.wait(wait):
-                    return
         self._results[key] = skills
 
 

@@ -11,7 +11,24 @@
 Objects are the KB artifacts that have a body (id = the artifact's compact name, e.g.
 ``vw:housing_1``); a body with joints (a revolute mechanism) adds one object per link
 that has geometry (``vw:valve/link1``). The robot is one object per link, base included
-(``vw:robot/panda_link0`` …), so the viewer only moves rigid objects.
+(``vw:robot/panda_link0`` …), so the viewer only moves rigid objects. The scene::
+
+    {"objects": [{"id": "vw:housing_1", "label": "housing 1",
+                  "kind": "artifact" | "robot" | "tool" | "fixture",
+                  "group": "vw:housing_1",        # the KB artifact (the robot for its links)
+                  "pose": [x, y, z, qx, qy, qz, qw],   # world pose of the object frame
+                  "parts": [
+                      {"shape": "box", "size": [sx, sy, sz], "offset": pose, "color": rgba},
+                      {"shape": "cylinder", "radius": r, "length": l, ...},  # axis local z
+                      {"shape": "sphere", "radius": r, ...},
+                      {"shape": "mesh", "vertices": [x, y, z, ...], "indices": [i, j, k, ...],
+                       ...}]}]}
+
+Parts are centred on their frame; ``offset`` is the part frame in the object frame, mesh
+vertices are scaled and in the part frame, colours are RGBA in 0..1. Kinds: ``robot`` for
+the robot's links, ``tool`` for fof:Tool bodies, ``fixture`` for workcell furniture
+(fof:Table, fof:StorageDevice and so fof:Fixture), ``artifact`` for the rest. Lengths
+are rounded to 0.01 mm (vertices 0.1 mm), quaternions to 1e-5.
 
 Frames. An object's pose is its *link frame* (URDF link frame; for an artifact the body
 frame, the same as :meth:`SimWorld.pose_of`), never pybullet's centre-of-mass frame:
@@ -40,6 +57,7 @@ from __future__ import annotations
 
 import math
 import struct
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -47,8 +65,8 @@ from typing import Any
 import numpy as np
 import pybullet as pb
 from numpy.typing import NDArray
-from rdflib import URIRef
 
+from ..kb import IRI
 from ..sim.world import SimWorld
 
 MAX_MESH_VERTICES = 5000
@@ -62,6 +80,9 @@ MAX_MESH_FILE_BYTES = 64 * 1024 * 1024
 
 MESH_SUFFIXES = frozenset({".obj", ".stl"})
 """Visual mesh files that are read."""
+
+MESH_CACHE_SIZE = 64
+"""Reduced meshes kept between :class:`SceneView` instances (every run builds a new one)."""
 
 _POSE_DIGITS = 5
 _VERTEX_DIGITS = 4
@@ -293,6 +314,19 @@ def _hull(v: NDArray[np.float64], target: int) -> tuple[NDArray[np.float64], NDA
     return mesh.vertices, mesh.faces
 
 
+_MESH_CACHE: dict[tuple[Any, ...], list[_Mesh]] = {}
+"""(path, mtime, size, scale, vertex budget) → reduced meshes (never mutated)."""
+
+
+_MESH_LOCK = threading.Lock()
+
+
+def clear_mesh_cache() -> None:
+    """Forget the reduced meshes (the next :meth:`SceneView.geometry` reads the files)."""
+    with _MESH_LOCK:
+        _MESH_CACHE.clear()
+
+
 # --------------------------------------------------------------------------- parts
 
 
@@ -337,7 +371,7 @@ class _Link:
     """One object of the scene: a body's base (link −1) or one of its links."""
 
     id: str
-    iri: URIRef
+    iri: IRI
     body: int
     link: int
     base_to_link: Frame | None = None  # base: inverse inertial frame (None = identity)
@@ -347,7 +381,7 @@ class _Link:
 class _Body:
     """Pose sources of one body: its base object (if shown) and link objects."""
 
-    iri: URIRef
+    iri: IRI
     body: int
     base: _Link | None = None
     links: list[_Link] = field(default_factory=list)
@@ -368,9 +402,8 @@ class SceneView:
         self.world = world
         self.max_mesh_vertices = int(max_mesh_vertices)
         self._geometry: dict[str, Any] | None = None
-        self._signature: dict[URIRef, int] = {}
+        self._signature: dict[IRI, int] = {}
         self._bodies: list[_Body] = []
-        self._mesh_cache: dict[tuple[str, tuple[float, ...]], list[_Mesh]] = {}
 
     # ------------------------------------------------------------------ public
 
@@ -382,8 +415,8 @@ class SceneView:
 
     def geometry(self) -> dict[str, Any]:
         """The whole scene, JSON-ready: ``{"objects": [...]}`` (schema in the module
-        docstring of ``static/viewer.js``); built on the first call, then cached until
-        the world's bodies change."""
+        docstring); built on the first call, then cached (the same dict) until the
+        world's bodies change."""
         if self._geometry is None or self.stale:
             self._geometry = self._build()
         return self._geometry
@@ -394,6 +427,9 @@ class SceneView:
         Covers the objects of the last :meth:`geometry` (built now if there is none)
         whose bodies still exist. One pybullet call per body (forward kinematics of all
         links at once).
+
+        Raises:
+            pybullet.error: the world's physics client is disconnected (world closed).
         """
         if self._geometry is None:
             self.geometry()
@@ -468,7 +504,7 @@ class SceneView:
             obj["pose"] = poses[obj["id"]]
         return {"objects": objects}
 
-    def _kind(self, iri: URIRef, is_robot: bool) -> str:
+    def _kind(self, iri: IRI, is_robot: bool) -> str:
         kb = self.world.kb
         if is_robot:
             return "robot"
@@ -565,15 +601,22 @@ class SceneView:
 
     def _mesh_file(self, name: str, scale: tuple[float, ...]) -> list[_Mesh]:
         """The reduced, scaled meshes of a visual mesh file pybullet loaded (cached)."""
-        key = (name, scale)
-        if key not in self._mesh_cache:
-            self._mesh_cache[key] = self._load_mesh(name, scale)
-        return self._mesh_cache[key]
-
-    def _load_mesh(self, name: str, scale: tuple[float, ...]) -> list[_Mesh]:
         path = _safe_mesh_file(name)
         if path is None:
             return []
+        stat = path.stat()
+        key = (str(path), stat.st_mtime_ns, stat.st_size, scale, self.max_mesh_vertices)
+        with _MESH_LOCK:  # worlds of several threads may build their scenes at once
+            meshes = _MESH_CACHE.get(key)
+        if meshes is None:
+            meshes = self._load_mesh(path, scale)
+            with _MESH_LOCK:
+                while len(_MESH_CACHE) >= MESH_CACHE_SIZE:
+                    _MESH_CACHE.pop(next(iter(_MESH_CACHE)))  # the oldest entry
+                _MESH_CACHE[key] = meshes
+        return meshes
+
+    def _load_mesh(self, path: Path, scale: tuple[float, ...]) -> list[_Mesh]:
         try:
             meshes = _read_obj(path) if path.suffix.lower() == ".obj" else _read_stl(path)
         except (OSError, ValueError, IndexError, struct.error):

@@ -199,6 +199,7 @@ function closeForm() {
 // The form of a step (existing, or about to be inserted at `index`): one field per
 // parameter, each offering only what the API's options endpoint says is valid there.
 async function openForm(form) {
+  const opened = performance.now();
   const sameForm = state.form && state.form.mode === form.mode && state.form.index === form.index && state.form.skill === form.skill;
   if (!sameForm) state.fieldMessages = {};
   state.form = form;
@@ -227,6 +228,8 @@ async function openForm(form) {
     api("GET", `/api/task/steps/${form.index}/options/${p.name}${query}`).catch((error) => ({ error, parameter: p.name }))));
   if (state.form !== form) return; // another form was opened meanwhile
   fields.replaceChildren(...declaration.parameters.map((p, i) => renderField(form, p, results[i], step)));
+  // From opening the form to its valid values on the page (benchmarks/bench_web.py).
+  performance.measure("fof-form", { start: opened, end: performance.now(), detail: form.skill });
 }
 
 function valueKey(value) {
@@ -377,7 +380,7 @@ async function loadScene(run = false) {
   if (!viewer) return;
   try {
     const scene = await api("GET", run ? "/api/scene?run=1" : "/api/scene");
-    viewer.setScene(scene);
+    viewer.setScene(scene, { keepCamera: run }); // a run keeps the person's view
   } catch (error) {
     $("scene-problem").hidden = false;
     $("scene-problem").textContent = `3D view: ${error.message}`;
@@ -436,6 +439,8 @@ function onRecognition(event) {
   const demo = state.demo;
   if (!demo || event.file !== demo.file || event.index !== demo.index) return;
   if (event.error) { $("demo-title").textContent = `recognition failed: ${event.error}`; return; }
+  // How late the update is after its first sample was due (benchmarks/bench_web.py reads it).
+  if (event.due) (window.fofLatencies ||= []).push(Date.now() / 1000 - event.due);
   if (event.samples) plot.appendSamples(event.samples);
   for (const update of event.updates || []) {
     demo.skills = demo.skills.slice(0, update.first).concat(update.skills);
@@ -610,10 +615,11 @@ async function start() {
   $("record-kind").replaceChildren(...Object.entries(recordings).map(([k, v]) => el("option", { value: k, title: v }, k)));
   if (run.status !== "idle") setRun(run);
   document.body.dataset.ready = "true";
+  performance.mark("fof-ready"); // first load: navigation start to a usable page
   // The heavier views come after the page is usable.
   loadWorkcell().catch(report);
   loadFiles().catch(report);
-  loadScene().then(() => viewer && viewer.resize());
+  loadScene().then(() => { if (viewer) viewer.resize(); performance.mark("fof-scene"); });
 }
 
 start().catch(report);

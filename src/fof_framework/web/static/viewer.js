@@ -244,6 +244,7 @@ export class WorkcellViewer {
     this._pickCallback = null;
     this._frame = 0;
     this._scene = null;
+    this._poses = {};           // the latest pose of every object, to rebuild after a context loss
     this._camera = { target: [0, 0, 0], distance: 3, yaw: -2.2, pitch: 0.5 };
     try {
       this._initGL();
@@ -259,8 +260,11 @@ export class WorkcellViewer {
       });
       canvas.addEventListener("webglcontextrestored", () => {
         try {
+          this.objects = []; // their buffers went with the old context
           this._initGL();
+          const poses = this._poses;
           if (this._scene) this.setScene(this._scene, { keepCamera: true });
+          this.updatePoses(poses);
         } catch (error) {
           this.problem = `WebGL unavailable: ${error.message || error}`;
         }
@@ -310,6 +314,7 @@ export class WorkcellViewer {
   // Builds the GPU buffers of a geometry() scene (replacing the previous one).
   setScene(scene, { keepCamera = false } = {}) {
     this._scene = scene;
+    this._poses = {};
     if (!this.available) return;
     const gl = this.gl;
     for (const obj of this.objects) for (const part of obj.parts) gl.deleteBuffer(part.buffer);
@@ -344,7 +349,9 @@ export class WorkcellViewer {
 
   // Moves objects: {id: [x,y,z,qx,qy,qz,qw]}; unknown ids are ignored.
   updatePoses(poses) {
-    if (!poses) return;
+    if (!poses || typeof poses !== "object") return;
+    Object.assign(this._poses, poses);
+    if (!this.available) return;
     for (const [id, pose] of Object.entries(poses)) {
       const obj = this._byId.get(id);
       if (!obj) continue;
@@ -367,10 +374,10 @@ export class WorkcellViewer {
 
   // Follows the canvas's CSS size at the device's pixel ratio (crisp on HiDPI screens).
   resize() {
-    if (!this.available) return;
+    if (!this.available || !this.canvas.clientWidth || !this.canvas.clientHeight) return; // hidden
     const ratio = window.devicePixelRatio || 1;
-    const width = Math.max(1, Math.round((this.canvas.clientWidth || this.canvas.width) * ratio));
-    const height = Math.max(1, Math.round((this.canvas.clientHeight || this.canvas.height) * ratio));
+    const width = Math.round(this.canvas.clientWidth * ratio);
+    const height = Math.round(this.canvas.clientHeight * ratio);
     if (this.canvas.width !== width || this.canvas.height !== height) {
       this.canvas.width = width;
       this.canvas.height = height;
@@ -609,8 +616,9 @@ export class WorkcellViewer {
     gl.bindFramebuffer(gl.FRAMEBUFFER, this._pickTarget.framebuffer);
     this._draw(true);
     const rect = this.canvas.getBoundingClientRect();
-    const x = Math.floor(((clientX - rect.left) / Math.max(1, rect.width)) * this.canvas.width);
-    const y = this.canvas.height - 1 - Math.floor(((clientY - rect.top) / Math.max(1, rect.height)) * this.canvas.height);
+    const clamp = (v, n) => Math.min(n - 1, Math.max(0, Math.floor(v * n)));
+    const x = clamp((clientX - rect.left) / Math.max(1, rect.width), this.canvas.width);
+    const y = this.canvas.height - 1 - clamp((clientY - rect.top) / Math.max(1, rect.height), this.canvas.height);
     const pixel = new Uint8Array(4);
     gl.readPixels(x, y, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
     gl.bindFramebuffer(gl.FRAMEBUFFER, null);
