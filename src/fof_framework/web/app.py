@@ -152,7 +152,11 @@ def create_app(config: ServerConfig) -> FastAPI:
     @app.exception_handler(EditorError)
     async def _editor_error(_: Request, exc: EditorError) -> JSONResponse:
         body = models.ErrorBody(
-            detail=str(exc), step=exc.step, skill=exc.skill, parameter=exc.parameter
+            detail=str(exc),
+            reason=exc.reason,
+            step=exc.step,
+            skill=exc.skill,
+            parameter=exc.parameter,
         )
         return JSONResponse(body.model_dump(), status_code=400)
 
@@ -291,7 +295,8 @@ def create_app(config: ServerConfig) -> FastAPI:
     def add_step(body: models.AddStep) -> dict[str, Any]:
         """Insert (``at``) or append a step; its values must be valid there."""
         s = session()
-        params = {k: s.task_value(body.skill, k, v) for k, v in body.params.items()}
+        at = len(s.editor.steps) if body.at is None else body.at
+        params = {k: s.task_value(body.skill, k, v, at) for k, v in body.params.items()}
 
         def change(editor: TaskEditor) -> None:
             if body.at is None:
@@ -318,7 +323,7 @@ def create_app(config: ServerConfig) -> FastAPI:
         """Set a parameter (null removes an optional one); refused unless valid there."""
         s = session()
         skill = s.editor.step(index).skill
-        value = s.task_value(skill, name, body.value)
+        value = s.task_value(skill, name, body.value, index)
         return edited(body.revision, lambda e: e.set_param(index, name, value))
 
     @app.delete("/api/task/steps/{index}", response_model=models.TaskState, responses=errors)

@@ -189,6 +189,7 @@ class ErrorBody(BaseModel):
     """What a refused request says: the message and, for an edit, where."""
 
     detail: str
+    reason: str | None = Field(None, description="The message without step and parameter.")
     step: int | None = None
     skill: str | None = None
     parameter: str | None = None

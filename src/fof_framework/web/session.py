@@ -247,7 +247,7 @@ class EditorSession:
             data["label"] = options.parameter.label
             return data
 
-    def task_value(self, skill: str, name: str, value: Any) -> Any:
+    def task_value(self, skill: str, name: str, value: Any, step: int | None = None) -> Any:
         """A value from the page as the editor takes it: text of a literal parameter is
         read as that type (``"0.5"`` → 0.5); IRIs stay text; ``None`` removes.
 
@@ -263,7 +263,8 @@ class EditorSession:
             try:
                 return parse_value(spec, value)
             except ValueError as exc:
-                raise EditorError(str(exc), skill=skill, parameter=name) from None
+                reason = str(exc).replace(f"parameter {name!r} ", "")
+                raise EditorError(reason, step=step, skill=skill, parameter=name) from None
         return value
 
     def _spec(self, skill: str, name: str) -> ParameterSpec:

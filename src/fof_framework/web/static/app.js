@@ -182,7 +182,9 @@ function renderOrigin(step) {
     if (select.value) edit("POST", `/api/task/steps/${step.index}/relabel`, { skill: select.value }).catch(report);
   });
   return el("div", { class: "origin", "data-testid": `origin-${step.index}` },
-    `from demonstration ${o.file} #${o.index}, samples ${o.start}–${o.end}, recognized as ${o.label}${o.edited ? " (edited since)" : ""} `,
+    `from demonstration ${o.file} #${o.index}, samples ${o.start}–${o.end}, recognized as ${o.label}`,
+    o.label !== step.skill && !o.edited ? ` → ${step.skill}, the best-ranked skill that fits the world here` : "",
+    o.edited ? " (edited since) " : " ",
     alternatives.length ? select : null);
 }
 
@@ -283,7 +285,7 @@ function renderField(form, parameter, options, step) {
   if (problem && !state.fieldMessages[parameter.name]) message.textContent = problem.message;
   wrap.append(message);
   if (options.note) wrap.append(el("div", { class: "field-note" }, options.note));
-  if (!options.checked && options.values.length) wrap.append(el("div", { class: "muted" }, "values filtered by the world; each is checked when set"));
+  if (!options.checked && options.values.length && options.type.includes(":")) wrap.append(el("div", { class: "muted" }, "values filtered by the world; each is checked when set"));
   if (form.mode === "edit") {
     input.addEventListener("change", () => setParam(form.index, parameter, input, message));
   }
@@ -307,8 +309,10 @@ async function setParam(index, parameter, input, message) {
     delete state.fieldMessages[parameter.name];
   } catch (error) {
     if (error.status === 400) {
-      state.fieldMessages[parameter.name] = error.message;
-      message.textContent = error.message;
+      // next to the field, the reason alone (the field says which step and parameter)
+      const text = error.body.parameter === parameter.name && error.body.reason ? error.body.reason : error.message;
+      state.fieldMessages[parameter.name] = text;
+      message.textContent = text;
     } else report(error);
   }
 }
@@ -330,7 +334,7 @@ async function addStep(form, declaration, fields, labelInput) {
     if (error.status !== 400) { report(error); return; }
     const where = error.body.parameter;
     const target = where && fields.querySelector(`[data-testid="message-${where}"]`);
-    if (target) target.textContent = error.message;
+    if (target) target.textContent = error.body.reason || error.message;
     else showBanner(error.message);
   }
 }
@@ -344,7 +348,8 @@ async function saveLabel(index, text) {
 function renderPalette() {
   const list = $("palette");
   list.replaceChildren(...state.skills.map((skill) => {
-    const item = el("li", { draggable: "true", title: skill.comment, dataset: { skill: skill.name }, "data-testid": `palette-${skill.name}`,
+    const parameters = skill.parameters.map((p) => `${p.name}${p.required ? "*" : ""}: ${p.type}${p.unit ? ` [${p.unit}]` : ""}`);
+    const item = el("li", { draggable: "true", title: `${skill.comment}\n\nparameters: ${parameters.join(", ") || "none"}`, dataset: { skill: skill.name }, "data-testid": `palette-${skill.name}`,
       onclick: () => openForm({ mode: "new", index: state.task.steps.length, skill: skill.name }) },
       el("div", {}, el("strong", {}, skill.name)),
       el("div", { class: "kind" }, skill.label));
@@ -371,6 +376,9 @@ async function loadWorkcell() {
   const tree = (node) => el("li", {}, `${node.id}${node.label ? ` — ${node.label}` : ""}`, node.kind ? el("span", { class: "muted" }, ` (${node.kind})`) : null,
     node.children.length ? el("ul", {}, node.children.map(tree)) : null);
   $("frames").replaceChildren(el("ul", {}, tree(data.frames)));
+  $("artifacts").replaceChildren(el("table", {},
+    el("tr", {}, el("th", {}, "artifact"), el("th", {}, "design"), el("th", {}, "on")),
+    data.artifacts.map((a) => el("tr", { title: a.label || "" }, el("td", {}, a.id), el("td", {}, a.design || ""), el("td", {}, a.parent || "")))));
   $("storages").replaceChildren(...data.storages.map((s) => el("table", {},
     el("tr", {}, el("th", { colspan: 2 }, `${s.id}${s.label ? ` — ${s.label}` : ""}`)),
     s.places.map((p) => el("tr", {}, el("td", {}, p.id), el("td", {}, p.occupied_by.join(", ") || "free"))))));
