@@ -31,18 +31,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _report import print_table
 from fof_framework.resources import ontology_dir
+from fof_framework.web.browser import CHROMIUM_ARGS, system_chromium
 
-ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--use-gl=angle",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
 FULL_STORAGE = ontology_dir() / "workcells" / "scenarios" / "full_housing_storage.ttl"
 
 
@@ -68,10 +58,13 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--repeat", type=int, default=10, help="page loads to time")
     parser.add_argument("--speed", type=float, default=1.0, help="replay speed (1: real time)")
-    parser.add_argument("--chromium", default="/usr/bin/chromium")
+    parser.add_argument("--chromium", default=system_chromium(), help="Chromium executable")
     parser.add_argument("--check", action="store_true", help="exit 1 when a target is missed")
     args = parser.parse_args(argv)
     console = Console()
+    if not args.chromium:
+        console.print("no Chromium found: apt-get install chromium, or give --chromium PATH")
+        return 2
 
     from playwright.sync_api import sync_playwright
 
@@ -93,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
         process, url = start_server(workspace)
         try:
             with sync_playwright() as p:
-                browser = p.chromium.launch(executable_path=args.chromium, args=ARGS)
+                browser = p.chromium.launch(executable_path=args.chromium, args=list(CHROMIUM_ARGS))
                 rows = measure_all(browser, url, args, touch_file, stamping_file, console)
                 browser.close()
         finally:

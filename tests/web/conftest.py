@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from fof_framework.resources import ontology_dir
+from fof_framework.web.browser import CHROMIUM_ARGS, system_chromium
 
 FULL_STORAGE = ontology_dir() / "workcells" / "scenarios" / "full_housing_storage.ttl"
 
@@ -50,30 +51,16 @@ def client(tmp_path: Path) -> Iterator[object]:
 
 # ---------------------------------------------------------------------- browser
 
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--use-gl=angle",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
-"""Headless Chromium on a machine without a GPU or network: WebGL through SwiftShader, and
-none of the background connections a closed network would refuse."""
-
 
 def find_chromium() -> tuple[str | None, str]:
     """Debian's Chromium (``FOF_CHROMIUM`` overrides), installing it with apt-get when
     missing and allowed; ``(path, why not)``."""
     given = os.environ.get("FOF_CHROMIUM")
-    if given:
-        return (given, "") if Path(given).is_file() else (None, f"FOF_CHROMIUM={given} not found")
-    found = shutil.which("chromium") or shutil.which("chromium-browser")
+    found = system_chromium()
     if found:
         return found, ""
+    if given:
+        return None, f"FOF_CHROMIUM={given} not found"
     apt = shutil.which("apt-get")
     if apt is None or os.geteuid() != 0 or os.environ.get("FOF_INSTALL_CHROMIUM") == "0":
         return None, "Chromium is not installed and cannot be installed here (no root apt-get)"
@@ -103,7 +90,7 @@ def browser(chromium: str) -> Iterator[object]:
     """Playwright's Chromium driver on Debian's Chromium (no Playwright browser download)."""
     playwright_api = pytest.importorskip("playwright.sync_api")
     with playwright_api.sync_playwright() as p:
-        launched = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+        launched = p.chromium.launch(executable_path=chromium, args=list(CHROMIUM_ARGS))
         yield launched
         launched.close()
 

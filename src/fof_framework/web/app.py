@@ -239,17 +239,19 @@ def create_app(config: ServerConfig) -> FastAPI:
         return {"frames": tree, "artifacts": artifacts, "storages": storages}
 
     @app.get("/api/scene")
-    def scene(run: bool = False) -> dict[str, Any]:
+    def scene(run: bool = False) -> JSONResponse:
         """The 3D scene (bodies and robot links at their world poses); with ``run``, the
         world of the running (or last) run."""
         if run:
             geometry = server.runs.scene()
             if geometry is None:
                 raise HTTPException(404, "no run has started yet")
-            return geometry
-        view = server.view()
-        with server._view_lock:
-            return dict(view.geometry())
+        else:
+            view = server.view()
+            with server._view_lock:
+                geometry = view.geometry()
+        # straight to JSON: the generic encoder would walk every vertex of every mesh
+        return JSONResponse(geometry)
 
     # ------------------------------------------------------------------ skills
 

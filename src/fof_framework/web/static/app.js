@@ -160,16 +160,20 @@ function renderStep(step) {
     ...problems.map((p) => el("div", { class: "message" }, p.parameter ? `${p.parameter}: ${p.message}` : p.message)),
     runStep && runStep.reason ? el("div", { class: "message" }, runStep.reason) : null,
   );
-  // Dropping a palette skill on a step inserts the new step before it.
-  item.addEventListener("dragover", (event) => { event.preventDefault(); item.classList.add("drop-target"); });
-  item.addEventListener("dragleave", () => item.classList.remove("drop-target"));
-  item.addEventListener("drop", (event) => {
-    event.preventDefault();
-    item.classList.remove("drop-target");
-    const skill = event.dataTransfer.getData("text/x-fof-skill");
-    if (skill) openForm({ mode: "new", index: step.index, skill });
-  });
+  acceptSkillDrop(item, () => step.index); // a skill dropped on a step goes before it
   return item;
+}
+
+// A palette skill dropped on `node` opens the form of a new step at `index()`.
+function acceptSkillDrop(node, index) {
+  node.addEventListener("dragover", (event) => { event.preventDefault(); node.classList.add("drop-target"); });
+  node.addEventListener("dragleave", () => node.classList.remove("drop-target"));
+  node.addEventListener("drop", (event) => {
+    event.preventDefault();
+    node.classList.remove("drop-target");
+    const skill = event.dataTransfer.getData("text/x-fof-skill");
+    if (skill) openForm({ mode: "new", index: index(), skill });
+  });
 }
 
 function renderOrigin(step) {
@@ -356,15 +360,7 @@ function renderPalette() {
     item.addEventListener("dragstart", (event) => event.dataTransfer.setData("text/x-fof-skill", skill.name));
     return item;
   }));
-  const end = $("drop-end");
-  end.addEventListener("dragover", (event) => { event.preventDefault(); end.classList.add("drop-target"); });
-  end.addEventListener("dragleave", () => end.classList.remove("drop-target"));
-  end.addEventListener("drop", (event) => {
-    event.preventDefault();
-    end.classList.remove("drop-target");
-    const skill = event.dataTransfer.getData("text/x-fof-skill");
-    if (skill) openForm({ mode: "new", index: state.task.steps.length, skill });
-  });
+  acceptSkillDrop($("drop-end"), () => state.task.steps.length);
 }
 
 // ---------------------------------------------------------------- workcell
