@@ -103,6 +103,13 @@ def test_an_edit_of_the_file_from_outside_is_a_conflict(client: Any) -> None:
     assert response.status_code == 409 and "changed outside" in response.json()["detail"]
     assert path.read_text().endswith("# edited by hand\n")
     assert _task(client)["steps"] == []
+    # reading the file again ends the conflict
+    reloaded = client.post("/api/task/reload").json()
+    assert _add(client, reloaded["revision"], "equip_device", {"tool": "vw:gripper"}).is_success
+    path.write_text("task: [broken\n")
+    broken = client.post("/api/task/reload")
+    assert broken.status_code == 400 and "cannot be read" in broken.json()["detail"]
+    assert len(_task(client)["steps"]) == 1  # the session keeps what it had
 
 
 def test_edits_move_duplicate_delete_undo_and_save_to_the_file(client: Any) -> None:

@@ -365,6 +365,19 @@ def create_app(config: ServerConfig) -> FastAPI:
         """Redo the last undone edit."""
         return edited(body.revision, lambda e: e.redo())
 
+    @app.post("/api/task/reload", response_model=models.TaskState, responses=errors)
+    def reload_task() -> dict[str, Any]:
+        """Read the task file again (after it was changed outside the editor)."""
+        from ..kb.errors import KBError
+        from ..tasks import TaskFileError
+
+        s = session()
+        try:
+            s.reload()
+        except (TaskFileError, KBError) as exc:
+            raise EditorError(f"the task file cannot be read as it is now: {exc}") from None
+        return s.state()
+
     @app.get("/api/task/download", response_class=PlainTextResponse, responses=errors)
     def download_task(format: str = "yaml") -> PlainTextResponse:
         """The task file as YAML (``format=yaml``) or Turtle (``format=ttl``)."""

@@ -76,23 +76,14 @@ class EditorSession:
             TaskFileError: the task file cannot be read or its workcell is missing.
             KBParseError: a workcell or extra KB file is malformed.
         """
-        from ..kb.taskfiles import world_for_task
-
         extras = tuple(Path(p) for p in kb_files)
         if task_path.exists():
-            editor = TaskEditor.open(task_path)
-            for extra in extras:
-                editor.kb.load(extra)
-            if extras:  # the world changed under the editor's caches
-                editor = TaskEditor(editor.kb, editor.task, path=task_path)
+            editor = _editor(task_path, extras)
         else:
             from ..resources import example_workcell
 
             spec = TaskSpec(name, (), workcell=str((workcell or example_workcell()).resolve()))
-            kb = world_for_task(spec, task_path)
-            for extra in extras:
-                kb.load(extra)
-            editor = TaskEditor(kb, spec, path=task_path)
+            editor = _editor(task_path, extras, spec)
             editor.save()
         return cls(editor, kb_files=extras)
 
@@ -142,8 +133,8 @@ class EditorSession:
                 self._restore(before)
                 raise ConflictError(
                     f"{self.path} was changed outside this editor since it was read; your edit "
-                    "was not applied and the file was left as it is — reload the page to "
-                    "continue from the file"
+                    "was not applied and the file was left as it is — reload to continue "
+                    "from the file"
                 ) from None
             except OSError as exc:
                 self._restore(before)
@@ -163,11 +154,9 @@ class EditorSession:
     def reload(self) -> None:
         """Read the task file again (after it changed outside, or to drop edits)."""
         with self.lock:
-            fresh = TaskEditor.open(self.path)
-            for extra in self.kb_files:
-                fresh.kb.load(extra)
+            fresh = _editor(self.path, self.kb_files)
             self.editor.close()
-            self.editor = TaskEditor(fresh.kb, fresh.task, path=self.path)
+            self.editor = fresh
             self._file_state = file_state(self.path)
             self.revision += 1
             state = self.state()
@@ -276,3 +265,15 @@ class EditorSession:
     def close(self) -> None:
         """Release the KB."""
         self.editor.close()
+
+
+def _editor(path: Path, kb_files: tuple[Path, ...], spec: TaskSpec | None = None) -> TaskEditor:
+    """An editor of the task at ``path`` (or ``spec``, about to be saved there) on a KB of
+    its workcell with ``kb_files`` on top — all loaded before the editor sees the KB."""
+    from ..kb.taskfiles import load_task, world_for_task
+
+    spec = load_task(path) if spec is None else spec
+    kb = world_for_task(spec, path)
+    for extra in kb_files:
+        kb.load(extra)
+    return TaskEditor(kb, spec, path=path)

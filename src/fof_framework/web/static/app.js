@@ -574,7 +574,10 @@ async function loadFiles() {
 
 async function start() {
   $("banner-close").addEventListener("click", hideBanner);
-  $("banner-reload").addEventListener("click", () => window.location.reload());
+  // After a conflict: read the task file again (it may have been edited outside), then
+  // show it. A file that no longer reads as a task says why and keeps this page as it is.
+  $("banner-reload").addEventListener("click", () =>
+    api("POST", "/api/task/reload").then(() => window.location.reload()).catch(report));
   $("undo").addEventListener("click", () => edit("POST", "/api/task/undo").catch(report));
   $("redo").addEventListener("click", () => edit("POST", "/api/task/redo").catch(report));
   $("check").addEventListener("click", async () => {
