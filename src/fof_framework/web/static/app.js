@@ -399,7 +399,7 @@ function renderDemoFiles() {
   $("demo-files").replaceChildren(...state.demoFiles.map((f) => el("li", {},
     el("strong", {}, f.file), f.skipped.length ? el("span", { class: "muted" }, ` (${f.skipped.length} skipped)`) : null,
     el("ul", {}, f.demonstrations.map((d) => el("li", {},
-      `#${d.index} ${d.label || d.name || ""} — ${d.samples} samples, ${d.duration.toFixed(1)} s, ${d.whole_task ? "whole task" : "single skill"}`,
+      `#${d.index} ${d.label || (d.name || "").split(":").pop()} — ${d.samples} samples, ${d.duration.toFixed(1)} s, ${d.whole_task ? "whole task" : "single skill"}`,
       el("button", { "data-testid": `recognize-${f.id}-${d.index}`, onclick: () => recognize(f, d) }, "Recognize"))))),
   ));
 }
