@@ -31,6 +31,8 @@ SKILL_IMPORTS = {
     "fof_framework.primitive",
     "fof_framework.skill",
     "fof_framework.skill_support",
+    # learned skills (thesis ch. 6) read their model through this one seam
+    "fof_framework.learning.exploration.steps",
 }
 PRIMITIVE_IMPORTS = {
     "fof_framework.constants",
@@ -38,6 +40,7 @@ PRIMITIVE_IMPORTS = {
     "fof_framework.planning",  # its public errors (PlanningError, UnreachableError)
     "fof_framework.primitive",
     "fof_framework.primitive_support",
+    "fof_framework.learning.exploration.steps",  # dmp_motion rolls out a learned DMP
 }
 # Names of fof_framework.kb that are RDF vocabulary, not the KB's API.
 RDF_NAMES = {"FOF", "VW", "DEMO", "CORA", "TASK", "PREFIXES", "RDF", "RDFS", "OWL", "XSD", "SH"}

@@ -1147,7 +1147,10 @@ def _main(
         )
 
 
+from .learning.exploration.cli import learn_app  # noqa: E402
 from .web.cli import serve as _serve  # noqa: E402
+
+app.add_typer(learn_app, name="learn")  # fof learn exploration (thesis ch. 6)
 
 app.command("serve")(_serve)
 

@@ -332,6 +332,8 @@ def _parameter_sets(kb: KnowledgeBase, skill: Skill[Any]) -> Iterator[dict[str, 
     """Parameter combinations to try: the required ones, then one optional IRI at a time."""
     declaration = skill.declaration
     defaults = kb.parameter_defaults(declaration.name)
+    for example in skill.examples(kb):
+        yield {**defaults, **example}
     required = [p for p in declaration.parameters if p.required]
     optional = [p for p in declaration.parameters if not p.required and not p.is_literal]
     choices = [_candidates(kb, p) for p in required]

@@ -7,6 +7,7 @@ contract and on these helpers only.
 from __future__ import annotations
 
 import bisect
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
@@ -15,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .constants import HOLDING
+from .geometry import Pose, slerp
 from .primitive import Primitive, Status
 from .robot import RobotInterface
 
@@ -23,6 +25,51 @@ PANDA_MAX_JOINT_VELOCITY = np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.6
 
 GRIPPER_SETTLE_TIME = 0.1
 """Seconds the fingers must be still (or the object held) before a gripper motion ends."""
+
+
+def interpolate(a: Pose, b: Pose, step: float) -> list[Pose]:
+    """Poses from ``a`` (exclusive) to ``b`` (inclusive), at most ``step`` m apart, slerped."""
+    distance = float(np.linalg.norm(b.position - a.position))
+    qa, qb = a.quaternion, b.quaternion
+    if float(qa @ qb) < 0.0:
+        qb = -qb
+    angle = 2.0 * float(np.arccos(np.clip(abs(float(qa @ qb)), -1.0, 1.0)))
+    n = max(1, int(np.ceil(max(distance / step, angle / 0.05))))
+    poses = []
+    for i in range(1, n + 1):
+        s = i / n
+        q = slerp(qa, qb, s)
+        poses.append(Pose(a.position + s * (b.position - a.position), q))
+    return poses
+
+
+def joint_path(
+    model: Any, q: NDArray, poses: Sequence[Pose], *, step: float, name: str
+) -> tuple[NDArray, str | None]:
+    """Joint positions along straight TCP lines through ``poses`` from the TCP at ``q``.
+
+    IK is seeded from the previous point, so the motion stays continuous. Returns the
+    joint path and ``None``, or what went wrong (an unreachable pose, or a joint jump near
+    a singularity or a limit) naming ``name`` and the pose's index.
+    """
+    from .planning import UnreachableError
+
+    current = model.tcp(q)
+    joints = [np.asarray(q, float)]
+    for index, target in enumerate(poses):
+        for pose in interpolate(current, target, step):
+            try:
+                q_next = model.ik(pose, joints[-1], name=f"{name} #{index}", restarts=0)
+            except UnreachableError as exc:
+                return np.array(joints), str(exc)
+            if np.abs(q_next - joints[-1]).max() > 0.3:
+                return np.array(joints), (
+                    f"{name} #{index}: the straight line needs a joint jump (near a "
+                    "singularity or joint limit)"
+                )
+            joints.append(q_next)
+        current = target
+    return np.array(joints), None
 
 
 @dataclass(frozen=True, eq=False)

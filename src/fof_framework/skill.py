@@ -396,6 +396,15 @@ class Skill(ABC, Generic[PlanT]):
         """
         return {}
 
+    def examples(self, kb: KnowledgeBase) -> list[dict[str, Any]]:
+        """Parameter sets to try this skill with in ``kb`` (``fof skills --check``).
+
+        The conformance check finds parameters itself from the workcell's individuals
+        and the declared defaults; a skill whose parameters no workcell holds (a learned
+        skill's model file) returns a working set here. Default: none.
+        """
+        return []
+
     @classmethod
     def anticipates(cls) -> bool:
         """Whether the skill overrides :meth:`anticipate`."""

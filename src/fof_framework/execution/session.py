@@ -50,6 +50,7 @@ def open_session(
     time_step: float = EXECUTION_TIME_STEP,
     on_step: Callable[[StepRecord], None] | None = None,
     validate: bool = True,
+    prepare: Callable[[KnowledgeBase], None] | None = None,
 ) -> Session:
     """Load a task file (YAML or TTL) with its workcell and extra KB files; build the sim.
 
@@ -58,6 +59,8 @@ def open_session(
         workcell: the world to run in instead of the task's ``workcell`` (e.g. a KB saved
             by ``fof run --save-kb``; the task it holds is reused, the run is a new
             execution of it).
+        prepare: called with the KB once the world is loaded, before the task is added
+            and anything is built (an experiment's changes to the world).
         validate: check the world and the task against the SHACL shapes before anything
             is built (a run in a world that violates them would move the robot through
             a model that is wrong, e.g. two artifacts on one place).
@@ -74,6 +77,8 @@ def open_session(
         kb.load(workcell)
     for path in kb_files:
         kb.load(path)
+    if prepare is not None:  # e.g. an experiment's arrangement of the world
+        prepare(kb)
     task = kb.add_task(spec, check_world=True)
     if validate:
         report = kb.validate()
