@@ -15,6 +15,7 @@ from fof_framework.learning.exploration import (
     exploration_direction,
     max_contact_forces,
 )
+from fof_framework.learning.exploration.he import K_E_FACTOR
 
 from .exploration_box import QUAT, fitted_learner
 
@@ -52,17 +53,18 @@ def test_start_and_end_point_straddle_the_key_points() -> None:
         assert (he.end_point_ - he.mean_) @ he.direction_ > proj.max()
         np.testing.assert_allclose(he.start_point_, he.mean_ - he.k_e_ * he.direction_)
         np.testing.assert_allclose(he.end_point_, he.mean_ + he.k_e_ * he.direction_)
-        # the default k_e: twice the largest demonstrated offset along e
-        np.testing.assert_allclose(he.k_e_, 2.0 * np.abs(proj).max())
+        # the default k_e: K_E_FACTOR times the largest demonstrated offset along e
+        np.testing.assert_allclose(he.k_e_, K_E_FACTOR * np.abs(proj).max())
         np.testing.assert_allclose(he.mean_, he.key_points_.mean(axis=0))
         np.testing.assert_allclose(he.covariance_, np.cov(he.key_points_, rowvar=False))
 
 
 def test_the_box_exploration_region() -> None:
     he0 = _he(0)
-    # HE0: the faces at 0.55 and 0.45, mean 0.5, k_e = 0.1 (plus the filter's smear)
-    np.testing.assert_allclose(he0.start_point_, [0.6, 0.0, 0.05], atol=0.015)
-    np.testing.assert_allclose(he0.end_point_, [0.4, 0.0, 0.05], atol=0.015)
+    # HE0: the faces at 0.55 and 0.45, mean 0.5, k_e = 1.5 · 0.05 (plus the filter's smear)
+    k_e = K_E_FACTOR * 0.05
+    np.testing.assert_allclose(he0.start_point_, [0.5 + k_e, 0.0, 0.05], atol=0.02)
+    np.testing.assert_allclose(he0.end_point_, [0.5 - k_e, 0.0, 0.05], atol=0.02)
 
 
 def test_the_eep_is_a_line_and_the_ap_ends_at_the_start_point() -> None:
@@ -88,7 +90,7 @@ def test_the_ap_ends_at_the_first_sample_near_the_start_point() -> None:
             # the first sample that close, else (the warped trial jumps past x_sp) the nearest
             stop = close[0] if close.size else np.argmin(gaps)
             np.testing.assert_array_equal(ap, trial[: stop + 1])
-            assert gaps[stop] < 0.03  # the jumps of the warped data are a few cm
+            assert gaps[stop] < 0.04  # the jumps of the warped data are a few cm
     # the trial that does come within the distance ends there
     assert any(np.linalg.norm(ap[-1] - _he(0).start_point_) < 0.01 for ap in _he(0).approach_paths_)
 

@@ -63,9 +63,10 @@ def test_he_skills_stack_the_nc_and_ic_data() -> None:
 def test_the_key_points_are_where_the_demonstrations_acted() -> None:
     skills = fitted_learner().skills_
     he0, he1, gc, go, mo = (s.key_points for s in skills)
-    # the end of the contact, just after the touch released (the 1 Hz filter smears it)
-    np.testing.assert_allclose(he0[:, 0], [LAYOUT_A.face, LAYOUT_B.face], atol=0.01)
-    np.testing.assert_allclose(he1[:, 2], [LAYOUT_A.top, LAYOUT_B.top], atol=0.02)
+    # the end of the contact, just after the touch released: the 1 Hz filter smears it
+    # into the retreat (more since the samples standing still in contact are kept)
+    np.testing.assert_allclose(he0[:, 0], [LAYOUT_A.face, LAYOUT_B.face], atol=0.02)
+    np.testing.assert_allclose(he1[:, 2], [LAYOUT_A.top, LAYOUT_B.top], atol=0.025)
     grasp_z = np.array([LAYOUT_A.top, LAYOUT_B.top]) - GRASP_BELOW_TOP
     np.testing.assert_allclose(gc[:, [0, 2]].T, [[0.5, 0.4], grasp_z], atol=0.002)
     np.testing.assert_allclose(go, [PLACE, PLACE], atol=0.005)

@@ -16,9 +16,10 @@ and fingers down, comes down beside the staple on its column-2 side (+x) and mov
 along −x at the height of the bottom boxes' centres until the fingertips meet the side of
 the first box there (column 2 if it holds a box, else column 1: the bottom row is where a
 box is always found, 6.4.2; the fingertips tilted 20–25° towards the staple, see
-:data:`TILT`), taps it (a 6–9 N peak, above the 5 N contact threshold of the
-segmentation, 4.2.2), retreats a little, lifts, moves over that column and descends
-vertically until the fingers meet the top face of its top box (a second tap), lifts a
+:data:`TILT`), leans into it (a 10–14 N push held about half a second,
+:data:`PUSH_FORCE`, :data:`PUSH_HOLD`: above the 5 N contact threshold of the segmentation
+even after the 1 Hz low-pass of 6.2.2), retreats a little, lifts, moves over that column
+and descends vertically until the fingers meet the top face of its top box (a second push), lifts a
 little, opens the gripper, descends to the box's grasp (``vw:box_grasp_top``), closes,
 lifts it clear along the departure path, carries it to :data:`PLACE_POSITION`, sets it
 down, opens and retreats up.
@@ -58,7 +59,6 @@ from ...robot import RobotState
 from ..model import Demonstration
 from .scene import DOWN, FINGERS, Scene, _parking, make_scene, make_teacher
 from .skills import TaskFrame, _contact_move, _smoothstep
-from .storage_touch import TAP_FORCE
 from .tasks import (
     _contact,
     _grasp,
@@ -444,17 +444,18 @@ def box_staple_exploration(
 
 
 def exploration_demonstrations(
-    arrangements: Sequence[str] = (DEMO_A, DEMO_B), seed: int = 0
+    arrangements: Sequence[str] = (DEMO_A, DEMO_B), seed: int = 0, *, teacher: str = "default"
 ) -> list[Demonstration]:
     """One :func:`box_staple_exploration` per arrangement, each in a fresh scene; demo
     ``i`` draws from ``SeedSequence([seed, i])``. Default: the thesis' demonstrations A
-    (``"12"``) and B (``"10"``)."""
+    (``"12"``) and B (``"10"``). ``teacher``: the teaching style
+    (:data:`~.scene.TEACHER_STYLES`)."""
     for arrangement in arrangements:
         columns(arrangement)  # fail before any simulation
     demos = []
     for i, arrangement in enumerate(arrangements):
         rng = np.random.default_rng(np.random.SeedSequence([seed, i]))
-        with make_scene() as scene:
+        with make_scene(teacher=teacher) as scene:
             demo = box_staple_exploration(scene, rng, arrangement=arrangement)
         attributes = {**demo.attributes, "seed": seed, "index": i}
         attributes["hash"] = f"teaching-sim:box_staple:{arrangement}:{seed}:{i}"

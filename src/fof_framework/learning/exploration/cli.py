@@ -210,6 +210,9 @@ def box_staple(
         float, typer.Option(help="Standard deviation of the boxes' pose noise, m.")
     ] = 0.002,
     demo_seed: Annotated[int, typer.Option(help="Seed of the simulated person.")] = 0,
+    teacher: Annotated[
+        str, typer.Option(help="Teaching style of the simulated person: default, brisk, careful.")
+    ] = "default",
     demos: Annotated[
         Path | None,
         typer.Option("--demos", help="Learn from these demonstrations instead of simulating."),
@@ -266,6 +269,7 @@ def box_staple(
                 seeds=tuple(range(seeds)),
                 demo_seed=demo_seed,
                 noise=noise,
+                teacher=teacher,
                 demos=recorded,
                 progress=progress,
             )

@@ -156,6 +156,7 @@ def run_experiment(
     seeds: Sequence[int] = (0, 1, 2),
     demo_seed: int = 0,
     noise: float = POSE_NOISE,
+    teacher: str = "default",
     demos: Sequence[Any] | None = None,
     progress: Callable[[StapleRun], None] | None = None,
 ) -> list[StapleRun]:
@@ -163,7 +164,9 @@ def run_experiment(
     from ...demo.teaching.box_staple import ARRANGEMENTS, exploration_demonstrations
 
     if demos is None:
-        demos = exploration_demonstrations(tuple(demo_arrangements), seed=demo_seed)
+        demos = exploration_demonstrations(
+            tuple(demo_arrangements), seed=demo_seed, teacher=teacher
+        )
     runs = []
     with tempfile.TemporaryDirectory(prefix="fof-staple-") as tmp:
         task_file, _ = learn_task(demos, Path(tmp))

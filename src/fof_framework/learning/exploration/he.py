@@ -57,12 +57,15 @@ __all__ = [
     "max_contact_forces",
 ]
 
-K_E_FACTOR = 2.0
+K_E_FACTOR = 1.5
 """Default k_e relative to the demonstrated spread: k_e = K_E_FACTOR · max_i |e·(K_i − μ)|
-(thesis: "a parameter to scale the exploration region", no value). With 2, x_sp and x_ep
-lie as far beyond the outermost demonstrated contacts as those lie from the mean — the
-exploration starts outside every demonstrated contact (Sec. 6.5.2: "to avoid unexpected
-collisions") and covers the demonstrated range once more beyond it."""
+(thesis: "a parameter to scale the exploration region", no value). With 1.5, x_sp and
+x_ep lie half the outermost contact's offset beyond it — the exploration starts outside
+every demonstrated contact (Sec. 6.5.2: "to avoid unexpected collisions"). The region is
+symmetric about the mean, so it also reaches *behind* the first demonstrated contact: 2
+(the first choice) put x_sp of the box staple learned from three demonstrations (two of
+them at the near column) onto the valve beside the staple; 1.5 keeps it clear
+(docs/learning.md)."""
 
 AP_DISTANCE = 0.01
 """The approach path ends at the first sample within this distance of x_sp, m (thesis:
