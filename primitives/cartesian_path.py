@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from fof_framework.primitive import Primitive, Status, Target
-from fof_framework.primitive_support import JointFollower, JointTrajectory, joint_path
+from fof_framework.geometry import Pose
+from fof_framework.primitive import Target
+from fof_framework.primitive_support import PoseFollower
 
 
-class CartesianPath(Primitive):
+class CartesianPath(PoseFollower):
     """Move the TCP along straight lines through ``poses`` (world frame).
 
     Joint targets come from IK seeded along the path, so the motion stays continuous; it
@@ -35,29 +36,9 @@ class CartesianPath(Primitive):
         super().__init__(
             poses=tuple(poses), target_name=target_name, step=step, velocity_scale=velocity_scale
         )
-        self._follower: JointFollower | None = None
-        self._error: str | None = None
 
-    def initialise(self) -> None:
-        joints, self._error = joint_path(
-            self.motion.model,
-            self.robot.state().joint_positions,
-            self.resolve_all(self.params["poses"]),
-            step=self.params["step"],
-            name=self.params["target_name"],
-        )
-        if self._error is None:
-            trajectory = JointTrajectory.from_path(
-                joints, velocity_scale=self.params["velocity_scale"]
-            )
-            self._follower = JointFollower(trajectory)
-
-    def update(self) -> Status:
-        if self._error is not None:
-            return self.fail(self._error)
-        assert self._follower is not None
-        status, reason = self._follower.tick(self.robot)
-        return self.fail(reason) if status is Status.FAILURE and reason else status
+    def poses(self) -> list[Pose]:
+        return self.resolve_all(self.params["poses"])
 
 
 __all__ = ["CartesianPath"]

@@ -15,14 +15,13 @@ import numpy as np
 
 from fof_framework.geometry import Pose
 from fof_framework.learning.exploration.steps import ModelFileError, load_model
-from fof_framework.primitive import Primitive, Status
-from fof_framework.primitive_support import JointFollower, JointTrajectory, joint_path
+from fof_framework.primitive_support import PoseFollower
 
 WAYPOINT_SPACING = 0.01
 """Rolled-out samples closer than this (m) to the previous waypoint are skipped."""
 
 
-class DmpMotion(Primitive):
+class DmpMotion(PoseFollower):
     """Follow the rollout of learned skill ``skill`` of ``model`` to ``goal``.
 
     Args:
@@ -31,6 +30,7 @@ class DmpMotion(Primitive):
         goal: x_g (3,) in the world, m.
         goal_orientation: (x, y, z, w); default the learned goal orientation.
         target_name: named in errors.
+        step: Cartesian interpolation step in metres.
         velocity_scale: fraction of the joint velocity limits.
     """
 
@@ -46,6 +46,7 @@ class DmpMotion(Primitive):
         goal: Sequence[float],
         goal_orientation: Sequence[float] | None = None,
         target_name: str = "learned motion",
+        step: float = 0.005,
         velocity_scale: float = 0.2,
     ) -> None:
         super().__init__(
@@ -55,23 +56,21 @@ class DmpMotion(Primitive):
             goal=tuple(float(v) for v in goal),
             goal_orientation=None if goal_orientation is None else tuple(goal_orientation),
             target_name=target_name,
+            step=step,
             velocity_scale=velocity_scale,
         )
-        self._follower: JointFollower | None = None
-        self._error: str | None = None
 
-    def initialise(self) -> None:
+    def poses(self) -> list[Pose]:
         try:
             learned = load_model(self.params["model"], self.params["sha256"])
             skill = learned.skills[self.params["skill"]]
         except (ModelFileError, IndexError) as exc:
             self._error = f"{self.params['target_name']}: {exc}"
-            return
+            return []
         if skill.position_dmp is None or skill.orientation_dmp is None:
             self._error = f"{self.params['target_name']}: {skill.name} has no learned motion"
-            return
-        q = self.robot.state().joint_positions
-        start = self.motion.model.tcp(q)
+            return []
+        start = self.motion.model.tcp(self.robot.state().joint_positions)
         goal_q = self.params["goal_orientation"] or tuple(skill.orientation)
         positions = skill.position_dmp.rollout(start=start.position, goal=self.params["goal"])
         quaternions = skill.orientation_dmp.rollout(start=start.quaternion, goal=goal_q)
@@ -81,21 +80,7 @@ class DmpMotion(Primitive):
                 poses.append(Pose(p, o))
                 last = p
         poses.append(Pose(positions[-1], quaternions[-1]))
-        joints, self._error = joint_path(
-            self.motion.model, q, poses, step=0.005, name=self.params["target_name"]
-        )
-        if self._error is None:
-            trajectory = JointTrajectory.from_path(
-                joints, velocity_scale=self.params["velocity_scale"]
-            )
-            self._follower = JointFollower(trajectory)
-
-    def update(self) -> Status:
-        if self._error is not None:
-            return self.fail(self._error)
-        assert self._follower is not None
-        status, reason = self._follower.tick(self.robot)
-        return self.fail(reason) if status is Status.FAILURE and reason else status
+        return poses
 
 
 __all__ = ["DmpMotion"]

@@ -165,6 +165,49 @@ class JointFollower:
         return Status.RUNNING, None
 
 
+class PoseFollower(Primitive):
+    """Base of primitives that move the TCP along straight lines through poses they work
+    out at their start (``cartesian_path``, ``dmp_motion``): IK along the lines
+    (:func:`joint_path`), then a joint trajectory followed tick by tick.
+
+    Subclasses implement :meth:`poses` (and may set ``self._error`` from it) and carry the
+    ``target_name``, ``step`` and ``velocity_scale`` parameters.
+    """
+
+    def __init__(self, **params: Any) -> None:
+        super().__init__(**params)
+        self._follower: JointFollower | None = None
+        self._error: str | None = None
+
+    def poses(self) -> list[Any]:
+        """The TCP poses (world frame) to pass through, worked out at the start."""
+        raise NotImplementedError
+
+    def initialise(self) -> None:
+        poses = self.poses()
+        if self._error is not None:
+            return
+        joints, self._error = joint_path(
+            self.motion.model,
+            self.robot.state().joint_positions,
+            poses,
+            step=self.params["step"],
+            name=self.params["target_name"],
+        )
+        if self._error is None:
+            trajectory = JointTrajectory.from_path(
+                joints, velocity_scale=self.params["velocity_scale"]
+            )
+            self._follower = JointFollower(trajectory)
+
+    def update(self) -> Status:
+        if self._error is not None:
+            return self.fail(self._error)
+        assert self._follower is not None
+        status, reason = self._follower.tick(self.robot)
+        return self.fail(reason) if status is Status.FAILURE and reason else status
+
+
 class GripperMotion(Primitive):
     """Command a normalised opening and wait until the fingers stop or hold an object.
 

@@ -206,3 +206,13 @@ def test_task_spec_names_the_model_by_absolute_path_and_hash(
     spec = task_spec(model, tmp_path / "x.npz", "abc", name="t")
     assert all(Path(s.params["model"]).is_absolute() for s in spec.steps)
     assert {s.params["model_sha256"] for s in spec.steps} == {"abc"}
+
+
+@pytest.mark.slow
+def test_every_arrangement_is_solved_from_the_two_thesis_demonstrations() -> None:
+    """Thesis 6.4: demo A (12) and demo B (10), then all 8 arrangements (no noise)."""
+    from fof_framework.learning.exploration.experiment import run_experiment
+
+    runs = run_experiment(("12", "10"), seeds=(0,))
+    assert len(runs) == 8
+    assert [r.arrangement for r in runs if not r.success] == [], [r.reason for r in runs]

@@ -272,4 +272,6 @@ def test_tables_map_into_the_sequence_vocabulary():
     # A new library skill must be given a counterpart here or be left out deliberately.
     library = {p.stem for p in SKILLS_DIR.glob("*.py")}
     assert set(EXECUTOR_TO_SEQUENCE) <= library
-    assert library - set(EXECUTOR_TO_SEQUENCE) == {"equip_device", "push", "touch", "turn"}
+    learned = {"explore", "learned_motion"}  # skills of learned tasks (ch. 6), not recognized
+    unmapped = {"equip_device", "push", "touch", "turn"} | learned
+    assert library - set(EXECUTOR_TO_SEQUENCE) == unmapped

@@ -54,11 +54,13 @@ import numpy as np
 import pybullet as pb
 from numpy.typing import ArrayLike, NDArray
 
+from ...constants import TEACHING_CONTROL_PERIOD
 from ...geometry import matrix_from_quaternion, quaternion_multiply
 from ...robot import RobotState
 from ..model import Demonstration
 from .scene import DOWN, FINGERS, Scene, _parking, make_scene, make_teacher
-from .skills import TaskFrame, _contact_move, _smoothstep
+from .skills import TaskFrame, _contact_move
+from .storage_touch import tap_moves
 from .tasks import (
     _contact,
     _grasp,
@@ -249,23 +251,8 @@ def _tap(
     :data:`PUSH_HOLD`, one move per control period, the set point 1 mm inside the face.
     Returns the moves and the peak force."""
     force = float(rng.uniform(*PUSH_FORCE))
-    rise, fall = 10, 8
-    hold = round(float(rng.uniform(*PUSH_HOLD)) * 50)
-    k = np.arange(1, rise + hold + fall + 1)
-    pulse = np.minimum(_smoothstep(k / rise), _smoothstep((rise + hold + fall - k) / fall))
-    moves = [
-        _contact_move(
-            contact - 0.001 * normal,
-            0.02,
-            -force * p * normal,
-            "touch",
-            orientation,
-            frame,
-            soft=True,
-            regulate=False,
-        )
-        for p in pulse
-    ]
+    hold = round(float(rng.uniform(*PUSH_HOLD)) / TEACHING_CONTROL_PERIOD)
+    moves = tap_moves(contact, normal, orientation, frame, force, 10, hold, 8)
     return moves, force
 
 

@@ -31,6 +31,36 @@ TAP_FORCE = (6.0, 9.0)
 """Peak force of the tap on the object's side, N (above the 5 N contact threshold)."""
 
 
+def tap_moves(
+    contact: NDArray,
+    normal: NDArray,
+    orientation: NDArray,
+    frame: TaskFrame,
+    force: float,
+    rise: int,
+    hold: int,
+    fall: int,
+) -> list[Move]:
+    """A push on a face: a smooth force pulse (``rise``, ``hold``, ``fall`` control
+    periods, peak ``force`` N along −``normal``), one move per period, the set point 1 mm
+    inside the face, labelled ``touch``."""
+    k = np.arange(1, rise + hold + fall + 1)
+    pulse = np.minimum(_smoothstep(k / rise), _smoothstep((rise + hold + fall - k) / fall))
+    return [
+        _contact_move(
+            contact - 0.001 * normal,
+            0.02,
+            -force * p * normal,
+            "touch",
+            orientation,
+            frame,
+            soft=True,
+            regulate=False,
+        )
+        for p in pulse
+    ]
+
+
 def _row_direction(scene: Scene, storage: str) -> NDArray:
     """Unit horizontal direction from the storage's first place to its last."""
     kb = scene.kb
@@ -85,22 +115,7 @@ def storage_touch(
         start(scene, above, orientation, FINGERS)
         teacher = make_teacher(scene, rng)
         force = float(rng.uniform(*TAP_FORCE))
-        rise, hold, fall = 5, int(rng.integers(3, 8)), 4
-        k = np.arange(1, rise + hold + fall + 1)
-        pulse = np.minimum(_smoothstep(k / rise), _smoothstep((rise + hold + fall - k) / fall))
-        tap = [
-            _contact_move(
-                contact - 0.001 * normal,
-                0.02,
-                -force * p * normal,
-                "touch",
-                orientation,
-                frame,
-                soft=True,
-                regulate=False,
-            )
-            for p in pulse
-        ]
+        tap = tap_moves(contact, normal, orientation, frame, force, 5, int(rng.integers(3, 8)), 4)
         moves = [
             Move(beside, float(rng.uniform(0.8, 1.1)), label="approach", orientation=orientation),
             Move(beside, float(rng.uniform(0.1, 0.2)), label="approach", orientation=orientation),

@@ -38,6 +38,7 @@ from ..dmp import OrientationDMP, PositionDMP
 from ..gmr import TimeGMM
 from ..signal import resample
 from .relations import ROOT
+from .steps import ModelFileError
 
 FORMAT = "fof-exploration-task/1"
 """Format name and version written into every model file."""
@@ -57,10 +58,6 @@ _DMP_PARAMETERS = (
     "regularization",
     "smooth_scaling",
 )
-
-
-class ModelFileError(ValueError):
-    """A model file that is missing, malformed, or not the one the task names."""
 
 
 @dataclass(frozen=True, eq=False)

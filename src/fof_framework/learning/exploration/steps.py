@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,13 +22,30 @@ from numpy.typing import NDArray
 from ...kb.errors import SkillError
 from ...skill import ParameterSpec
 from ...tasks import OutputRef, StepSpec, TaskSpec
-from .model import LearnedSkill, LearnedTask, ModelFileError, load_model
-from .relations import ROOT
+
+if TYPE_CHECKING:  # the model (scikit-learn, scipy) loads when a learned skill runs
+    from .model import LearnedSkill, LearnedTask
+
+ROOT = -1
+"""A skill's parent when it hangs at the origin ({O}); the same as ``relations.ROOT``."""
+
+
+class ModelFileError(ValueError):
+    """A model file that is missing, malformed, or not the one the task names."""
+
+
+def load_model(path: str | Path, sha256: str | None = None) -> LearnedTask:
+    """:func:`.model.load_model` (imported on first use)."""
+    from .model import load_model as load
+
+    return load(path, sha256)
+
 
 __all__ = [
     "MODEL_PARAMETERS",
-    "LearnedSkill",
+    "ROOT",
     "ModelFileError",
+    "example_parameters",
     "learned_skill",
     "load_model",
     "task_spec",
@@ -123,6 +140,7 @@ def example_parameters(*, exploration: bool) -> dict[str, Any]:
     import tempfile
 
     from ..dmp import OrientationDMP, PositionDMP
+    from .model import LearnedSkill, LearnedTask
 
     down = np.array([1.0, 0.0, 0.0, 0.0])  # TCP pointing down (x, y, z, w)
     top = np.array([-0.10, -0.35, 0.88])
