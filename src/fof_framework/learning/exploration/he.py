@@ -58,14 +58,17 @@ __all__ = [
 ]
 
 K_E_FACTOR = 1.5
-"""Default k_e relative to the demonstrated spread: k_e = K_E_FACTOR · max_i |e·(K_i − μ)|
-(thesis: "a parameter to scale the exploration region", no value). With 1.5, x_sp and
-x_ep lie half the outermost contact's offset beyond it — the exploration starts outside
-every demonstrated contact (Sec. 6.5.2: "to avoid unexpected collisions"). The region is
-symmetric about the mean, so it also reaches *behind* the first demonstrated contact: 2
-(the first choice) put x_sp of the box staple learned from three demonstrations (two of
-them at the near column) onto the valve beside the staple; 1.5 keeps it clear
-(docs/learning.md)."""
+"""Default extent of the exploration line relative to the demonstrated contacts (thesis:
+k_e is "a parameter to scale the exploration region", no value). With the contacts'
+offsets along e from their mean between ``low`` and ``high``, the line runs from
+``low − m`` to ``high + m`` with the margin m = (K_E_FACTOR − 1) · (high − low) / 2: for
+contacts symmetric about their mean (two demonstrations) that is the thesis' μ ∓ k_e e
+with k_e = K_E_FACTOR · the largest offset. The start lies outside every demonstrated
+contact (Sec. 6.5.2: "to avoid unexpected collisions"). Departure: the thesis' line is
+symmetric about μ, which an uneven set (two of three demonstrations at the near box)
+pulls towards the near side, so far that the box staple's exploration started on the
+valve beside it; this line keeps the same margin beyond the outermost contacts instead
+(docs/learning.md). An explicit ``k_e`` gives the thesis' symmetric line."""
 
 AP_DISTANCE = 0.01
 """The approach path ends at the first sample within this distance of x_sp, m (thesis:
@@ -179,8 +182,9 @@ class HESkillLearner(BaseEstimator):
     from ``SkillRelationLearner.transformed_positions_``), as in Fig. 6.10b.
 
     Args:
-        k_e: half length of the EEP, m (x_sp = μ − k_e e, x_ep = μ + k_e e); ``None``:
-            :data:`K_E_FACTOR` · max_i |e·(K_i − μ)| (``k_e_factor``).
+        k_e: half length of the EEP, m (x_sp = μ − k_e e, x_ep = μ + k_e e, the thesis'
+            line); ``None``: a margin beyond the outermost contacts, set by
+            ``k_e_factor`` (:data:`K_E_FACTOR`).
         k_e_factor: see ``k_e``.
         ap_distance: :data:`AP_DISTANCE`, m.
         eep_speed: speed along the EEP, m/s, which sets the number of EEP points at
@@ -198,7 +202,7 @@ class HESkillLearner(BaseEstimator):
         direction_: e_HE (3,), unit.
         max_contact_forces_: F̂_IC^[i] (I, 3), in the data's sign convention.
         mean_contact_force_: F̄_IC (3,), in the data's sign convention.
-        k_e_: the k_e used, m.
+        k_e_: half the length of the exploration line x_sp … x_ep, m.
         start_point_, end_point_: x_sp, x_ep (3,).
         orientation_: the fixed EEP orientation (4,) x, y, z, w: Markley's average of the
             orientations at the key points (the contact points: the last contact sample of
@@ -290,12 +294,21 @@ class HESkillLearner(BaseEstimator):
             )
         mean = points.mean(axis=0)
         if self.k_e is None:
+            # A margin beyond the outermost contacts on either side: the thesis' line
+            # μ ∓ k_e e when the contacts lie symmetric about their mean (always for two
+            # demonstrations); an uneven set does not pull the start towards the side most
+            # demonstrations touched (see K_E_FACTOR).
             factor = _number(self.k_e_factor, "k_e_factor")
-            k_e = factor * float(np.max(np.abs((points - mean) @ e)))
+            offsets = (points - mean) @ e
+            low, high = float(offsets.min()), float(offsets.max())
+            margin = (factor - 1.0) * (high - low) / 2.0
+            start = mean + (low - margin) * e
+            end = mean + (high + margin) * e
+            k_e = (high - low) / 2.0 + margin
         else:
             k_e = _number(self.k_e, "k_e")
-        start = mean - k_e * e
-        end = mean + k_e * e
+            start = mean - k_e * e
+            end = mean + k_e * e
 
         if self.eep_speed is None:
             steps = np.linalg.norm(np.diff(positions[:, :split], axis=1), axis=2)
@@ -307,7 +320,7 @@ class HESkillLearner(BaseEstimator):
                 )
         else:
             speed = _number(self.eep_speed, "eep_speed")
-        count = max(2, math.ceil(2.0 * k_e / (speed / rate)) + 1)
+        count = max(2, math.ceil(float(np.linalg.norm(end - start)) / (speed / rate)) + 1)
         eep = np.linspace(start, end, count)
 
         approach = [self._approach(p[:split], start, ap_distance) for p in positions]
