@@ -134,7 +134,7 @@ def steps_from_demonstration(
             registry.get(skill)
         except KeyError as exc:
             raise ParameterizationError(f"{where}: {exc.args[0]}") from None
-    recognizer = recognizer or _default_recognizer()
+    recognizer = recognizer or default_recognizer()
     recognized = recognizer.recognize(demo)
     if not recognized:
         raise ParameterizationError(
@@ -320,7 +320,9 @@ def _expansion(
     return tuple(plan.calls), None
 
 
-def _default_recognizer() -> SkillRecognizer:
+def default_recognizer() -> SkillRecognizer:
+    """The single-skill recognizer a demonstration is parameterized with by default
+    (thesis 4.2: contact segmentation and the shipped SVM, C = 100)."""
     from .recognition.defaults import default_classifier
     from .recognition.pipeline import SkillRecognizer
 
@@ -384,6 +386,7 @@ __all__ = [
     "NEEDS_HELD_OBJECT",
     "ParameterizedStep",
     "Rejection",
+    "default_recognizer",
     "is_whole_task",
     "skill_of_label",
     "steps_from_demonstration",

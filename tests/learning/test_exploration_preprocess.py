@@ -58,11 +58,11 @@ def test_a_single_trial_is_rejected_with_the_reason() -> None:
 
 def test_malformed_trials_are_named() -> None:
     a = box_demos()[0]
-    with pytest.raises(ValueError, match=r"trial 1 must have shape \(N, 15\)"):
+    with pytest.raises(ValueError, match=r"'trial 1': data must have shape \(N, 15\)"):
         DemonstrationPreprocessor().fit([a, a[:, :14]])
     bad = a.copy()
     bad[3, FORCE.start] = np.nan
-    with pytest.raises(ValueError, match=r"trial 1 has 1 non-finite.*sample 3 column f_x"):
+    with pytest.raises(ValueError, match=r"'trial 1': 1 non-finite.*sample 3 column f_x"):
         DemonstrationPreprocessor().fit([a, bad])
     with pytest.raises(ValueError, match="trial 0: only 0 of 100 samples move"):
         DemonstrationPreprocessor().fit([_line(100, speed=0.0), a])

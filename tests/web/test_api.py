@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 from typing import Any
 
@@ -216,9 +215,7 @@ def test_recognition_streams_updates_then_accept_adds_a_parameterized_touch(
     collect = _Collect()
     server.demos.hub = collect
     assert client.post(f"/api/demonstrations/{info['id']}/0/recognize", json={"speed": 0}).json()
-    deadline = time.monotonic() + 120
-    while not any(e[1].get("done") for e in collect.events) and time.monotonic() < deadline:
-        time.sleep(0.05)
+    server.demos.wait(info["id"], 0)
     events = [data for kind, data in collect.events if kind == "recognition"]
     assert events[-1]["done"] and "error" not in events[-1]
     states = {s["state"] for e in events for u in e.get("updates", []) for s in u["skills"]}

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import asyncio
 import threading
-import time
 from pathlib import Path
 from typing import Any
 
@@ -76,9 +75,7 @@ def test_recording_a_whole_task_streams_all_consolidation_states(client: Any) ->
     demo = info.json()["demonstrations"][0]
     assert demo["whole_task"] is True and info.json()["file"].endswith(".h5")
     client.post(f"/api/demonstrations/{info.json()['id']}/0/recognize", json={"speed": 0})
-    deadline = time.monotonic() + 300
-    while not (events and events[-1].get("done")) and time.monotonic() < deadline:
-        time.sleep(0.05)
+    server.demos.wait(info.json()["id"], 0)
     assert events[-1]["done"] and "error" not in events[-1], events[-1]
     states = {s["state"] for e in events for u in e.get("updates", []) for s in u["skills"]}
     assert states == {"preliminary", "symbolic", "consolidated"}

@@ -84,6 +84,7 @@ class DemoStore:
         self._files: dict[int, DemoFile] = {}
         self._lock = threading.Lock()
         self._streams: dict[tuple[int, int], threading.Event] = {}
+        self._threads: dict[tuple[int, int], threading.Thread] = {}
         self._results: dict[tuple[int, int], list[dict[str, Any]]] = {}
 
     def files(self) -> list[DemoFile]:
@@ -208,7 +209,14 @@ class DemoStore:
             name="fof-recognition",
             daemon=True,
         )
+        self._threads[key] = thread
         thread.start()
+
+    def wait(self, file_id: int, index: int, timeout: float | None = None) -> None:
+        """Wait until the replay of that demonstration has ended (tests, scripts)."""
+        thread = self._threads.get((file_id, index))
+        if thread is not None:
+            thread.join(timeout)
 
     def _stream(
         self,
@@ -283,20 +291,18 @@ class ContactStream:
     contact segmentation and SVM of thesis 4.2 (:class:`~fof_framework.recognition.
     pipeline.SkillRecognizer`), not by the skill-sequence recognition (which reads a
     short touch inside a long motion as motion). So that the page shows what "accept"
-    will use, each chunk re-segments the samples so far (Algorithm 4) and classifies
-    every contact: one still open at the newest sample is *preliminary*, one that ended
-    is *symbolic*, and at the end all are *consolidated*. Each contact is classified
-    once per extent (cached), so the cost per chunk is one segmentation of the prefix —
-    fine for single skills (seconds long), which is all this is used for.
+    will use, every chunk runs that recognizer on the samples so far: a contact still
+    open at the newest sample is *preliminary*, one that ended is *symbolic*, and at the
+    end all are *consolidated*. Each chunk costs one recognition of the prefix — fine for
+    single skills (seconds long), which is all this is used for.
     """
 
     def __init__(self, demo: Any, recognizer: Any = None) -> None:
-        from ..parameterization import _default_recognizer
+        from ..parameterization import default_recognizer
 
         self.demo = demo
-        self.recognizer = recognizer or _default_recognizer()
+        self.recognizer = recognizer or default_recognizer()
         self._n = 0
-        self._ranked: dict[tuple[int, int], dict[str, float]] = {}
 
     def push(self, sample: Any) -> list[Any]:
         """Take the next sample (they are the demonstration's own, in order)."""
@@ -309,31 +315,24 @@ class ContactStream:
 
     def _update(self, final: bool) -> list[Any]:
         from ..demo.model import DemonstrationError
-        from ..recognition.features import MIN_SAMPLES
         from ..recognition.sequence.online import SequenceUpdate
         from ..recognition.sequence.result import ConsolidationState, RecognizedSkill
 
         try:
-            prefix = self.demo.slice(0, self._n)
-            segments = self.recognizer.segmenter.segment(prefix)
+            found = self.recognizer.recognize(self.demo.slice(0, self._n))
         except (DemonstrationError, ValueError):
             return []  # too few samples yet
         skills = []
-        for seg in segments:
-            if len(seg) < MIN_SAMPLES:
-                continue
-            key = (seg.start, seg.end)
-            if key not in self._ranked:
-                from ..recognition.features import contact_features
-
-                z = contact_features(prefix.data[seg.slice], sample_rate=prefix.sample_rate)
-                self._ranked[key] = dict(self.recognizer.classifier.rank(z))
-            scores = self._ranked[key]
+        for r in found:
             state: ConsolidationState = (
-                "consolidated" if final else "preliminary" if seg.end >= self._n else "symbolic"
+                "consolidated"
+                if final
+                else "preliminary"
+                if r.segment.end >= self._n
+                else "symbolic"
             )
-            label = max(scores, key=lambda k: scores[k])
-            skills.append(RecognizedSkill(seg.start, seg.end, label, scores, state))
+            scores = dict(r.ranking)
+            skills.append(RecognizedSkill(r.segment.start, r.segment.end, r.skill, scores, state))
         return [SequenceUpdate(0, tuple(skills))]
 
 

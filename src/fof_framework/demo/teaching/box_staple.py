@@ -168,27 +168,44 @@ def arrange(scene: Scene, arrangement: str) -> dict[str, str]:
     Raises:
         ValueError: an unknown arrangement.
     """
-    counts = columns(arrangement)
     kb = scene.kb
-    places = [
-        PLACES[column, row] for row in (1, 2) for column in (1, 2) if row <= counts[column - 1]
-    ]
+    places = filled_places(arrangement)
     if len(places) == 4 and not kb.exists(kb.iri(BOXES[3])):
         scene.add_artifact(BOXES[3], BOX_DESIGN, _parking(BOX_PARKING + 3), "fof:world")
     for slot, box in enumerate(BOXES):
         if kb.exists(kb.iri(box)):
             kb.set_pose(box, "fof:world", _parking(BOX_PARKING + slot))
             scene.park(box, BOX_PARKING + slot)
-    usable = list(BOXES[: max(3, len(places))])
-    assigned = {p: HOME[p] for p in places if HOME[p] in usable}
-    spare = [b for b in usable if b not in assigned.values()]
-    for p in places:
-        if p not in assigned:
-            assigned[p] = spare.pop(0)
-    for p in places:  # bottom level first
-        kb.place_on(assigned[p], p)
-        scene.unpark(assigned[p], kb.world_pose(assigned[p]))
-    return {p: assigned[p] for p in places}
+    assigned = assign_boxes(arrangement, BOXES[: max(3, len(places))])
+    for p, box in assigned.items():  # bottom level first
+        kb.place_on(box, p)
+        scene.unpark(box, kb.world_pose(box))
+    return assigned
+
+
+def filled_places(arrangement: str) -> list[str]:
+    """The places an arrangement fills, bottom level first.
+
+    Raises:
+        ValueError: an unknown arrangement.
+    """
+    counts = columns(arrangement)
+    return [PLACES[c, r] for r in (1, 2) for c in (1, 2) if r <= counts[c - 1]]
+
+
+def assign_boxes(arrangement: str, boxes: Sequence[str]) -> dict[str, str]:
+    """Which of ``boxes`` goes on each filled place (bottom level first): its
+    :data:`HOME` box when that one is among them, else the next unused one.
+
+    Raises:
+        ValueError: an unknown arrangement, or fewer boxes than filled places.
+    """
+    places = filled_places(arrangement)
+    if len(boxes) < len(places):
+        raise ValueError(f"arrangement {arrangement} needs {len(places)} boxes, got {len(boxes)}")
+    assigned = {p: HOME[p] for p in places if HOME[p] in boxes}
+    spare = [b for b in boxes if b not in assigned.values()]
+    return {p: assigned[p] if p in assigned else spare.pop(0) for p in places}
 
 
 # ---------------------------------------------------------------------------- the script
@@ -460,7 +477,9 @@ __all__ = [
     "PLACES",
     "PLACE_POSITION",
     "arrange",
+    "assign_boxes",
     "box_staple_exploration",
     "columns",
     "exploration_demonstrations",
+    "filled_places",
 ]

@@ -69,23 +69,18 @@ def arrange_world(
     build them); a fourth box is added for "22". With ``rng``, each stack is shifted by
     a little horizontal noise (:data:`POSE_NOISE`), the same for the boxes of a column.
     """
-    from ...demo.teaching.box_staple import BOX_DESIGN, BOXES, HOME, PLACES, columns
+    from ...demo.teaching.box_staple import BOX_DESIGN, BOXES, PLACES, assign_boxes, filled_places
     from ...geometry import Pose
 
-    counts = columns(arrangement)
-    places = [PLACES[c, r] for r in (1, 2) for c in (1, 2) if r <= counts[c - 1]]
+    places = filled_places(arrangement)
     if len(places) == 4 and not kb.exists(kb.iri(BOXES[3])):
         kb.add_artifact(BOXES[3], BOX_DESIGN, "vw:table", Pose.from_xyz_quat([0.5, 0.5, 0.03]))
     usable = [b for b in BOXES if kb.exists(kb.iri(b))]
-    assigned = {p: HOME[p] for p in places if HOME[p] in usable}
-    spare = [b for b in usable if b not in assigned.values()]
-    for p in places:
-        if p not in assigned:
-            assigned[p] = spare.pop(0)
+    assigned = assign_boxes(arrangement, usable)
     for box in usable:
         kb.set_pose(box, "fof:world", Pose.from_xyz_quat([2.0, 2.0, 0.03]))
-    for p in places:
-        kb.place_on(assigned[p], p)
+    for p, box in assigned.items():
+        kb.place_on(box, p)
     if rng is not None:
         for column in (1, 2):
             shift = rng.normal(0.0, noise, size=2)

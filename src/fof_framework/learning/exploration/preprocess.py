@@ -37,7 +37,6 @@ from sklearn.base import BaseEstimator
 
 from fof_framework.constants import (
     FORCE_THRESHOLD,
-    SAMPLE_COLUMNS,
     SAMPLE_RATE,
     SAMPLE_WIDTH,
     TORQUE_THRESHOLD,
@@ -156,36 +155,16 @@ def as_trials(
     out: list[NDArray[np.float64]] = []
     for i, demo in enumerate(demos):
         what = _what(i, demo)
-        if isinstance(demo, Demonstration):
-            if not math.isclose(demo.sample_rate, sample_rate):
-                raise ValueError(
-                    f"{what} is sampled at {demo.sample_rate:g} Hz but {sample_rate:g} Hz is "
-                    "expected; resample it first (Demonstration.resample)"
-                )
-            arr = np.array(demo.data, dtype=float)
-        else:
-            try:
-                arr = np.array(demo, dtype=float)
-            except (TypeError, ValueError) as exc:
-                raise ValueError(f"{what} is not a numeric array ({exc})") from None
-        if arr.ndim != 2 or arr.shape[1] != SAMPLE_WIDTH:
+        if not isinstance(demo, Demonstration):
+            # the project's one check of a sample array: width, NaN/inf, quaternions, g, h
+            demo = Demonstration(demo, sample_rate=sample_rate, name=what, min_samples=2)
+        elif not math.isclose(demo.sample_rate, sample_rate):
             raise ValueError(
-                f"{what} must have shape (N, {SAMPLE_WIDTH}) with columns "
-                f"{', '.join(SAMPLE_COLUMNS)}; got shape {arr.shape}"
+                f"{what} is sampled at {demo.sample_rate:g} Hz but {sample_rate:g} Hz is "
+                "expected; resample it first (Demonstration.resample)"
             )
-        if len(arr) < 2:
-            raise ValueError(f"{what} has {len(arr)} sample(s); expected at least 2")
-        bad = ~np.isfinite(arr)
-        if bad.any():
-            row, col = np.argwhere(bad)[0]
-            raise ValueError(
-                f"{what} has {int(bad.sum())} non-finite value(s) (NaN/inf), first at sample "
-                f"{row} column {SAMPLE_COLUMNS[col]}"
-            )
+        arr = np.array(demo.data, dtype=float)
         norms = np.linalg.norm(arr[:, QUATERNION], axis=1)
-        if (norms < 1e-9).any():
-            row = int(np.argmax(norms < 1e-9))
-            raise ValueError(f"{what}: zero quaternion at sample {row}; expected unit (x, y, z, w)")
         arr[:, QUATERNION] /= norms[:, None]
         out.append(_continuous_quaternions(arr))
     return out
