@@ -4,9 +4,15 @@ from __future__ import annotations
 
 from typing import Any
 
-from fof_framework.constants import HOLDING
+from fof_framework.constants import HOLDING, MOVING
 from fof_framework.primitive import Status
 from fof_framework.primitive_support import GripperMotion
+
+STATUS_WAIT = 1.0
+"""How long the primitive waits, after the opening has settled, for a grasp status that
+still says the fingers move (s). A finger that touches an off-centre object first pushes
+it until the other finger arrives: the opening stays constant while both fingers still
+move, and the gripper reports "moving", as a real gripper does until its fingers stop."""
 
 
 class CloseGripper(GripperMotion):
@@ -31,10 +37,15 @@ class CloseGripper(GripperMotion):
     ) -> None:
         super().__init__(expect_object=expect_object, object_name=object_name, **params)
 
+    _status_wait = 0.0
+
     def update(self) -> Status:
         if not self.settled():
             return Status.RUNNING
         state = self.robot.state()
+        if state.grasp_status == MOVING and self._status_wait < STATUS_WAIT:
+            self._status_wait += self.robot.dt
+            return Status.RUNNING
         self.outputs["grasp_status"] = state.grasp_status
         self.outputs["gripper_width"] = state.gripper_width
         if self.params["expect_object"] and state.grasp_status != HOLDING:

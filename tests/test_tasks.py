@@ -17,6 +17,7 @@ from fof_framework.skill import SkillRegistry
 from fof_framework.tasks import (
     OutputRef,
     Ref,
+    SkillRelation,
     StepSpec,
     TaskFileError,
     TaskSpec,
@@ -353,6 +354,89 @@ def test_bad_demonstration_origins_are_rejected(old: str, new: str, message: str
     assert old in DEMONSTRATED
     with pytest.raises(TaskFileError, match=message):
         parse_task_yaml(DEMONSTRATED.replace(old, new, 1), SkillRegistry.default())
+
+
+RELATED = """
+task: related
+steps:
+  - skill: touch
+    params: {storage: vw:housing_storage, object: vw:HousingDesign}
+    relation: {translation: [0.4, -0.2, 0.9]}
+  - skill: pick
+    params:
+      artifact: {from_step: 0, output: touched_artifact}
+    relation: {parent: 0, translation: [0.0, 0.0, -0.05]}
+  - skill: touch
+    params: {storage: vw:housing_storage, object: vw:HousingDesign}
+    relation: {parent: 1, translation: [0.1, 0.0, 0.0]}
+"""
+
+
+def test_relation_tree_round_trips_through_yaml_ttl_and_kb(tmp_path: Path, kb) -> None:
+    """The relation tree of a learned task (thesis Algorithm 5) is part of the task: the
+    YAML form, the TTL form and the KB (fof:SkillRelation, SHACL-validated) keep it."""
+    registry = SkillRegistry.default()
+    spec = parse_task_yaml(RELATED, registry)
+    relations = [s.relation for s in spec.steps]
+    assert relations == [
+        SkillRelation(None, (0.4, -0.2, 0.9)),
+        SkillRelation(0, (0.0, 0.0, -0.05)),
+        SkillRelation(1, (0.1, 0.0, 0.0)),
+    ]
+    assert parse_task_yaml(task_to_yaml(spec), registry) == spec
+    ttl = tmp_path / "related.ttl"
+    save_task(spec, ttl)
+    assert load_task(ttl) == spec
+    task = kb.add_task(spec)
+    assert kb.read_task(task) == spec
+    assert kb.validate().conforms
+    rows = kb.query(
+        "SELECT ?child ?parent WHERE { ?task fof:hasStep ?step . ?step fof:stepIndex ?child ; "
+        "fof:hasRelation ?r . OPTIONAL { ?r fof:relationParent/fof:stepIndex ?parent } } "
+        "ORDER BY ?child",
+        task=task,
+    )
+    found = [(r["child"].toPython(), r["parent"]) for r in rows]
+    assert [(c, None if p is None else p.toPython()) for c, p in found] == [
+        (0, None),
+        (1, 0),
+        (2, 1),
+    ]
+
+
+def test_a_relation_parent_after_its_child_fails_shacl(kb) -> None:
+    """Eq. 6.4 is causal: the SHACL shape reports a parent that is not an earlier step."""
+    from rdflib import URIRef
+
+    from fof_framework.kb.namespaces import FOF
+
+    task = kb.add_task(parse_task_yaml(RELATED, SkillRegistry.default()))
+    steps = {int(s.index): s.iri for s in kb.task_steps(task)}
+    relation = URIRef(f"{steps[1]}_relation")
+    kb.backend.apply(
+        remove=[(relation, FOF.relationParent, steps[0])],
+        add=[(relation, FOF.relationParent, steps[2])],
+    )
+    report = kb.validate()
+    assert not report.conforms
+    assert "not an earlier step of the same task" in str(report)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("{parent: 0, translation", "{parent: 1, translation", r"earlier step \(0..0\)"),
+        ("{parent: 0, translation", "{parent: -1, translation", "earlier step"),
+        ("[0.0, 0.0, -0.05]", "[0.0, 0.0]", "three finite numbers"),
+        ("[0.0, 0.0, -0.05]", "[0.0, .nan, 0.0]", "three finite numbers"),
+        ("{parent: 0, translation: [0.0, 0.0, -0.05]}", "{parent: 0}", "missing required key"),
+        ("{translation: [0.4", "{offset: 1, translation: [0.4", "offset"),
+    ],
+)
+def test_bad_relations_are_rejected(old: str, new: str, message: str) -> None:
+    assert old in RELATED
+    with pytest.raises(TaskFileError, match=message):
+        parse_task_yaml(RELATED.replace(old, new, 1), SkillRegistry.default())
 
 
 @pytest.mark.parametrize("text", ["0E0", "1e5", "-2E-3", ".5e3", "1.5", "true", "~"])

@@ -24,11 +24,16 @@ skill-based programming). The YAML form::
             - {skill: touch, score: 1.25}
             - {skill: press, score: -0.5}
           edited: false                   #   optional: a person changed the step since
+        relation:                         # optional: the step's edge in a relation tree
+          parent: 2                       #   an earlier step; omitted: the world origin {O}
+          translation: [0.0, 0.1, 0.05]   #   parent's goal -> this step's goal, metres
 
 A ``demonstration:`` entry is the step's :class:`DemonstrationOrigin` (its provenance, thesis
 8.1: PbD gives (s, X), the parameterization θ = f(X)); steps added by hand (OSP, 8.1.2) have
 none. It is kept through every conversion and edit, and lets an editor replace the step's
 skill by one of the ranked alternatives (:meth:`fof_framework.editor.TaskEditor.relabel`).
+A ``relation:`` entry is the step's :class:`SkillRelation`, its edge in the relation tree of
+a task learned from several demonstrations (thesis 6.3.1, Algorithm 5).
 
 The YAML form is converted losslessly to and from the TTL form by
 :func:`fof_framework.kb.KnowledgeBase.add_task` and
@@ -51,7 +56,8 @@ from .skill import LITERAL_TYPES, ParameterSpec, SkillRegistry, check_literal, s
 from .vocabulary import PREFIXES
 
 TASK_KEYS = {"task", "label", "comment", "workcell", "prefixes", "steps"}
-STEP_KEYS = {"skill", "label", "params", "demonstration"}
+STEP_KEYS = {"skill", "label", "params", "demonstration", "relation"}
+RELATION_KEYS = {"parent", "translation"}
 ORIGIN_KEYS = {"file", "index", "start", "end", "label", "alternatives", "edited"}
 ALTERNATIVE_KEYS = {"skill", "score"}
 _TASK_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
@@ -164,14 +170,58 @@ class DemonstrationOrigin:
 
 
 @dataclass(frozen=True)
+class SkillRelation:
+    """A step's edge in the relation tree of a learned task (thesis 6.3.1, Algorithm 5).
+
+    Attributes:
+        parent: index of the parent step, an earlier one (Eq. 6.4 is causal); ``None``:
+            the step is relative to the world origin {O}.
+        translation: the parent→child translation ₚtᶜ (metres): the mean over the
+            demonstrations of the step's goal minus its parent's goal (for {O}: the
+            step's mean goal). Relations are translations only; a learned step's
+            orientation is its own.
+    """
+
+    parent: int | None
+    translation: tuple[float, float, float]
+
+    def __post_init__(self) -> None:
+        parent = self.parent
+        if parent is not None and (
+            isinstance(parent, bool) or not isinstance(parent, int) or parent < 0
+        ):
+            raise ValueError(
+                f"relation: parent must be a step index >= 0 or omitted, got {short_repr(parent)}"
+            )
+        values = tuple(self.translation) if isinstance(self.translation, list | tuple) else ()
+        if len(values) != 3 or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+            for v in values
+        ):
+            raise ValueError(
+                "relation: translation must be three finite numbers [x, y, z] in metres, "
+                f"got {short_repr(self.translation)}"
+            )
+        object.__setattr__(self, "translation", tuple(float(v) for v in values))
+
+    def moved(self, offset: int) -> SkillRelation:
+        """The relation with its parent index shifted by ``offset`` (steps inserted before)."""
+        if self.parent is None or not offset:
+            return self
+        return SkillRelation(self.parent + offset, self.translation)
+
+
+@dataclass(frozen=True)
 class StepSpec:
     """One skill instance: skill name, explicit parameter values, optional label, and,
-    for a step programmed by demonstration, its :class:`DemonstrationOrigin`."""
+    for a step programmed by demonstration, its :class:`DemonstrationOrigin`; for a step
+    of a task learned from several demonstrations, its :class:`SkillRelation`."""
 
     skill: str
     params: Mapping[str, Any] = field(default_factory=dict)
     label: str | None = None
     origin: DemonstrationOrigin | None = None
+    relation: SkillRelation | None = None
 
 
 @dataclass(frozen=True)
@@ -538,7 +588,39 @@ def _parse_step(
         if "demonstration" in entries
         else None
     )
-    return StepSpec(skill=skill, params=params, label=label, origin=origin)
+    relation = (
+        _parse_relation(entries["relation"][1], index, path, f"{what} ({skill})")
+        if "relation" in entries
+        else None
+    )
+    return StepSpec(skill=skill, params=params, label=label, origin=origin, relation=relation)
+
+
+def _parse_relation(node: yaml.Node, index: int, path: str, what: str) -> SkillRelation:
+    """The ``relation:`` mapping of step ``index``: its parent must be an earlier step."""
+    where = f"{what}: 'relation'"
+    entries = _mapping(node, path, where)
+    _check_keys(entries, RELATION_KEYS, path, where)
+    if "translation" not in entries:
+        raise TaskFileError(
+            path,
+            f"{where}: missing required key 'translation' ([x, y, z] in metres)",
+            _line_of(node),
+        )
+    parent = _construct(entries["parent"][1]) if "parent" in entries else None
+    if parent is not None and (
+        isinstance(parent, bool) or not isinstance(parent, int) or not 0 <= parent < index
+    ):
+        raise TaskFileError(
+            path,
+            f"{where}: 'parent' must be an earlier step (0..{index - 1}) or omitted for the "
+            f"world origin, got {short_repr(parent)}",
+            _line_of(entries["parent"][1]),
+        )
+    try:
+        return SkillRelation(parent, _construct(entries["translation"][1]))
+    except ValueError as exc:
+        raise TaskFileError(path, f"{what}: {exc}", _line_of(entries["translation"][1])) from None
 
 
 def _parse_origin(
@@ -647,9 +729,18 @@ def task_to_yaml(spec: TaskSpec) -> str:
             entry["params"] = {k: _yaml_value(v, prefixes) for k, v in sorted(step.params.items())}
         if step.origin is not None:
             entry["demonstration"] = origin_to_dict(step.origin)
+        if step.relation is not None:
+            entry["relation"] = relation_to_dict(step.relation)
         steps.append(entry)
     data["steps"] = steps
     return yaml.dump(data, Dumper=_TaskDumper, sort_keys=False, allow_unicode=True, width=100)
+
+
+def relation_to_dict(relation: SkillRelation) -> dict[str, Any]:
+    """The ``relation:`` mapping of a step (also its JSON form)."""
+    data: dict[str, Any] = {} if relation.parent is None else {"parent": relation.parent}
+    data["translation"] = list(relation.translation)
+    return data
 
 
 def origin_to_dict(origin: DemonstrationOrigin) -> dict[str, Any]:

@@ -12,7 +12,7 @@ from fof_framework.editor import EditorError, TaskEditor
 from fof_framework.kb import KnowledgeBase
 from fof_framework.kb.taskfiles import load_task
 from fof_framework.resources import example_workcell
-from fof_framework.tasks import OutputRef, Ref, StepSpec, TaskSpec, load_task_yaml
+from fof_framework.tasks import OutputRef, Ref, SkillRelation, StepSpec, TaskSpec, load_task_yaml
 
 from ..conftest import REPO
 
@@ -137,6 +137,31 @@ def test_move_delete_duplicate_renumber_references(editor: TaskEditor) -> None:
     editor.move(2, 0)
     problems = editor.validate().problems
     assert problems and problems[0].step == 0 and "holds nothing" in problems[0].message
+
+
+def test_edits_keep_the_relation_tree_a_causal_tree(kb: KnowledgeBase) -> None:
+    """Relation parents (thesis Algorithm 5) are renumbered like output references; a
+    deleted parent hands its children to its own parent with the composed translation;
+    a parent cannot move behind its child (Eq. 6.4)."""
+    table = {"target": "vw:table"}
+    steps = (
+        StepSpec("move", table, relation=SkillRelation(None, (0.5, 0.0, 1.0))),
+        StepSpec("move", table, relation=SkillRelation(0, (0.0, 0.1, 0.0))),
+        StepSpec("move", table, relation=SkillRelation(1, (0.0, 0.0, -0.2))),
+    )
+    editor = TaskEditor(kb, TaskSpec("related", steps, workcell=str(example_workcell())))
+    editor.insert(0, "move", table)
+    assert [s.relation and s.relation.parent for s in editor.steps[2:]] == [1, 2]
+    with pytest.raises(EditorError, match=r"hangs from step 2 .* at 3, not before it"):
+        editor.move(2, 3)
+    editor.delete(2)
+    assert editor.steps[2].relation == SkillRelation(1, (0.0, 0.1, -0.2))
+    editor.delete(1)
+    assert editor.steps[1].relation == SkillRelation(None, (0.5, 0.1, 0.8))
+    editor.undo()
+    editor.undo()
+    editor.undo()
+    assert editor.steps == steps
 
 
 def test_undo_redo(editor: TaskEditor) -> None:

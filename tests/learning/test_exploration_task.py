@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from fof_framework.demo.io import recording_labels, write_sequence
-from fof_framework.kb.taskfiles import load_task
+from fof_framework.kb.taskfiles import load_task, save_task
 from fof_framework.learning.exploration.experiment import learn_task, run_arrangement
 from fof_framework.learning.exploration.model import ModelFileError, learn_model, load_model
 from fof_framework.learning.exploration.steps import task_spec
@@ -93,6 +93,31 @@ def test_the_task_wires_every_skill_to_the_exploration_it_moves_with(
         None,
         None,
     ]
+
+
+def test_the_relation_tree_is_stored_with_the_task_in_the_kb(
+    learned: tuple[Path, Any], tmp_path: Path, kb: Any
+) -> None:
+    """The steps carry the relation tree (fof:SkillRelation in the KB): the parents of
+    Fig. 6.9 and translations that compose to every skill's learned goal."""
+    task_file, learner = learned
+    spec = load_task(task_file)
+    relations = [s.relation for s in spec.steps]
+    assert all(r is not None for r in relations)
+    assert [r.parent for r in relations] == [None, 0, 1, 2, None, None]
+    model = learn_model(learner)
+    for step, skill in enumerate(model.skills):
+        goal, node = np.zeros(3), step
+        while node is not None:
+            goal += relations[node].translation
+            node = relations[node].parent
+        np.testing.assert_allclose(goal, skill.goal, atol=1e-9)
+    ttl = tmp_path / "staple.ttl"
+    save_task(spec, ttl)
+    assert load_task(ttl) == spec
+    iri = kb.add_task(spec)
+    assert kb.read_task(iri) == spec
+    assert kb.validate().conforms
 
 
 @pytest.mark.parametrize("arrangement", ["12", "01", "20"])

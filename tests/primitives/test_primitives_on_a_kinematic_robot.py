@@ -3,15 +3,19 @@ no physics; the pybullet tests run them against real contacts)."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from fof_framework.conformance import KinematicRobot, graspable_objects
+from fof_framework.constants import HOLDING, MOVING, NO_OBJECT
 from fof_framework.execution.executor import Executor
 from fof_framework.geometry import TOOL_DOWN, Pose
 from fof_framework.kb import KnowledgeBase
 from fof_framework.planning import MotionServices
 from fof_framework.primitive import FramePose, PrimitiveCall
+from fof_framework.robot import RobotState
 
 
 @pytest.fixture
@@ -83,6 +87,45 @@ def test_close_gripper_on_nothing_fails_when_an_object_is_expected(executor) -> 
         PrimitiveCall("close_gripper", {"expect_object": False})
     )
     assert record.outcome == "success" and primitive.outputs["grasp_status"] == -1
+
+
+class _PushingFingers(KinematicRobot):
+    """A gripper whose fingers stop at the object's width but report "moving" for
+    ``moving_for`` seconds (a finger pushing an off-centre object until the other one
+    arrives), then holding."""
+
+    def __init__(self, *args, moving_for: float, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.moving_for = moving_for
+        self._closed_at: float | None = None
+
+    def command_gripper(self, width: float, speed: float = 0.1, force: float = 20.0) -> None:
+        if width < self._width and self._closed_at is None:
+            self._closed_at = self._time
+        self._width = min(max(width, 0.75), self._width)
+
+    def state(self) -> RobotState:
+        state = super().state()
+        pushing = self._closed_at is not None and self._time - self._closed_at < self.moving_for
+        status = MOVING if pushing else HOLDING if self._closed_at is not None else NO_OBJECT
+        return dataclasses.replace(state, grasp_status=status)
+
+
+@pytest.mark.parametrize(("moving_for", "outcome"), [(0.6, "success"), (5.0, "failure")])
+def test_close_gripper_waits_for_fingers_that_still_push_the_object(
+    kb, moving_for: float, outcome: str
+) -> None:
+    motion = MotionServices.for_kb(kb)
+    robot = _PushingFingers(motion, moving_for=moving_for)
+    record, primitive = Executor(kb, robot, motion).run_primitive(
+        PrimitiveCall("close_gripper", {"object_name": "the box"})
+    )
+    assert record.outcome == outcome, record.reason
+    if outcome == "success":
+        assert primitive.outputs["grasp_status"] == HOLDING
+    else:
+        assert "closed on nothing: expected the box" in record.reason
+        assert "grasp status 0" in record.reason
 
 
 def test_motion_force_path_reports_its_largest_force(kb, executor) -> None:

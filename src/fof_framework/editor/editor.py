@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING, Any, TypedDict
 
 from ..kb.errors import KBError
 from ..skill import SkillDeclaration, SkillRegistry, check_literal, short_repr
-from ..tasks import OutputRef, Ref, StepSpec, TaskSpec, compact_iri
+from ..tasks import OutputRef, Ref, SkillRelation, StepSpec, TaskSpec, compact_iri
 from .options import OptionFinder, Options
 from .world import AnticipatedWorld
 
@@ -677,7 +677,10 @@ class TaskEditor:
     def _reorder(self, order: Sequence[int | StepSpec]) -> list[StepSpec]:
         """The steps in a new order: ``order`` names old indices (an old step may appear
         twice: the second is a copy) or new steps. Output references are renumbered; one
-        that would point at a later or deleted step refuses the edit."""
+        that would point at a later or deleted step refuses the edit. Relation-tree
+        parents (:class:`~fof_framework.tasks.SkillRelation`) are renumbered too; a step
+        whose parent is deleted hangs from its grandparent with the composed translation
+        (the tree stays a tree), and a parent moved behind its child refuses the edit."""
         old = list(self.steps)
         position: dict[int, int] = {}
         for new_index, item in enumerate(order):
@@ -704,9 +707,10 @@ class TaskEditor:
                         parameter=name,
                     )
                 params[name] = OutputRef(target, value.output)
-            result.append(
-                step if params == dict(step.params) else dataclasses.replace(step, params=params)
-            )
+            relation = _renumbered_relation(old, item, new_index, position, step.skill)
+            if params != dict(step.params) or relation != step.relation:
+                step = dataclasses.replace(step, params=params, relation=relation)
+            result.append(step)
         for new_index, step in enumerate(result):  # new steps take earlier outputs only
             if isinstance(order[new_index], int):
                 continue
@@ -859,15 +863,53 @@ def _edited(step: StepSpec) -> StepSpec:
     return dataclasses.replace(step, origin=dataclasses.replace(step.origin, edited=True))
 
 
+def _renumbered_relation(
+    old: Sequence[StepSpec], item: int, new_index: int, position: Mapping[int, int], skill: str
+) -> SkillRelation | None:
+    """Old step ``item``'s relation in the new order (see :meth:`TaskEditor._reorder`)."""
+    relation = old[item].relation
+    if relation is None or relation.parent is None:
+        return relation
+    translation = relation.translation
+    parent: int | None = relation.parent
+    while parent is not None and parent not in position:  # deleted: compose with its edge
+        edge = old[parent].relation
+        if edge is None:
+            break
+        translation = (
+            translation[0] + edge.translation[0],
+            translation[1] + edge.translation[1],
+            translation[2] + edge.translation[2],
+        )
+        parent = edge.parent
+    if parent is not None and parent not in position:
+        raise EditorError(
+            f"hangs from step {relation.parent} in the relation tree, which would be deleted "
+            "and has no relation to hand the step on to",
+            step=item,
+            skill=skill,
+        )
+    target = None if parent is None else position[parent]
+    if target is not None and target >= new_index:
+        raise EditorError(
+            f"hangs from step {relation.parent} in the relation tree, which would be at "
+            f"{target}, not before it (a parent precedes its child, thesis Eq. 6.4)",
+            step=item,
+            skill=skill,
+        )
+    return SkillRelation(target, translation)
+
+
 def _shifted(step: StepSpec, offset: int) -> StepSpec:
-    """A step whose output references count from ``offset``."""
+    """A step whose output references and relation parent count from ``offset``."""
     if not offset:
         return step
     params = {
         k: OutputRef(v.step + offset, v.output) if isinstance(v, OutputRef) else v
         for k, v in step.params.items()
     }
-    return dataclasses.replace(step, params=params)
+    relation = None if step.relation is None else step.relation.moved(offset)
+    return dataclasses.replace(step, params=params, relation=relation)
 
 
 __all__ = ["Edit", "EditorError", "Problem", "TaskEditor", "Validation"]

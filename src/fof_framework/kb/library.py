@@ -15,7 +15,15 @@ from rdflib import Graph, Literal, URIRef
 from rdflib.term import Node
 
 from ..skill import LITERAL_TYPES, SkillDeclaration, check_literal
-from ..tasks import DemonstrationOrigin, OutputRef, RankedSkill, Ref, StepSpec, TaskSpec
+from ..tasks import (
+    DemonstrationOrigin,
+    OutputRef,
+    RankedSkill,
+    Ref,
+    SkillRelation,
+    StepSpec,
+    TaskSpec,
+)
 from .backend import Pattern, Triple
 from .core import KBCore, _python, _uri
 from .errors import SkillError, UnknownEntityError, UnknownPrefixError
@@ -180,11 +188,13 @@ def skill_instance_triples(
     check_world: bool = True,
     earlier: Sequence[str] = (),
     origin: DemonstrationOrigin | None = None,
+    relation: SkillRelation | None = None,
 ) -> tuple[URIRef, list[Triple]]:
     """Triples of one skill instance (step ``index`` of ``task``), validated.
 
     ``earlier`` names the skills of steps 0..index-1 (for output references); ``origin``
-    is the demonstration the step came from (:func:`origin_triples`).
+    is the demonstration the step came from (:func:`origin_triples`); ``relation`` its
+    edge in a learned task's relation tree (:func:`relation_triples`).
     """
     try:
         declaration = kb.skill_registry.get(skill)
@@ -226,7 +236,62 @@ def skill_instance_triples(
             triples.append((parameter, FOF.value, node))
     if origin is not None:
         triples += origin_triples(kb, step, origin)
+    if relation is not None:
+        triples += relation_triples(task, index, step, relation)
     return step, triples
+
+
+def relation_triples(
+    task: URIRef, index: int, step: URIRef, relation: SkillRelation
+) -> list[Triple]:
+    """Triples of a step's edge in a relation tree (thesis 6.3.1, Algorithm 5)::
+
+        :step3 fof:hasRelation :step3_relation .
+        :step3_relation a fof:SkillRelation ; fof:relationParent :step1 ;
+            fof:relationX 0.0 ; fof:relationY 0.1 ; fof:relationZ 0.05 .
+
+    Without ``fof:relationParent`` the step is relative to the world origin {O}.
+
+    Raises:
+        SkillError: the parent is not an earlier step (Eq. 6.4 is causal).
+    """
+    if relation.parent is not None and not relation.parent < index:
+        raise SkillError(
+            f"relation parent must be an earlier step (0..{index - 1}), got {relation.parent}"
+        )
+    node = URIRef(f"{step}_relation")
+    x, y, z = relation.translation
+    triples: list[Triple] = [
+        (step, FOF.hasRelation, node),
+        (node, RDF.type, FOF.SkillRelation),
+        (node, FOF.relationX, Literal(x)),
+        (node, FOF.relationY, Literal(y)),
+        (node, FOF.relationZ, Literal(z)),
+    ]
+    if relation.parent is not None:
+        triples.append((node, FOF.relationParent, _step_iri(task, relation.parent)))
+    return triples
+
+
+def read_relation(kb: SkillLibrary, step: Node) -> SkillRelation | None:
+    """The relation-tree edge of a step (inverse of :func:`relation_triples`), if any."""
+    node = kb.backend.value(step, FOF.hasRelation)
+    if node is None:
+        return None
+    where = f"step {kb.qname(step)}: relation {kb.qname(node)}"
+    parent_step = kb.backend.value(node, FOF.relationParent)
+    parent = None
+    if parent_step is not None:
+        parent = _python(kb.backend.value(parent_step, FOF.stepIndex))
+        if not isinstance(parent, int):
+            raise SkillError(f"{where}: fof:relationParent {kb.qname(parent_step)} is not a step")
+    x, y, z = (
+        _python(kb.backend.value(node, p)) for p in (FOF.relationX, FOF.relationY, FOF.relationZ)
+    )
+    try:
+        return SkillRelation(parent, (x, y, z))
+    except ValueError as exc:
+        raise SkillError(f"{where}: {exc} (fof:relationX, fof:relationY, fof:relationZ)") from None
 
 
 def origin_triples(kb: SkillLibrary, step: URIRef, origin: DemonstrationOrigin) -> list[Triple]:
@@ -390,6 +455,7 @@ def task_triples(
                 check_world=check_world,
                 earlier=skill_names,
                 origin=step.origin,
+                relation=step.relation,
             )
         except SkillError as exc:
             raise SkillError(f"task {spec.name!r}, step {index}: {exc}") from None
@@ -418,6 +484,7 @@ def read_task(kb: SkillLibrary, iri: URIRef) -> TaskSpec:
                 params,
                 None if label is None else str(label),
                 read_origin(kb, row["step"]),
+                read_relation(kb, row["step"]),
             )
         )
 
@@ -587,9 +654,11 @@ class SkillLibrary(KBCore):
         *,
         label: str | None = None,
         origin: Any = None,
+        relation: Any = None,
     ) -> URIRef:
         """Append a skill instance to an existing task (``origin``: its
-        :class:`~fof_framework.tasks.DemonstrationOrigin`, if it was demonstrated).
+        :class:`~fof_framework.tasks.DemonstrationOrigin`, if it was demonstrated;
+        ``relation``: its :class:`~fof_framework.tasks.SkillRelation`, if it was learned).
 
         Raises:
             SkillError: unknown skill, unknown/missing parameters, wrong types, or IRI
@@ -600,7 +669,15 @@ class SkillLibrary(KBCore):
         task_iri = self._require(task, FOF.Task)
         earlier = [s.skill for s in self.read_task(task_iri).steps]
         step, triples = skill_instance_triples(
-            self, task_iri, len(earlier), skill, params, label, earlier=earlier, origin=origin
+            self,
+            task_iri,
+            len(earlier),
+            skill,
+            params,
+            label,
+            earlier=earlier,
+            origin=origin,
+            relation=relation,
         )
         self.backend.apply(add=triples)
         self._invalidate()

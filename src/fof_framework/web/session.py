@@ -26,7 +26,7 @@ from ..editor import EditorError, TaskEditor
 from ..files import OutputChangedError, file_state
 from ..kb import KnowledgeBase
 from ..skill import ParameterSpec
-from ..tasks import OutputRef, Ref, StepSpec, TaskSpec
+from ..tasks import OutputRef, Ref, StepSpec, TaskSpec, relation_to_dict
 
 T = TypeVar("T")
 
@@ -212,6 +212,7 @@ class EditorSession:
                 "edited": origin.edited,
                 "alternatives": [{"skill": a.skill, "score": a.score} for a in origin.alternatives],
             },
+            "relation": None if step.relation is None else relation_to_dict(step.relation),
         }
 
     def json_value(self, value: Any) -> Any:

@@ -6,8 +6,10 @@ skill library (``skills/explore.py``, ``skills/learned_motion.py``,
 every other skill a ``learned_motion`` step, each naming the model file, its SHA-256 and
 its skill, and — for a skill below an exploration in the relation tree — wired to that
 exploration's ``contact_point`` output (``anchor_contact``), so the executor hands the
-explored contact to every skill that moves with it (Algorithm 6). The relation tree itself
-is in the model file (and its DOT rendering next to the task).
+explored contact to every skill that moves with it (Algorithm 6). Every step also carries
+its edge of the relation tree (:class:`~fof_framework.tasks.SkillRelation`: parent step
+and parent→child translation, Algorithm 5), which the KB stores as ``fof:SkillRelation``;
+the model file holds the same tree with the learned motions.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from numpy.typing import NDArray
 
 from ...kb.errors import SkillError
 from ...skill import ParameterSpec
-from ...tasks import OutputRef, StepSpec, TaskSpec
+from ...tasks import OutputRef, SkillRelation, StepSpec, TaskSpec
 
 if TYPE_CHECKING:  # the model (scikit-learn, scipy) loads when a learned skill runs
     from .model import LearnedSkill, LearnedTask
@@ -121,7 +123,11 @@ def task_spec(
             "GO": "move and release",
             "MO": "move",
         }[skill.kind]
-        steps.append(StepSpec(kind, params, f"{skill.name}: {label}"))
+        origin = np.zeros(3) if skill.parent == ROOT else model.skills[skill.parent].goal
+        x, y, z = (float(v) for v in skill.goal - origin)
+        parent = None if skill.parent == ROOT else skill.parent
+        relation = SkillRelation(parent, (x, y, z))
+        steps.append(StepSpec(kind, params, f"{skill.name}: {label}", relation=relation))
     return TaskSpec(
         name=name,
         steps=tuple(steps),

@@ -157,6 +157,7 @@ function renderStep(step) {
     ),
     el("div", { class: "params" }, Object.entries(step.params).map(([name, v]) => el("span", {}, `${name} = ${v.text}`))),
     step.origin ? renderOrigin(step) : null,
+    step.relation ? renderRelation(step) : null,
     ...problems.map((p) => el("div", { class: "message" }, p.parameter ? `${p.parameter}: ${p.message}` : p.message)),
     runStep && runStep.reason ? el("div", { class: "message" }, runStep.reason) : null,
   );
@@ -190,6 +191,15 @@ function renderOrigin(step) {
     o.label !== step.skill && !o.edited ? ` → ${step.skill}, the best-ranked skill that fits the world here` : "",
     o.edited ? " (edited since) " : " ",
     alternatives.length ? select : null);
+}
+
+// A learned step's edge in the relation tree (thesis 6.3.1): its parent and translation.
+function renderRelation(step) {
+  const r = step.relation;
+  const parent = r.parent === undefined || r.parent === null ? "the world origin" : `step ${r.parent}`;
+  const t = r.translation.map((v) => (v * 1000).toFixed(0)).join(", ");
+  return el("div", { class: "relation", "data-testid": `relation-${step.index}`, title: "Relation tree (thesis Algorithm 5): this step's goal relative to its parent's" },
+    `relative to ${parent}: (${t}) mm`);
 }
 
 // ---------------------------------------------------------------- step form
