@@ -31,8 +31,9 @@ SKILL_IMPORTS = {
     "fof_framework.primitive",
     "fof_framework.skill",
     "fof_framework.skill_support",
-    # learned skills (thesis ch. 6) read their model through this one seam
+    # learned skills (thesis ch. 6, 7.2) read their model through one seam per method
     "fof_framework.learning.exploration.steps",
+    "fof_framework.learning.solutions.steps",
 }
 PRIMITIVE_IMPORTS = {
     "fof_framework.constants",
@@ -41,6 +42,7 @@ PRIMITIVE_IMPORTS = {
     "fof_framework.primitive",
     "fof_framework.primitive_support",
     "fof_framework.learning.exploration.steps",  # dmp_motion rolls out a learned DMP
+    "fof_framework.learning.solutions.steps",  # execute_solutions runs Algorithm 7
 }
 # Names of fof_framework.kb that are RDF vocabulary, not the KB's API.
 RDF_NAMES = {"FOF", "VW", "DEMO", "CORA", "TASK", "PREFIXES", "RDF", "RDFS", "OWL", "XSD", "SH"}

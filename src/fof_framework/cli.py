@@ -1147,10 +1147,10 @@ def _main(
         )
 
 
-from .learning.exploration.cli import learn_app  # noqa: E402
+from .learning.cli import learn_app  # noqa: E402
 from .web.cli import serve as _serve  # noqa: E402
 
-app.add_typer(learn_app, name="learn")  # fof learn exploration (thesis ch. 6)
+app.add_typer(learn_app, name="learn")  # fof learn exploration, solutions (thesis ch. 6–7)
 
 app.command("serve")(_serve)
 

@@ -172,3 +172,10 @@ def test_bench_web_scene_runs() -> None:
     result = _run("bench_web_scene.py", "--repeat", "3")
     assert result.returncode == 0, result.stderr
     assert "poses" in result.stdout
+
+
+def test_bench_monitoring_runs_small() -> None:
+    result = _run("bench_monitoring.py", "--seconds", "3", "--demos", "2", "--repeat", "2")
+    assert result.returncode == 0, result.stderr
+    assert "Monitor.step (numba), per step" in result.stdout
+    assert "closest_state" in result.stdout

@@ -272,6 +272,7 @@ def test_tables_map_into_the_sequence_vocabulary():
     # A new library skill must be given a counterpart here or be left out deliberately.
     library = {p.stem for p in SKILLS_DIR.glob("*.py")}
     assert set(EXECUTOR_TO_SEQUENCE) <= library
-    learned = {"explore", "learned_motion"}  # skills of learned tasks (ch. 6), not recognized
+    # skills of learned tasks (ch. 6, 7.2), not recognized
+    learned = {"explore", "learned_motion", "learned_solutions"}
     unmapped = {"equip_device", "push", "touch", "turn"} | learned
     assert library - set(EXECUTOR_TO_SEQUENCE) == unmapped

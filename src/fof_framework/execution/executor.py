@@ -96,6 +96,8 @@ class Executor:
         on_step: called with each finished :class:`StepRecord` (progress display).
         on_tick: called after every control period with the running primitive's call
             (monitoring, e.g. contact checks in tests).
+        on_primitive: called with each finished primitive's record and the primitive
+            itself (its outputs, e.g. the log of ``execute_solutions`` for plots).
     """
 
     def __init__(
@@ -107,6 +109,7 @@ class Executor:
         primitives: PrimitiveRegistry | None = None,
         on_step: Callable[[StepRecord], None] | None = None,
         on_tick: Callable[[PrimitiveCall], None] | None = None,
+        on_primitive: Callable[[PrimitiveRecord, Primitive], None] | None = None,
     ) -> None:
         self.kb = kb
         self.robot = robot
@@ -115,6 +118,7 @@ class Executor:
         self._skills: dict[str, Skill[Any]] = {}
         self.on_step = on_step
         self.on_tick = on_tick
+        self.on_primitive = on_primitive
         self.samples: list[np.ndarray] = []
         self.sample_labels: list[str] = []
         self.sample_steps: list[int] = []
@@ -297,6 +301,8 @@ class Executor:
         record = PrimitiveRecord(
             call.name, label, outcome, start, self.robot.state().time, primitive.failure_reason
         )
+        if self.on_primitive is not None:
+            self.on_primitive(record, primitive)
         return record, primitive
 
     def _record_sample(self) -> None:

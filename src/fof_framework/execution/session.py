@@ -11,7 +11,8 @@ from ..constants import EXECUTION_TIME_STEP
 from ..kb import InvalidWorldError, KnowledgeBase
 from ..kb.taskfiles import load_task, world_for_task
 from ..planning import MotionServices
-from .executor import ExecutionReport, Executor, StepRecord
+from ..primitive import Primitive
+from .executor import ExecutionReport, Executor, PrimitiveRecord, StepRecord
 
 
 @dataclass
@@ -51,6 +52,7 @@ def open_session(
     on_step: Callable[[StepRecord], None] | None = None,
     validate: bool = True,
     prepare: Callable[[KnowledgeBase], None] | None = None,
+    on_primitive: Callable[[PrimitiveRecord, Primitive], None] | None = None,
 ) -> Session:
     """Load a task file (YAML or TTL) with its workcell and extra KB files; build the sim.
 
@@ -61,6 +63,8 @@ def open_session(
             execution of it).
         prepare: called with the KB once the world is loaded, before the task is added
             and anything is built (an experiment's changes to the world).
+        on_primitive: passed to the :class:`~.executor.Executor` (each finished
+            primitive with its outputs).
         validate: check the world and the task against the SHACL shapes before anything
             is built (a run in a world that violates them would move the robot through
             a model that is wrong, e.g. two artifacts on one place).
@@ -88,10 +92,17 @@ def open_session(
 
     world = SimWorld(kb, gui=gui, time_step=time_step)
     try:
-        robot = PybulletRobot(world, dt=time_step)
+        options = kb.robot_options()
+        robot = PybulletRobot(
+            world,
+            dt=time_step,
+            payload_sensed=not options["payload_compensated"],
+            payload_compensated=options["payload_compensated"],
+            couple_fingers=options["couple_fingers"],
+        )
         robot.reset()
         motion = MotionServices.for_kb(kb, seed=seed)
-        executor = Executor(kb, robot, motion, on_step=on_step)
+        executor = Executor(kb, robot, motion, on_step=on_step, on_primitive=on_primitive)
         executor.sync_tool_pose()
     except Exception:
         world.close()

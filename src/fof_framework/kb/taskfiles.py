@@ -7,6 +7,7 @@ Conversion is lossless both ways: YAML → TTL → YAML gives the same
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -26,8 +27,9 @@ from ..workspace import WorkspaceError, check_reference
 from .core import guess_format
 from .errors import KBError, KBParseError, SkillError
 from .knowledge_base import KnowledgeBase
-from .library import task_triples
+from .library import _step_iri, task_triples
 from .serializer import serializer_format
+from .solutions import SolutionPoolRecord, solution_pool_triples
 
 YAML_SUFFIXES = (".yaml", ".yml")
 
@@ -72,9 +74,20 @@ def world_for_task(
     return kb
 
 
-def task_graph(kb: KnowledgeBase, spec: TaskSpec, *, check_world: bool = True) -> Graph:
-    """The RDF form of a task alone (no workcell), with prefixes bound for readable TTL."""
-    _, triples = task_triples(kb, spec, check_world=check_world)
+def task_graph(
+    kb: KnowledgeBase,
+    spec: TaskSpec,
+    *,
+    check_world: bool = True,
+    pools: Mapping[int, SolutionPoolRecord] | None = None,
+) -> Graph:
+    """The RDF form of a task alone (no workcell), with prefixes bound for readable TTL.
+
+    ``pools`` describes the solution pool of a step (by index) of a conditional task
+    (:mod:`.solutions`, thesis 7.2)."""
+    iri, triples = task_triples(kb, spec, check_world=check_world)
+    for index, pool in (pools or {}).items():
+        triples += solution_pool_triples(_step_iri(iri, index), pool)
     graph = Graph()
     for prefix, namespace in {**default_prefixes(), **spec.prefixes}.items():
         graph.bind(prefix, namespace, override=True)
@@ -155,19 +168,32 @@ def rebase_workcell(spec: TaskSpec, source: str | Path, target: str | Path) -> T
     )
 
 
-def task_text(spec: TaskSpec, path: str | Path, kb: KnowledgeBase | None = None) -> str:
-    """Serialise a task in the form given by ``path``'s extension."""
+def task_text(
+    spec: TaskSpec,
+    path: str | Path,
+    kb: KnowledgeBase | None = None,
+    *,
+    pools: Mapping[int, SolutionPoolRecord] | None = None,
+) -> str:
+    """Serialise a task in the form given by ``path``'s extension (``pools``: RDF only;
+    the YAML form names the model file in the step's parameters)."""
     if is_yaml(path):
         return task_to_yaml(spec)
     kb = kb or KnowledgeBase()
-    return task_graph(kb, spec, check_world=False).serialize(
+    return task_graph(kb, spec, check_world=False, pools=pools).serialize(
         format=serializer_format(guess_format(path))
     )
 
 
-def save_task(spec: TaskSpec, path: str | Path, kb: KnowledgeBase | None = None) -> None:
+def save_task(
+    spec: TaskSpec,
+    path: str | Path,
+    kb: KnowledgeBase | None = None,
+    *,
+    pools: Mapping[int, SolutionPoolRecord] | None = None,
+) -> None:
     """Write a task file atomically (form by extension)."""
-    atomic_write_text(Path(path), task_text(spec, path, kb))
+    atomic_write_text(Path(path), task_text(spec, path, kb, pools=pools))
 
 
 def check_task(spec: TaskSpec, task_path: str | Path, registry: SkillRegistry | None = None) -> Any:

@@ -328,6 +328,19 @@ class WorldState(Frames):
         value = self.backend.value(self.robot() if robot is None else self.iri(robot), FOF.urdf)
         return None if value is None else str(value)
 
+    def robot_options(self, robot: str | URIRef | None = None) -> dict[str, bool]:
+        """How the robot feels and carries what it holds, and its gripper's fingers:
+        ``payload_compensated`` (``fof:payloadCompensated`` of the robot, default true)
+        and ``couple_fingers`` (``fof:coupledFingers`` of its gripper, default false)."""
+        robot_iri = self.robot() if robot is None else self.iri(robot)
+        compensated = self.backend.value(robot_iri, FOF.payloadCompensated)
+        gripper = self.backend.value(robot_iri, FOF.equippedWith)
+        coupled = None if gripper is None else self.backend.value(gripper, FOF.coupledFingers)
+        return {
+            "payload_compensated": True if compensated is None else bool(_python(compensated)),
+            "couple_fingers": False if coupled is None else bool(_python(coupled)),
+        }
+
     def equipped_tool(self, robot: str | URIRef | None = None) -> URIRef:
         """The tool mounted on the robot (``fof:equippedWith``)."""
         robot_iri = self.robot() if robot is None else self.iri(robot)

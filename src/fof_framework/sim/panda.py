@@ -29,7 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..constants import HOLDING, MOVING, NO_OBJECT
 from ..geometry import Pose, quaternion_conjugate, quaternion_multiply
 from ..robot import RobotInterface, RobotState
-from .world import SimWorld, contact_forces
+from .world import GRAVITY, SimWorld, contact_forces
 
 HOME = np.array([0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4])
 """Home configuration (rad), Franka's "ready" pose: TCP above the table pointing down,
@@ -58,6 +58,9 @@ JOINT_DAMPING = 0.3
 """Joint-space damping added in torque mode (Nms/rad), suppresses null-space drift."""
 
 _FINGER_SPEED_EPS = 2e-3  # m/s: fingers slower than this count as stopped
+
+FINGER_COUPLING_FORCE = 50.0
+"""Largest force of the gear constraint that keeps the two fingers' joints equal, N."""
 _POSITION, _IMPEDANCE = "position", "impedance"
 
 
@@ -69,6 +72,19 @@ class PybulletRobot(RobotInterface):
         dt: control period, s; must be a whole multiple of the world's time step
             (default 4 ms = 4 physics sub-steps of 1 ms).
         tcp_offset: TCP distance along the flange z axis, m (KB ``fof:tcpTransform``).
+        payload_sensed: the wrist sensor is tared with the empty gripper and feels a
+            held object (f_z = +m g at rest in the tool-on-environment convention;
+            :meth:`payload_wrench`) — as in thesis 7.2, where a carton's weight is only
+            known from the force measurements. Default ``False``: the reading leaves a
+            held object's weight and inertia out.
+        payload_compensated: the controller carries a held object's weight for the arm
+            (the default: the robot knows what it holds). A robot that does not know
+            its payload (KB ``fof:payloadCompensated false``) is built with
+            ``payload_sensed=True, payload_compensated=False``; the teaching simulator
+            senses and compensates (the person carries the weight).
+        couple_fingers: drive the two fingers as one, like the Panda hand's gear (KB
+            ``fof:coupledFingers`` of the gripper); pybullet's independent finger joints
+            otherwise let a squeezed peg slide off-centre while the gripper closes.
 
     Attributes:
         dt: control period, s.
@@ -76,7 +92,16 @@ class PybulletRobot(RobotInterface):
         tcp_offset: TCP distance along the flange z axis, m.
     """
 
-    def __init__(self, world: SimWorld, dt: float = 4e-3, tcp_offset: float = 0.1034) -> None:
+    def __init__(
+        self,
+        world: SimWorld,
+        dt: float = 4e-3,
+        tcp_offset: float = 0.1034,
+        *,
+        payload_sensed: bool = False,
+        payload_compensated: bool = True,
+        couple_fingers: bool = False,
+    ) -> None:
         if world.robot_id is None:
             raise ValueError("the world has no robot (the KB lacks a fof:Robot)")
         self.world = world
@@ -127,6 +152,18 @@ class PybulletRobot(RobotInterface):
         or, when ``False``, hold it by the fingers' friction alone (the wrist then feels
         the turning torque through the finger contacts)."""
         self._steps = 0
+        self.payload_sensed = bool(payload_sensed)
+        self.payload_compensated = bool(payload_compensated)
+        self._payload_velocity: tuple[int, NDArray] | None = None
+        if couple_fingers:
+            gear = pb.createConstraint(
+                self.body, self.fingers[0], self.body, self.fingers[1], pb.JOINT_GEAR,
+                [1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=self.client,
+            )  # fmt: skip
+            pb.changeConstraint(
+                gear, gearRatio=-1.0, erp=0.1, maxForce=FINGER_COUPLING_FORCE,
+                physicsClientId=self.client,
+            )  # fmt: skip
         self.reset(HOME)
 
     # ------------------------------------------------------------------ setup
@@ -326,7 +363,7 @@ class PybulletRobot(RobotInterface):
         force = spring + self._imp_wrench - damper
         tau_g = np.asarray(pb.calculateInverseDynamics(self.body, q, dq, zeros, physicsClientId=c))
         tau = jac.T @ force + tau_g[:7] - JOINT_DAMPING * dq7
-        if self._held is not None and self._held_mass > 0.0:
+        if self.payload_compensated and self._held is not None and self._held_mass > 0.0:
             pos, _ = pb.getBasePositionAndOrientation(self._held, physicsClientId=c)
             loc, _ = pb.multiplyTransforms(inv_pos, inv_orn, pos, [0, 0, 0, 1])
             jp, _ = pb.calculateJacobian(self.body, self.hand, loc, q, dq, zeros, physicsClientId=c)
@@ -392,12 +429,47 @@ class PybulletRobot(RobotInterface):
         moment = moment + np.cross(point - np.asarray(hand[4]), force)
         return -np.concatenate([force, moment])
 
+    def payload_wrench(self) -> NDArray:
+        """The wrench a held object needs to be carried now (6,): tool on environment,
+        world axes, moment about the flange; zeros when nothing is held, for a mechanism
+        handle and when the sensor does not feel the payload.
+
+        The force m (a − g) at the object's centre of mass (a from the change of its
+        velocity over the last physics step, g the gravity vector) and its moment about
+        the flange; the object's rotational inertia is left out. Resting on a surface
+        while still held, the surface's reaction (a contact of the held body, already in
+        the wrench) cancels it.
+        """
+        body = self._held
+        if not self.payload_sensed or body is None or self._held_link is not None:
+            self._payload_velocity = None
+            return np.zeros(6)
+        c = self.client
+        position, _ = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+        velocity = np.asarray(pb.getBaseVelocity(body, physicsClientId=c)[0], dtype=float)
+        previous = self._payload_velocity
+        self._payload_velocity = (body, velocity)
+        if previous is None or previous[0] != body:
+            acceleration = np.zeros(3)
+        else:
+            acceleration = (velocity - previous[1]) / self.world.time_step
+        force = self.world.mass_of(body) * (acceleration - np.array([0.0, 0.0, GRAVITY]))
+        origin, _ = self._flange()
+        lever = np.asarray(position, dtype=float) - origin
+        return np.concatenate([force, np.cross(lever, force)])
+
     def _instant_wrench(self) -> NDArray:
         """Tool-on-environment wrench now (6,), world axes, moment about the flange.
 
         Contacts of the tool with the environment, plus, while a mechanism handle is
-        held (:meth:`_held_link_wrench`), the wrench the hand exerts on it.
+        held (:meth:`_held_link_wrench`), the wrench the hand exerts on it, plus the
+        held payload's when the sensor feels it (:meth:`payload_wrench`).
         """
+        if self.payload_sensed:
+            return self._contact_wrench() + self.payload_wrench()
+        return self._contact_wrench()
+
+    def _contact_wrench(self) -> NDArray:
         contacts = self._tool_contacts()
         held = self._held_link_wrench() if self._held_link is not None else None
         if not contacts:

@@ -6,23 +6,11 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-err = Console(stderr=True)
-out = Console()
-
-learn_app = typer.Typer(
-    help="Learn tasks from several demonstrations (thesis ch. 6–7).", no_args_is_help=True
-)
-
-EXIT_INVALID, EXIT_MALFORMED = 1, 2
-
-
-def _fail(message: str, code: int) -> typer.Exit:
-    err.print(f"[red]error[/]: {escape(message)}")
-    return typer.Exit(code)
+from ..cli import EXIT_INVALID, EXIT_MALFORMED, err, learn_app, out
+from ..cli import fail as _fail
 
 
 @learn_app.command("exploration")

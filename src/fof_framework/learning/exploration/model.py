@@ -22,7 +22,6 @@ skill refuses a model whose hash differs (:func:`load_model`).
 
 from __future__ import annotations
 
-import hashlib
 import io
 import json
 from dataclasses import dataclass
@@ -36,9 +35,9 @@ from numpy.typing import NDArray
 from ...demo.model import POSITION, QUATERNION
 from ..dmp import OrientationDMP, PositionDMP
 from ..gmr import TimeGMM
+from ..model_files import ModelFileError, read_checked, sha256_of
 from ..signal import resample
 from .relations import ROOT
-from .steps import ModelFileError
 
 FORMAT = "fof-exploration-task/1"
 """Format name and version written into every model file."""
@@ -116,7 +115,7 @@ class LearnedTask:
 
         data = self.to_bytes()
         atomic_write_bytes(Path(path), data)
-        return hashlib.sha256(data).hexdigest()
+        return sha256_of(data)
 
     def to_bytes(self) -> bytes:
         """The ``.npz`` content (deterministic for the same model)."""
@@ -227,16 +226,7 @@ def load_model(path: str | Path, sha256: str | None = None) -> LearnedTask:
     Raises:
         ModelFileError: no such file, another hash, or not a model.
     """
-    try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise ModelFileError(f"exploration model {path}: {exc.strerror or exc}") from None
-    digest = hashlib.sha256(data).hexdigest()
-    if sha256 is not None and digest != sha256:
-        raise ModelFileError(
-            f"exploration model {path} has SHA-256 {digest[:12]}…, the task expects "
-            f"{sha256[:12]}…: the file was replaced or changed since the task was learned"
-        )
+    data, digest = read_checked(path, sha256, "exploration model")
     return _parse(data, digest, str(path))
 
 

@@ -24,16 +24,13 @@ from numpy.typing import NDArray
 from ...kb.errors import SkillError
 from ...skill import ParameterSpec
 from ...tasks import OutputRef, SkillRelation, StepSpec, TaskSpec
+from ..model_files import ModelFileError, sha256_of
 
 if TYPE_CHECKING:  # the model (scikit-learn, scipy) loads when a learned skill runs
     from .model import LearnedSkill, LearnedTask
 
 ROOT = -1
 """A skill's parent when it hangs at the origin ({O}); the same as ``relations.ROOT``."""
-
-
-class ModelFileError(ValueError):
-    """A model file that is missing, malformed, or not the one the task names."""
 
 
 def load_model(path: str | Path, sha256: str | None = None) -> LearnedTask:
@@ -190,9 +187,7 @@ def example_parameters(*, exploration: bool) -> dict[str, Any]:
         sample_rate=50.0,
     )
     data = model.to_bytes()
-    import hashlib
-
-    sha = hashlib.sha256(data).hexdigest()
+    sha = sha256_of(data)
     path = Path(tempfile.gettempdir()) / f"fof-example-exploration-{sha[:16]}.npz"
     if not path.exists():
         model.save(path)
