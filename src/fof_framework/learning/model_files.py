@@ -7,9 +7,15 @@ content changed since the task was learned. The parsed model is cached by conten
 from __future__ import annotations
 
 import hashlib
+import io
+import json
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
-__all__ = ["ModelFileError", "read_checked", "sha256_of"]
+import numpy as np
+
+__all__ = ["ModelFileError", "npz_bytes", "read_checked", "read_npz", "sha256_of"]
 
 
 class ModelFileError(ValueError):
@@ -41,3 +47,32 @@ def read_checked(path: str | Path, sha256: str | None, what: str) -> tuple[bytes
             f"{sha256[:12]}…: the file was replaced or changed since the task was learned"
         )
     return data, digest
+
+
+def npz_bytes(meta: Mapping[str, Any], arrays: Mapping[str, Any]) -> bytes:
+    """An ``.npz`` (no pickles) of ``arrays`` plus ``meta`` as sorted JSON (deterministic
+    for the same content, so the SHA-256 names the model)."""
+    content = {k: np.asarray(v) for k, v in arrays.items()}
+    content["meta"] = np.array(json.dumps(meta, sort_keys=True))
+    buffer = io.BytesIO()
+    np.savez(buffer, **content)  # type: ignore[arg-type]
+    return buffer.getvalue()
+
+
+def read_npz(data: bytes, name: str, what: str, fmt: str) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``(meta, arrays)`` of an ``.npz`` written by :func:`npz_bytes` whose
+    ``meta["format"]`` is ``fmt``.
+
+    Raises:
+        ModelFileError: not such a file (the message names ``name`` and ``what``).
+    """
+    try:
+        with np.load(io.BytesIO(data), allow_pickle=False) as npz:
+            meta = json.loads(str(npz["meta"]))
+            arrays = {k: npz[k] for k in npz.files if k != "meta"}
+    except (OSError, ValueError, KeyError) as exc:
+        raise ModelFileError(f"{name}: not {what} ({exc})") from None
+    if not isinstance(meta, dict) or meta.get("format") != fmt:
+        found = meta.get("format") if isinstance(meta, dict) else None
+        raise ModelFileError(f"{name}: format {found!r}, expected {fmt!r}")
+    return meta, arrays

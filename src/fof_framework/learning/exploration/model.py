@@ -22,8 +22,6 @@ skill refuses a model whose hash differs (:func:`load_model`).
 
 from __future__ import annotations
 
-import io
-import json
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -35,7 +33,7 @@ from numpy.typing import NDArray
 from ...demo.model import POSITION, QUATERNION
 from ..dmp import OrientationDMP, PositionDMP
 from ..gmr import TimeGMM
-from ..model_files import ModelFileError, read_checked, sha256_of
+from ..model_files import ModelFileError, npz_bytes, read_checked, read_npz, sha256_of
 from ..signal import resample
 from .relations import ROOT
 
@@ -153,10 +151,7 @@ class LearnedTask:
                     for attribute in learned:
                         arrays[f"{key}{name}_{attribute}"] = np.asarray(getattr(dmp, attribute))
             meta["skills"].append(entry)
-        buffer = io.BytesIO()
-        arrays["meta"] = np.array(json.dumps(meta, sort_keys=True))
-        np.savez(buffer, **arrays)  # type: ignore[arg-type]
-        return buffer.getvalue()
+        return npz_bytes(meta, arrays)
 
     @classmethod
     def from_bytes(cls, data: bytes, *, name: str = "model") -> LearnedTask:
@@ -165,14 +160,7 @@ class LearnedTask:
         Raises:
             ModelFileError: not such a model (the message names ``name``).
         """
-        try:
-            with np.load(io.BytesIO(data), allow_pickle=False) as npz:
-                meta = json.loads(str(npz["meta"]))
-                arrays = {k: npz[k] for k in npz.files if k != "meta"}
-        except (OSError, ValueError, KeyError) as exc:
-            raise ModelFileError(f"{name}: not an exploration model ({exc})") from None
-        if meta.get("format") != FORMAT:
-            raise ModelFileError(f"{name}: format {meta.get('format')!r}, expected {FORMAT!r}")
+        meta, arrays = read_npz(data, name, "an exploration model", FORMAT)
         skills = []
         try:
             for entry in meta["skills"]:

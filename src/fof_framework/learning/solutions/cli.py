@@ -87,11 +87,8 @@ def solutions(
     """
     from ...demo.cli import read_file
     from ...files import OutputPathError, check_output
-    from ...kb.solutions import SolutionPoolRecord, SolutionRecord
-    from ...kb.taskfiles import save_task
     from ...resources import example_workcell
-    from .model import learn_solutions
-    from .steps import task_spec
+    from .model import learn_solutions, save_learned_task
 
     model_path = model or out_file.with_suffix(".npz")
     try:
@@ -130,31 +127,12 @@ def solutions(
             )
         except ValueError as exc:
             raise _fail(f"{demos}: {exc}", EXIT_INVALID) from None
-    sha = learned.save(model_path)
     cell = str((workcell or example_workcell()).resolve())
-    spec = task_spec(
-        model_path,
-        sha,
-        name=out_file.stem.replace(".", "_"),
-        workcell=cell,
-        solutions=learned.names,
+    pool = save_learned_task(
+        learned, out_file, model_path, name=out_file.stem.replace(".", "_"), workcell=cell
     )
-    records = tuple(
-        SolutionRecord(s.name, s.demonstrations, s.n_samples, s.n_samples / learned.sample_rate)
-        for s in learned.pool
-    )
-    pool = SolutionPoolRecord(
-        str(model_path.resolve()),
-        sha,
-        learned.threshold,
-        learned.consecutive,
-        learned.strategy,
-        records,
-        learned.nominal,
-    )
-    save_task(spec, out_file, pools={0: pool})
     table = Table("solution", "demonstrations", "samples", "duration (s)", title="solutions")
-    for record in records:
+    for record in pool.solutions:
         mark = " (nominal)" if record.name == learned.nominal_solution else ""
         table.add_row(
             record.name + mark,
@@ -168,7 +146,7 @@ def solutions(
 
         written = plot_solutions(learned, [t.data for t in trials], plots)
         out.print(f"plots: {', '.join(str(p) for p in written)}")
-    out.print(f"wrote {out_file}, {model_path} (sha256 {sha[:12]}…)")
+    out.print(f"wrote {out_file}, {model_path} (sha256 {pool.sha256[:12]}…)")
 
 
 @learn_app.command("solutions-experiment")

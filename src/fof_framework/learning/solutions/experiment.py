@@ -86,6 +86,8 @@ class SbpRun:
         correct: whether the run did what the case needs (see :func:`run_experiment`).
         reason: the failure message, if any.
         threshold, consecutive: ε and e of the run.
+        events: every switch and stop: time, from, to, the anomaly's dominant modality
+            and the costs C_s of the candidates (Eq. 7.5).
     """
 
     experiment: str
@@ -100,6 +102,7 @@ class SbpRun:
     reason: str = ""
     threshold: float = 0.0
     consecutive: int = 0
+    events: tuple[dict[str, Any], ...] = ()
     plot: str | None = None
     log: list[dict[str, Any]] = field(default_factory=list, repr=False, compare=False)
 
@@ -122,11 +125,8 @@ def learn_experiment(
 ) -> tuple[Path, Any, list[Any]]:
     """Demonstrate and learn ``experiment`` into ``folder``: (task file, pool, demos)."""
     from ...demo.teaching import solutions as scenes
-    from ...kb.solutions import SolutionPoolRecord, SolutionRecord
-    from ...kb.taskfiles import save_task
-    from .model import learn_solutions
+    from .model import learn_solutions, save_learned_task
     from .monitor import DEFAULT_CONSECUTIVE, DEFAULT_THRESHOLD
-    from .steps import task_spec
 
     spec = _experiment(experiment)
     if experiment == "monitoring":
@@ -162,30 +162,14 @@ def learn_experiment(
             nominal=spec.get("nominal") if spec.get("nominal") in labels else None,
             estimator=estimator,
         )
-    model_file = folder / f"{experiment}.npz"
-    sha = learned.save(model_file)
-    task = task_spec(
-        model_file,
-        sha,
+    task_file = folder / f"sbp_{experiment}.ttl"
+    save_learned_task(
+        learned,
+        task_file,
+        folder / f"{experiment}.npz",
         name=f"sbp_{experiment}",
         workcell=str(scenes.sbp_workcell()),
-        solutions=learned.names,
     )
-    records = tuple(
-        SolutionRecord(s.name, s.demonstrations, s.n_samples, s.n_samples / learned.sample_rate)
-        for s in learned.pool
-    )
-    pool = SolutionPoolRecord(
-        str(model_file.resolve()),
-        sha,
-        learned.threshold,
-        learned.consecutive,
-        learned.strategy,
-        records,
-        learned.nominal,
-    )
-    task_file = folder / f"sbp_{experiment}.ttl"
-    save_task(task, task_file, pools={0: pool})
     return task_file, learned, list(demos)
 
 
@@ -283,6 +267,18 @@ def run_case(
     status = str(outputs.get("status", "failure"))
     solutions = [e.solution for e in trace if e.kind in ("nominal", "switch")]
     anomalies = tuple(float(e.event.time) for e in trace if e.event is not None)
+    events = tuple(
+        {
+            "kind": e.kind,
+            "time": float(e.time),
+            "from": e.previous,
+            "to": e.solution,
+            "dominant": e.event.dominant if e.event is not None else None,
+            "costs": {k: float(v) for k, v in e.costs.items()},
+        }
+        for e in trace
+        if e.kind in ("switch", "stop_on_error")
+    )
     expected = _expected(experiment, case)
     if experiment == "monitoring":
         wanted = "finished" if case != "obstacle" else "stop_on_error"
@@ -310,6 +306,7 @@ def run_case(
         reason,
         learned.threshold if threshold is None else float(threshold),
         learned.consecutive if consecutive is None else int(consecutive),
+        events,
         path,
         list(outputs.get("log", [])),
     )

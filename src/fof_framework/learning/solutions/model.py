@@ -14,8 +14,6 @@ differs (:func:`load_solutions`).
 
 from __future__ import annotations
 
-import io
-import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -26,11 +24,17 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ...constants import SAMPLE_RATE
-from ..model_files import ModelFileError, read_checked, sha256_of
+from ..model_files import ModelFileError, npz_bytes, read_checked, read_npz, sha256_of
 from .monitor import DEFAULT_CONSECUTIVE, DEFAULT_THRESHOLD
 from .scheduler import NOMINAL_STRATEGIES, Solution, SolutionPool
 
-__all__ = ["FORMAT", "LearnedSolutions", "learn_solutions", "load_solutions"]
+__all__ = [
+    "FORMAT",
+    "LearnedSolutions",
+    "learn_solutions",
+    "load_solutions",
+    "save_learned_task",
+]
 
 FORMAT = "fof-solution-pool/1"
 """Format name and version written into every model file."""
@@ -128,10 +132,7 @@ class LearnedSolutions:
             )
             arrays[f"s{s}_mean"] = np.asarray(solution.action.mean_, dtype=np.float64)
             arrays[f"s{s}_covariance"] = np.asarray(solution.action.covariance_, np.float64)
-        arrays["meta"] = np.array(json.dumps(meta, sort_keys=True))
-        buffer = io.BytesIO()
-        np.savez(buffer, **arrays)  # type: ignore[arg-type]
-        return buffer.getvalue()
+        return npz_bytes(meta, arrays)
 
     @classmethod
     def from_bytes(cls, data: bytes, *, name: str = "model") -> LearnedSolutions:
@@ -142,14 +143,7 @@ class LearnedSolutions:
         """
         from .action import ProbabilisticAction
 
-        try:
-            with np.load(io.BytesIO(data), allow_pickle=False) as npz:
-                meta = json.loads(str(npz["meta"]))
-                arrays = {k: npz[k] for k in npz.files if k != "meta"}
-        except (OSError, ValueError, KeyError) as exc:
-            raise ModelFileError(f"{name}: not a solution-pool model ({exc})") from None
-        if meta.get("format") != FORMAT:
-            raise ModelFileError(f"{name}: format {meta.get('format')!r}, expected {FORMAT!r}")
+        meta, arrays = read_npz(data, name, "a solution-pool model", FORMAT)
         try:
             rate = float(meta["sample_rate"])
             solutions = []
@@ -256,3 +250,39 @@ def learn_solutions(
         nominal=nominal,
         sample_rate=sample_rate,
     )
+
+
+def save_learned_task(
+    learned: LearnedSolutions,
+    out_file: Path,
+    model_file: Path,
+    *,
+    name: str,
+    workcell: str,
+) -> Any:
+    """Write the model and the task (one ``learned_solutions`` step; a TTL task also
+    describes the pool as ``fof:SolutionPool``, :mod:`fof_framework.kb.solutions`).
+
+    Returns:
+        the pool's :class:`~fof_framework.kb.solutions.SolutionPoolRecord`.
+    """
+    from ...kb.solutions import SolutionPoolRecord, SolutionRecord
+    from ...kb.taskfiles import save_task
+    from .steps import task_spec
+
+    sha = learned.save(model_file)
+    spec = task_spec(model_file, sha, name=name, workcell=workcell, solutions=learned.names)
+    pool = SolutionPoolRecord(
+        str(Path(model_file).resolve()),
+        sha,
+        learned.threshold,
+        learned.consecutive,
+        learned.strategy,
+        tuple(
+            SolutionRecord(s.name, s.demonstrations, s.n_samples, s.n_samples / learned.sample_rate)
+            for s in learned.pool
+        ),
+        learned.nominal,
+    )
+    save_task(spec, out_file, pools={0: pool})
+    return pool

@@ -129,7 +129,8 @@ def plot_run(
     if np.isfinite(eps):
         errors.axhline(eps, color="r", ls="--", lw=0.8, label="ε")
     errors.set_yscale("symlog", linthresh=1.0)
-    errors.set_ylabel("error")
+    errors.set_ylim(bottom=0.0)
+    errors.set_ylabel("error (Mahalanobis)")
     errors.set_xlabel("t (s)")
     for entry in trace:
         if entry.kind in ("switch", "stop_on_error"):
