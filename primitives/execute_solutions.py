@@ -21,8 +21,9 @@ class ExecuteSolutions(Primitive):
     which monitors it against the running solution (Eq. 7.2, ε held for e steps) and
     returns the next commanded state: the pose set point and the wrench overlay of the
     impedance controller (Eq. 7.1; between two commands the set point is interpolated
-    linearly), and the gripper feed-forward — the learned opening ``Y_g``, or closing with
-    :data:`GRIP_FORCE` while the learned grasp status ``Y_h`` says holding. On an anomaly
+    linearly), and the gripper feed-forward — the learned opening ``Y_g``, or closing
+    with :data:`GRIP_FORCE` while the learned grasp status ``Y_h`` says holding. On an
+    anomaly
     the scheduler switches to the closest state of another solution (Eqs. 7.5–7.7) after
     an interpolated approach; with none left the primitive fails (``stop_on_error``) and
     the robot holds where it is, without the wrench overlay.

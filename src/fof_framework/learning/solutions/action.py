@@ -79,7 +79,7 @@ BLOCKS: Mapping[str, slice] = MappingProxyType(
 SENSOR_NOISE_STD: Mapping[str, float] = MappingProxyType(
     {
         "p": 1e-3,  # m: tracking / kinematic noise of an impedance-controlled arm
-        "o": 2e-3,  # quaternion components: about 0.23°
+        "o": 1e-2,  # quaternion components: about 1.1°, the arm's tracking error (docs)
         "f": 0.5,  # N: wrist FTS after the 1 Hz low-pass, bias included
         "tau": 0.05,  # Nm
         "g": 0.01,  # gripper opening 0 … 1: 1 % of the stroke

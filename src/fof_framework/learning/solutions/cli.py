@@ -169,6 +169,9 @@ def solutions_experiment(
         Path | None,
         typer.Option("--plots", help="Folder for a plot per run (Figs. 7.7–7.15, PNG)."),
     ] = None,
+    estimator: Annotated[
+        str, typer.Option(help="aligned or gmr (see `fof learn solutions --help`).")
+    ] = "aligned",
     fmt: Annotated[str, typer.Option("--format", "-f", help="table or json")] = "table",
 ) -> None:
     """The experiments of thesis 7.2.5: learn a conditional task, run it on random worlds.
@@ -196,6 +199,8 @@ def solutions_experiment(
         raise _fail(f"--format must be table or json, got {fmt!r}", EXIT_MALFORMED)
     if runs < 1:
         raise _fail(f"--runs must be at least 1, got {runs}", EXIT_MALFORMED)
+    if estimator not in ("aligned", "gmr"):
+        raise _fail(f"--estimator must be aligned or gmr, got {estimator!r}", EXIT_MALFORMED)
     if plots is not None and not plots.is_dir():
         raise _fail(f"--plots {plots}: no such folder", EXIT_MALFORMED)
     epsilons: list[float | None] = [*threshold] if threshold else [None]
@@ -217,6 +222,7 @@ def solutions_experiment(
                 settings=settings,
                 plots=plots,
                 progress=progress,
+                estimator=estimator,
             )
         except ValueError as exc:
             raise _fail(str(exc), EXIT_INVALID) from None

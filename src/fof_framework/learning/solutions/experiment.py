@@ -321,6 +321,7 @@ def run_experiment(
     settings: Sequence[tuple[float | None, int | None]] = ((None, None),),
     plots: Path | None = None,
     progress: Callable[[SbpRun], None] | None = None,
+    estimator: str = "aligned",
 ) -> list[SbpRun]:
     """Demonstrate, learn once, then for every (ε, e) of ``settings`` (None: the
     experiment's) ``runs`` runs cycling through the experiment's cases (run k: case
@@ -332,7 +333,9 @@ def run_experiment(
     spec = _experiment(experiment)
     out: list[SbpRun] = []
     with tempfile.TemporaryDirectory(prefix=f"fof-sbp-{experiment}-") as tmp:
-        task_file, learned, _ = learn_experiment(experiment, Path(tmp), seed=seed, teacher=teacher)
+        task_file, learned, _ = learn_experiment(
+            experiment, Path(tmp), seed=seed, teacher=teacher, estimator=estimator
+        )
         for threshold, consecutive in settings:
             for k in range(runs):
                 case = spec["cases"][k % len(spec["cases"])]
