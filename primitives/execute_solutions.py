@@ -23,10 +23,9 @@ class ExecuteSolutions(Primitive):
     impedance controller (Eq. 7.1; between two commands the set point is interpolated
     linearly), and the gripper feed-forward — the learned opening ``Y_g``, or closing
     with :data:`GRIP_FORCE` while the learned grasp status ``Y_h`` says holding. On an
-    anomaly
-    the scheduler switches to the closest state of another solution (Eqs. 7.5–7.7) after
-    an interpolated approach; with none left the primitive fails (``stop_on_error``) and
-    the robot holds where it is, without the wrench overlay.
+    anomaly the scheduler switches to the closest state of another solution (Eqs.
+    7.5–7.7) after an interpolated approach; with none left the primitive fails
+    (``stop_on_error``) and the robot holds where it is, without the wrench overlay.
 
     Args: the ``learned_solutions`` step's parameters (``model``, ``model_sha256``,
         ``monitoring``, ``threshold``, ``consecutive``, ``nominal``).
