@@ -170,6 +170,8 @@ def test_fof_learn_exploration_writes_the_task_model_tree_and_plots(
     assert "HE0" in result.stdout and "GC3" in result.stdout
     assert out.is_file() and out.with_suffix(".npz").is_file()
     assert '"HE0" -> "HE1"' in out.with_suffix(".dot").read_text()
+    svg = out.with_suffix(".svg").read_text()
+    assert svg.startswith("<svg") and "HE1" in svg and "{O}" in svg
     assert {p.name for p in plots.iterdir()} >= {"fig6_7_segments.png", "fig6_8_relations.png"}
     spec = load_task(out)
     assert spec.steps[0].params["model_sha256"] == load_model_sha(out.with_suffix(".npz"))

@@ -99,6 +99,8 @@ def exploration(
     spec = task_spec(learned, model_path, sha, name=out_file.stem.replace(".", "_"), workcell=cell)
     save_task(spec, out_file)
     atomic_write_text(dot_path, learned.tree_dot)
+    svg_path = out_file.with_suffix(".svg")
+    atomic_write_text(svg_path, relation_tree_svg(spec))
     table = Table("skill", "kind", "parent", "moves with", "goal (m)", title="learned skills")
     names = {s.index: s.name for s in learned.skills}
     for s in learned.skills:
@@ -113,7 +115,23 @@ def exploration(
     if plots is not None:
         written = plot_learning(learner, learned, plots)
         out.print(f"plots: {', '.join(str(p) for p in written)}")
-    out.print(f"wrote {out_file}, {model_path} (sha256 {sha[:12]}…), {dot_path}")
+    out.print(f"wrote {out_file}, {model_path} (sha256 {sha[:12]}…), {dot_path}, {svg_path}")
+
+
+def relation_tree_svg(spec: Any) -> str:
+    """The relation tree of a learned task's steps as SVG (Fig. 6.9): the origin {O},
+    one node per step, an edge per parent→child relation labelled with its translation."""
+    from ...graph_render import Edge, Node, to_svg
+
+    nodes = [Node("root", "{O}", "start")]
+    edges = []
+    for index, step in enumerate(spec.steps):
+        nodes.append(Node(str(index), (step.label or step.skill).split(":")[0]))
+        if step.relation is not None:
+            parent = "root" if step.relation.parent is None else str(step.relation.parent)
+            shift = " ".join(f"{v * 100:.0f}" for v in step.relation.translation)
+            edges.append(Edge(parent, str(index), f"({shift}) cm"))
+    return to_svg(nodes, edges, title=f"relation tree of {spec.name}")
 
 
 def plot_learning(learner: Any, learned: Any, folder: Path) -> list[Path]:
