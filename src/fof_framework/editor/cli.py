@@ -160,6 +160,7 @@ def register(task_app: typer.Typer) -> None:
     task_app.command("add-demo")(task_add_demo)
     task_app.command("options")(task_options)
     task_app.command("check")(task_check)
+    task_app.command("graph")(task_graph)
     task_app.add_typer(edit_app, name="edit")
 
 
@@ -566,3 +567,60 @@ def edit_label(
         _task_of(ctx),
         lambda e: (e.set_label(index, text or None), f"labelled step {index}")[1],
     )
+
+
+def task_graph(
+    path: Annotated[Path, typer.Argument(help="A TTL file holding a task graph.")],
+    out_file: Annotated[
+        Path, typer.Option("--out", "-o", help="The drawing: .svg (no Graphviz needed) or .dot.")
+    ],
+    task: Annotated[
+        str | None,
+        typer.Option("--task", help="IRI of the task graph when the file holds several."),
+    ] = None,
+) -> None:
+    """Draw a task graph (thesis 7.3, Fig. 7.17h): start, decision states and end as
+    nodes, the actions as labelled edges.
+
+    Examples:
+
+      fof task graph sorting.ttl --out sorting.svg
+
+      fof task graph sorting.ttl --out sorting.dot && dot -Tpdf sorting.dot -o sorting.pdf
+    """
+    from ..files import OutputPathError, atomic_write_text, check_output
+    from ..graph_render import to_dot, to_svg
+    from ..kb import KnowledgeBase
+    from ..kb.errors import KBError
+    from ..kb.namespaces import FOF, RDF
+    from ..kb.task_graphs import read_task_graph
+
+    try:
+        check_output(out_file, suffixes=(".svg", ".dot"), option="--out")
+    except OutputPathError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED) from None
+    kb = KnowledgeBase()
+    try:
+        kb.load(path)
+    except KBError as exc:
+        raise _fail(str(exc), EXIT_MALFORMED) from None
+    graphs = sorted((s for s, _, _ in kb.backend.triples((None, RDF.type, FOF.TaskGraph))), key=str)
+    if task is not None:
+        wanted = kb.iri(task)
+        graphs = [g for g in graphs if g == wanted]
+    if len(graphs) != 1:
+        found = ", ".join(kb.qname(g) for g in graphs) or "none"
+        raise _fail(
+            f"{path}: expected one fof:TaskGraph (--task picks one), found {found}", EXIT_INVALID
+        )
+    try:
+        graph = read_task_graph(kb, graphs[0])  # type: ignore[arg-type]
+        graph.check()
+    except KBError as exc:
+        raise _fail(f"{path}: {exc}", EXIT_INVALID) from None
+    if out_file.suffix == ".svg":
+        text = to_svg(graph.nodes(), graph.edges(), title=graph.name)
+    else:
+        text = to_dot(graph.nodes(), graph.edges(), name=graph.name)
+    atomic_write_text(out_file, text)
+    out.print(f"wrote {out_file}: {len(graph.states)} states, {len(graph.actions)} actions")
