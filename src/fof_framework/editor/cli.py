@@ -592,8 +592,7 @@ def task_graph(
     from ..graph_render import to_dot, to_svg
     from ..kb import KnowledgeBase
     from ..kb.errors import KBError
-    from ..kb.namespaces import FOF, RDF
-    from ..kb.task_graphs import read_task_graph
+    from ..kb.task_graphs import read_task_graph, task_graphs
 
     try:
         check_output(out_file, suffixes=(".svg", ".dot"), option="--out")
@@ -604,7 +603,7 @@ def task_graph(
         kb.load(path)
     except KBError as exc:
         raise _fail(str(exc), EXIT_MALFORMED) from None
-    graphs = sorted((s for s, _, _ in kb.backend.triples((None, RDF.type, FOF.TaskGraph))), key=str)
+    graphs = task_graphs(kb)
     if task is not None:
         wanted = kb.iri(task)
         graphs = [g for g in graphs if g == wanted]
@@ -614,7 +613,7 @@ def task_graph(
             f"{path}: expected one fof:TaskGraph (--task picks one), found {found}", EXIT_INVALID
         )
     try:
-        graph = read_task_graph(kb, graphs[0])  # type: ignore[arg-type]
+        graph = read_task_graph(kb, graphs[0])
         graph.check()
     except KBError as exc:
         raise _fail(f"{path}: {exc}", EXIT_INVALID) from None

@@ -35,6 +35,7 @@ __all__ = [
     "TaskGraphRecord",
     "read_task_graph",
     "task_graph_triples",
+    "task_graphs",
 ]
 
 
@@ -147,6 +148,12 @@ def task_graph_triples(graph: TaskGraphRecord) -> tuple[URIRef, list[Triple]]:
             (node, RDFS.label, Literal(action.label or action.id)),
         ]
     return iri, triples
+
+
+def task_graphs(kb: KBCore) -> list[URIRef]:
+    """The task graphs (``fof:TaskGraph``) in the KB, sorted by IRI."""
+    found = {s for s, _, _ in kb.backend.triples((None, RDF.type, FOF.TaskGraph))}
+    return sorted((s for s in found if isinstance(s, URIRef)), key=str)
 
 
 def read_task_graph(kb: KBCore, iri: URIRef) -> TaskGraphRecord:

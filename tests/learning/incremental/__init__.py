@@ -1,0 +1,1 @@
+"""Tests of collaborative incremental programming (learning/incremental, thesis 7.3)."""
