@@ -330,10 +330,10 @@ def test_validate_errors() -> None:
 def test_to_dot(extended: tuple[TaskGraph, Info]) -> None:
     graph, _ = extended
     dot = graph.to_dot()
-    assert dot.startswith("digraph task_graph {")
-    assert '"start" [shape=circle' in dot
-    assert '"end" [shape=doublecircle' in dot
-    assert '"DS1" [shape=diamond, label="DS1\\n(g)"]' in dot
+    assert dot.startswith('digraph "task_graph" {')
+    assert '"start" [label="start", shape=circle' in dot
+    assert '"end" [label="end", shape=doublecircle' in dot
+    assert '"DS1" [label="DS1\\n(g)", shape=diamond]' in dot
     assert '"start" -> "DS1" [label="s1A"];' in dot
     assert '"DS1" -> "end" [label="s1B"];' in dot
     assert '"DS1" -> "end" [label="s2"];' in dot
@@ -372,3 +372,24 @@ def test_from_dict_bad_input(extended: tuple[TaskGraph, Info]) -> None:
     del broken["nodes"]
     with pytest.raises(ValueError, match="malformed"):
         TaskGraph.from_dict(broken, graph.data)
+
+
+def test_the_graph_goes_into_the_kb_as_a_valid_task_graph(
+    extended: tuple[TaskGraph, Info],
+) -> None:
+    from fof_framework.kb import KnowledgeBase
+    from fof_framework.kb.task_graphs import read_task_graph, task_graph_triples
+
+    graph, _ = extended
+    record = graph.to_record("box_sorting")
+    kb = KnowledgeBase()
+    iri, triples = task_graph_triples(record)
+    kb.backend.apply(add=triples)
+    assert kb.validate().conforms
+    again = read_task_graph(kb, iri)
+    assert {s.id for s in again.states} == {"start", "DS1", "end"}
+    assert {(a.source, a.target) for a in again.actions} == {
+        ("start", "DS1"),
+        ("DS1", "end"),
+    }
+    assert len(again.actions) == 3

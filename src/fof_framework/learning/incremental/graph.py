@@ -41,7 +41,6 @@ Choices where the thesis is vague:
 
 from __future__ import annotations
 
-import json
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -710,22 +709,31 @@ class TaskGraph:
         if unreachable:
             raise ValueError(f"end node(s) {unreachable} unreachable from the start")
 
+    def to_record(self, name: str = "task_graph") -> Any:
+        """The graph as the KB stores it (:class:`~fof_framework.kb.task_graphs.
+        TaskGraphRecord`): states with their kind (a decision state labelled with its
+        decision modality), actions as edges; the arrays stay in :attr:`data`."""
+        from ...kb.task_graphs import GraphAction, GraphState, TaskGraphRecord
+
+        states = tuple(
+            GraphState(
+                n.name, n.kind, n.name if n.modality is None else f"{n.name}\n({n.modality})"
+            )
+            for n in self._nodes.values()
+        )
+        actions = tuple(
+            GraphAction(e.name, e.source, e.target, e.name) for e in self._edges.values()
+        )
+        return TaskGraphRecord(name, states, actions)
+
     def to_dot(self) -> str:
         """Graphviz DOT in the style of Fig. 7.17h: start and end circles, decision states
-        as diamonds (with their decision modality), actions as labelled edges."""
-        shapes = {"start": "circle", "end": "doublecircle", "decision": "diamond"}
-        lines = ["digraph task_graph {", "  rankdir=LR;"]
-        for n in self._nodes.values():
-            label = n.name if n.modality is None else f"{n.name}\n({n.modality})"
-            lines.append(
-                f"  {json.dumps(n.name)} [shape={shapes[n.kind]}, label={json.dumps(label)}];"
-            )
-        for e in self._edges.values():
-            lines.append(
-                f"  {json.dumps(e.source)} -> {json.dumps(e.target)} [label={json.dumps(e.name)}];"
-            )
-        lines.append("}")
-        return "\n".join(lines) + "\n"
+        as diamonds (with their decision modality), actions as labelled edges
+        (:func:`fof_framework.graph_render.to_dot`)."""
+        from ...graph_render import to_dot
+
+        record = self.to_record()
+        return to_dot(record.nodes(), record.edges(), name="task_graph")
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-able description: nodes, edges, trial names, thresholds, lengths and the
