@@ -53,6 +53,7 @@ def test_a_task_graph_round_trips_through_the_kb_and_validates(kb: KnowledgeBase
         ({"states": (*SORTING.states, GraphState("d2", "decision"))}, "no outgoing action"),
         ({"actions": (GraphAction("x", "start", "nowhere"),)}, "no state 'nowhere'"),
         ({"states": (*SORTING.states, GraphState("d1", "decision"))}, "unique"),
+        ({"states": (*SORTING.states, GraphState("end2", "end"))}, r"\['end2'\] unreachable"),
     ],
 )
 def test_bad_graphs_are_refused_before_anything_is_written(change, message: str) -> None:

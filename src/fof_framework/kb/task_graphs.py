@@ -71,7 +71,8 @@ class TaskGraphRecord:
 
         Raises:
             KBError: duplicate or malformed identifiers, an unknown kind or state, not
-                exactly one start, no end, a cycle, a state without outgoing actions.
+                exactly one start, no end, a cycle, a state without outgoing actions, an
+                end with outgoing actions, an end unreachable from the start.
         """
         ids = [s.id for s in self.states] + [a.id for a in self.actions]
         bad = [i for i in ids if not i or not all(c.isalnum() or c in "_-" for c in i)]
@@ -106,6 +107,21 @@ class TaskGraphRecord:
             raise KBError(
                 f"task graph {self.name!r}: state(s) {dead} have no outgoing action; only an "
                 "end state may end the graph"
+            )
+        leaving = sorted(s for s, k in kinds.items() if k == "end" and s in sources)
+        if leaving:
+            raise KBError(f"task graph {self.name!r}: end node(s) {leaving} have outgoing actions")
+        reached, frontier = {starts[0]}, [starts[0]]
+        while frontier:
+            state = frontier.pop()
+            for action in self.actions:
+                if action.source == state and action.target not in reached:
+                    reached.add(action.target)
+                    frontier.append(action.target)
+        unreachable = sorted(s for s, k in kinds.items() if k == "end" and s not in reached)
+        if unreachable:
+            raise KBError(
+                f"task graph {self.name!r}: end node(s) {unreachable} unreachable from the start"
             )
 
     def nodes(self) -> list[Node]:

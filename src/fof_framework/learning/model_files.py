@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ModelFileError", "npz_bytes", "read_checked", "read_npz", "sha256_of"]
+__all__ = ["ModelFileError", "npz_bytes", "read_checked", "read_npz", "sha256_of", "write_model"]
 
 
 class ModelFileError(ValueError):
@@ -25,6 +25,14 @@ class ModelFileError(ValueError):
 def sha256_of(data: bytes) -> str:
     """The hex SHA-256 of a model file's content."""
     return hashlib.sha256(data).hexdigest()
+
+
+def write_model(path: str | Path, data: bytes) -> str:
+    """Write a model file atomically; return the SHA-256 the task names it by."""
+    from ..files import atomic_write_bytes
+
+    atomic_write_bytes(Path(path), data)
+    return sha256_of(data)
 
 
 def read_checked(path: str | Path, sha256: str | None, what: str) -> tuple[bytes, str]:

@@ -304,8 +304,10 @@ def test_validate_errors() -> None:
         dead.validate()
 
     unreachable = _manual()
-    unreachable.add_action("a", "DS1", "end", demo)
-    with pytest.raises(ValueError, match="unreachable"):
+    unreachable.add_node("end2", "end")
+    unreachable.add_action("a", "start", "DS1", demo)
+    unreachable.add_action("b", "DS1", "end", demo)
+    with pytest.raises(ValueError, match=r"end node\(s\) \['end2'\] unreachable"):
         unreachable.validate()
 
     no_start = TaskGraph()

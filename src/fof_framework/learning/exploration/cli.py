@@ -98,9 +98,12 @@ def exploration(
     cell = str((workcell or example_workcell()).resolve())
     spec = task_spec(learned, model_path, sha, name=out_file.stem.replace(".", "_"), workcell=cell)
     save_task(spec, out_file)
-    atomic_write_text(dot_path, learned.tree_dot)
+    from ...graph_render import to_dot, to_svg
+
+    nodes, edges = relation_tree(spec)
+    atomic_write_text(dot_path, to_dot(nodes, edges, name=f"relation tree of {spec.name}"))
     svg_path = out_file.with_suffix(".svg")
-    atomic_write_text(svg_path, relation_tree_svg(spec))
+    atomic_write_text(svg_path, to_svg(nodes, edges, title=f"relation tree of {spec.name}"))
     table = Table("skill", "kind", "parent", "moves with", "goal (m)", title="learned skills")
     names = {s.index: s.name for s in learned.skills}
     for s in learned.skills:
@@ -118,20 +121,21 @@ def exploration(
     out.print(f"wrote {out_file}, {model_path} (sha256 {sha[:12]}…), {dot_path}, {svg_path}")
 
 
-def relation_tree_svg(spec: Any) -> str:
-    """The relation tree of a learned task's steps as SVG (Fig. 6.9): the origin {O},
-    one node per step, an edge per parent→child relation labelled with its translation."""
-    from ...graph_render import Edge, Node, to_svg
+def relation_tree(spec: Any) -> tuple[list[Any], list[Any]]:
+    """The relation tree of a learned task's steps (Fig. 6.9) as drawing nodes and edges:
+    the origin {O}, one node per skill (``HE0`` …), an edge per parent→child relation
+    labelled with its translation in cm."""
+    from ...graph_render import Edge, Node
 
-    nodes = [Node("root", "{O}", "start")]
+    names = [(step.label or step.skill).split(":")[0] for step in spec.steps]
+    nodes = [Node("root", "{O}", "start"), *(Node(name) for name in names)]
     edges = []
-    for index, step in enumerate(spec.steps):
-        nodes.append(Node(str(index), (step.label or step.skill).split(":")[0]))
+    for name, step in zip(names, spec.steps, strict=True):
         if step.relation is not None:
-            parent = "root" if step.relation.parent is None else str(step.relation.parent)
+            parent = "root" if step.relation.parent is None else names[step.relation.parent]
             shift = " ".join(f"{v * 100:.0f}" for v in step.relation.translation)
-            edges.append(Edge(parent, str(index), f"({shift}) cm"))
-    return to_svg(nodes, edges, title=f"relation tree of {spec.name}")
+            edges.append(Edge(parent, name, f"({shift}) cm"))
+    return nodes, edges
 
 
 def plot_learning(learner: Any, learned: Any, folder: Path) -> list[Path]:

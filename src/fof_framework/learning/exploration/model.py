@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 from ...demo.model import POSITION, QUATERNION
 from ..dmp import OrientationDMP, PositionDMP
 from ..gmr import TimeGMM
-from ..model_files import ModelFileError, npz_bytes, read_checked, read_npz, sha256_of
+from ..model_files import ModelFileError, npz_bytes, read_checked, read_npz, write_model
 from ..signal import resample
 from .relations import ROOT
 
@@ -109,11 +109,7 @@ class LearnedTask:
 
     def save(self, path: str | Path) -> str:
         """Write the model atomically; return its SHA-256 (hex)."""
-        from ...files import atomic_write_bytes
-
-        data = self.to_bytes()
-        atomic_write_bytes(Path(path), data)
-        return sha256_of(data)
+        return write_model(path, self.to_bytes())
 
     def to_bytes(self) -> bytes:
         """The ``.npz`` content (deterministic for the same model)."""

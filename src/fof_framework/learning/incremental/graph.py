@@ -666,48 +666,12 @@ class TaskGraph:
                 without outgoing actions, an end node with outgoing actions, an end node
                 unreachable from the start.
         """
-        starts = [n for n in self._nodes.values() if n.kind == "start"]
-        ends = [n.name for n in self._nodes.values() if n.kind == "end"]
-        if len(starts) != 1:
-            raise ValueError(f"a task graph needs exactly one start node, has {len(starts)}")
-        if not ends:
-            raise ValueError("a task graph needs an end node")
-        succ: dict[str, list[str]] = {n: [] for n in self._nodes}
-        for e in self._edges.values():
-            succ[e.source].append(e.target)
-        for n in self._nodes.values():
-            if n.kind == "decision" and not succ[n.name]:
-                raise ValueError(f"decision state {n.name!r} has no outgoing action")
-            if n.kind == "end" and succ[n.name]:
-                raise ValueError(f"end node {n.name!r} has outgoing actions")
-        color: dict[str, int] = dict.fromkeys(self._nodes, 0)
-        for root in self._nodes:
-            if color[root]:
-                continue
-            stack: list[tuple[str, int]] = [(root, 0)]
-            color[root] = 1
-            while stack:
-                node, i = stack.pop()
-                if i < len(succ[node]):
-                    stack.append((node, i + 1))
-                    nxt = succ[node][i]
-                    if color[nxt] == 1:
-                        raise ValueError(f"the task graph has a cycle through {nxt!r}")
-                    if color[nxt] == 0:
-                        color[nxt] = 1
-                        stack.append((nxt, 0))
-                else:
-                    color[node] = 2
-        seen = {starts[0].name}
-        frontier = [starts[0].name]
-        while frontier:
-            for nxt in succ[frontier.pop()]:
-                if nxt not in seen:
-                    seen.add(nxt)
-                    frontier.append(nxt)
-        unreachable = [e for e in ends if e not in seen]
-        if unreachable:
-            raise ValueError(f"end node(s) {unreachable} unreachable from the start")
+        from ...kb.errors import KBError
+
+        try:
+            self.to_record().check()  # the one set of rules, also applied before the KB stores it
+        except KBError as exc:
+            raise ValueError(str(exc).removeprefix("task graph 'task_graph': ")) from None
 
     def to_record(self, name: str = "task_graph") -> Any:
         """The graph as the KB stores it (:class:`~fof_framework.kb.task_graphs.

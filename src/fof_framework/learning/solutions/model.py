@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ...constants import SAMPLE_RATE
-from ..model_files import ModelFileError, npz_bytes, read_checked, read_npz, sha256_of
+from ..model_files import ModelFileError, npz_bytes, read_checked, read_npz, write_model
 from .monitor import DEFAULT_CONSECUTIVE, DEFAULT_THRESHOLD
 from .scheduler import NOMINAL_STRATEGIES, Solution, SolutionPool
 
@@ -107,11 +107,7 @@ class LearnedSolutions:
 
     def save(self, path: str | Path) -> str:
         """Write the model atomically; return its SHA-256 (hex)."""
-        from ...files import atomic_write_bytes
-
-        data = self.to_bytes()
-        atomic_write_bytes(Path(path), data)
-        return sha256_of(data)
+        return write_model(path, self.to_bytes())
 
     def to_bytes(self) -> bytes:
         """The ``.npz`` content (deterministic for the same pool)."""
